@@ -32,7 +32,14 @@ impl Line {
     #[inline]
     #[must_use]
     pub const fn from_plucker(d: DVec3, m: DVec3) -> Self {
-        Self { e01: m.x, e02: m.y, e03: m.z, e23: d.x, e31: d.y, e12: d.z }
+        Self {
+            e01: m.x,
+            e02: m.y,
+            e03: m.z,
+            e23: d.x,
+            e31: d.y,
+            e12: d.z,
+        }
     }
 
     /// The line through `a` and `b`, directed from `a` to `b`: `a ∨ b`.

@@ -30,7 +30,12 @@ pub fn meet_planes(a: Plane, b: Plane) -> Line {
 pub fn meet_line_plane(l: Line, p: Plane) -> Point {
     let (d, m, n) = (l.direction(), l.moment(), p.normal());
     let x = n.cross(m) - d * p.e0;
-    Point { e032: x.x, e013: x.y, e021: x.z, e123: n.dot(d) }
+    Point {
+        e032: x.x,
+        e013: x.y,
+        e021: x.z,
+        e123: n.dot(d),
+    }
 }
 
 /// `π₁ ∧ π₂ ∧ π₃`: the common point of three planes (ideal when they share a direction).

@@ -27,7 +27,12 @@ impl Plane {
     #[inline]
     #[must_use]
     pub const fn new(a: f64, b: f64, c: f64, d: f64) -> Self {
-        Self { e0: d, e1: a, e2: b, e3: c }
+        Self {
+            e0: d,
+            e1: a,
+            e2: b,
+            e3: c,
+        }
     }
 
     /// The plane through point `p` with normal `n` (the positive side is where `n` points).
@@ -88,7 +93,12 @@ impl Plane {
     pub fn try_normalize(self) -> Option<Self> {
         let len = self.normal().length();
         if len > 0.0 && len.is_finite() {
-            Some(Self::new(self.e1 / len, self.e2 / len, self.e3 / len, self.e0 / len))
+            Some(Self::new(
+                self.e1 / len,
+                self.e2 / len,
+                self.e3 / len,
+                self.e0 / len,
+            ))
         } else {
             None
         }

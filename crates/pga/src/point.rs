@@ -24,7 +24,12 @@ impl Point {
     #[inline]
     #[must_use]
     pub const fn new(x: f64, y: f64, z: f64) -> Self {
-        Self { e032: x, e013: y, e021: z, e123: 1.0 }
+        Self {
+            e032: x,
+            e013: y,
+            e021: z,
+            e123: 1.0,
+        }
     }
 
     /// The Euclidean point at position `p`.
@@ -38,7 +43,12 @@ impl Point {
     #[inline]
     #[must_use]
     pub const fn direction(d: DVec3) -> Self {
-        Self { e032: d.x, e013: d.y, e021: d.z, e123: 0.0 }
+        Self {
+            e032: d.x,
+            e013: d.y,
+            e021: d.z,
+            e123: 0.0,
+        }
     }
 
     /// The weighted coordinates `(e032, e013, e021)`: the position times the weight.

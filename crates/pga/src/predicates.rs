@@ -65,7 +65,11 @@ impl Sign {
 
 #[inline]
 fn coord3(p: DVec3) -> robust::Coord3D<f64> {
-    robust::Coord3D { x: p.x, y: p.y, z: p.z }
+    robust::Coord3D {
+        x: p.x,
+        y: p.y,
+        z: p.z,
+    }
 }
 
 /// The exact sign of `det[b − a, c − a, d − a] = ((b − a) × (c − a)) · (d − a)`: positive when

@@ -29,7 +29,12 @@ impl Reflect for Point {
     fn reflected_in(self, p: Plane) -> Point {
         let n = p.normal();
         let x = self.weighted() - n * (2.0 * p.eval(self) / n.length_squared());
-        Point { e032: x.x, e013: x.y, e021: x.z, e123: self.e123 }
+        Point {
+            e032: x.x,
+            e013: x.y,
+            e021: x.z,
+            e123: self.e123,
+        }
     }
 }
 

@@ -81,7 +81,10 @@ fn plane_side_is_exact_where_floating_point_rounds() {
     let q = Plane::new(3.0, 0.0, 0.0, -1.0);
     let t = 1.0 / 3.0; // slightly below 1/3
     assert_eq!(plane_side(q, DVec3::new(t, 0.0, 0.0)), Sign::Negative);
-    assert_eq!(plane_side(Plane::new(2.0, 0.0, 0.0, -1.0), DVec3::new(0.5, 7.0, 9.0)), Sign::Zero);
+    assert_eq!(
+        plane_side(Plane::new(2.0, 0.0, 0.0, -1.0), DVec3::new(0.5, 7.0, 9.0)),
+        Sign::Zero
+    );
 }
 
 proptest! {

@@ -1,1 +1,137 @@
-//! placeholder
+//! # bundletrace-reference: the oracle
+//!
+//! An ordinary Monte Carlo path tracer (`DESIGN.md`, "The oracle"): SAH BVH ([`bvh`]),
+//! watertight ray–triangle intersection ([`triangle`]), next-event estimation of sphere
+//! lights by uniform cone sampling, BSDF sampling for all four materials, multiple importance
+//! sampling ([`integrator`]). It exists to check the bundle tracer and to measure it against;
+//! the bundle integrator never calls it.
+//!
+//! ## Brief overview
+//!
+//! [`render`] builds a [`TracerScene`] from a validated `SceneDesc`, then renders tiles of
+//! 16×16 pixels in parallel (rayon). Each pixel has its own random stream, seeded from the
+//! render seed and the pixel's index, and its `spp` samples are stratified over the pixel
+//! (Latin hypercube: one sample per row and per column of an `spp × spp` grid), so the image
+//! depends on the seed only, never on the number of threads. A box filter: every sample
+//! weighs the same, and samples never leave their pixel.
+
+pub mod bvh;
+pub mod integrator;
+pub mod rng;
+pub mod sampling;
+pub mod scene;
+pub mod triangle;
+
+use film::Film;
+use glam::DVec3;
+use rayon::prelude::*;
+
+pub use integrator::Quantity;
+pub use scene::TracerScene;
+
+/// How to render.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Samples per pixel (at least 1).
+    pub spp: u32,
+    /// Reflections a path may make: 1 = direct light only.
+    pub max_bounces: u32,
+    /// Seed of every random stream.
+    pub seed: u64,
+    /// What to estimate.
+    pub quantity: Quantity,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            spp: 64,
+            max_bounces: 1,
+            seed: 0,
+            quantity: Quantity::Radiance,
+        }
+    }
+}
+
+/// Tile side in pixels.
+pub const TILE: u32 = 16;
+
+/// Renders `desc` (validated) with the path tracer. `progress` is called with the number of
+/// pixels finished after each tile, from whichever thread finished it.
+pub fn render(
+    desc: &::scene::SceneDesc,
+    settings: &Settings,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Film {
+    let s = TracerScene::new(desc);
+    render_prepared(&s, &desc.camera, settings, progress)
+}
+
+/// Renders an already prepared scene through `camera`.
+pub fn render_prepared(
+    s: &TracerScene,
+    camera: &::scene::Camera,
+    settings: &Settings,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Film {
+    let (w, h) = (camera.width, camera.height);
+    let tiles_x = w.div_ceil(TILE);
+    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
+        .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
+        .collect();
+    let spp = settings.spp.max(1);
+    let rendered: Vec<Vec<(u32, u32, [f32; 3])>> = tiles
+        .par_iter()
+        .map(|&(tx, ty)| {
+            let mut out = Vec::with_capacity((TILE * TILE) as usize);
+            for y in ty * TILE..((ty + 1) * TILE).min(h) {
+                for x in tx * TILE..((tx + 1) * TILE).min(w) {
+                    out.push((x, y, pixel(s, camera, settings, spp, x, y)));
+                }
+            }
+            progress(out.len() as u64);
+            out
+        })
+        .collect();
+    let mut film = Film::new(w, h);
+    for tile in rendered {
+        for (x, y, v) in tile {
+            film.set(x, y, v);
+        }
+    }
+    film
+}
+
+fn pixel(
+    s: &TracerScene,
+    camera: &::scene::Camera,
+    settings: &Settings,
+    spp: u32,
+    x: u32,
+    y: u32,
+) -> [f32; 3] {
+    let index = u64::from(y) * u64::from(camera.width) + u64::from(x);
+    let mut rng = rng::Pcg32::new(settings.seed, index);
+    // Latin hypercube over the pixel: column k, row perm[k].
+    let mut perm: Vec<u32> = (0..spp).collect();
+    for i in (1..spp as usize).rev() {
+        let j = rng.below(i as u32 + 1) as usize;
+        perm.swap(i, j);
+    }
+    let mut sum = DVec3::ZERO;
+    for (k, &row) in perm.iter().enumerate() {
+        let u = f64::from(x) + (k as f64 + rng.next_f64()) / f64::from(spp);
+        let v = f64::from(y) + (f64::from(row) + rng.next_f64()) / f64::from(spp);
+        let dir = camera.ray_direction(u, v).normalize();
+        sum += integrator::trace(
+            s,
+            camera.position,
+            dir,
+            settings.max_bounces,
+            settings.quantity,
+            &mut rng,
+        );
+    }
+    let m = sum / f64::from(spp);
+    [m.x as f32, m.y as f32, m.z as f32]
+}

@@ -1,0 +1,91 @@
+//! The command line as typed: parsed by clap, not yet checked against the scene.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// bundletrace: exact, noise-free rendering by bundle tracing (Zaaijer 2010).
+#[derive(Parser, Debug)]
+#[command(name = "bundletrace", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a scene to one or more images.
+    Render(RenderArgs),
+    /// Print what a scene contains: triangles, lights, materials, bounds, camera.
+    Info(InfoArgs),
+}
+
+/// Which integrator renders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Integrator {
+    /// Bundle tracing (the thesis's method): exact, noise-free. Not yet available.
+    Bundle,
+    /// The reference Monte Carlo path tracer (the oracle).
+    Reference,
+}
+
+/// `bundletrace render`.
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// Scene file (.toml, .xml for Mitsuba 3, .obj); the built-in box-in-box scene if omitted.
+    pub scene: Option<PathBuf>,
+    /// Output image (.png with gamma, .exr or .pfm linear); may be given several times.
+    #[arg(
+        short,
+        long = "output",
+        value_name = "FILE",
+        default_value = "render.png"
+    )]
+    pub outputs: Vec<PathBuf>,
+    /// Integrator [default: reference until the bundle integrator shades].
+    #[arg(long, value_enum)]
+    pub integrator: Option<Integrator>,
+    /// Samples per pixel for the reference tracer [default: the scene's, else 64].
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Reflections per path: 1 = direct light only (Mitsuba's max_depth = N + 1)
+    /// [default: the scene's, else 1].
+    #[arg(long)]
+    pub max_bounces: Option<u32>,
+    /// Image width in pixels (the height follows the aspect ratio unless given).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height in pixels.
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Worker threads [default: all cores]. The image does not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Random seed of the reference tracer.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Display gamma for PNG output: I_c = I_l^(1/gamma) (thesis §4.3).
+    #[arg(long, default_value_t = 2.2)]
+    pub gamma: f64,
+    /// Use the exact sRGB curve for PNG output instead of the gamma power law.
+    #[arg(long)]
+    pub srgb: bool,
+    /// Exposure in stops for PNG output (values are multiplied by 2^exposure).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub exposure: f64,
+    /// Write render statistics (counts, times per stage) as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    pub stats: Option<PathBuf>,
+    /// No progress bar, no warnings, no summary line.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `bundletrace info`.
+#[derive(Args, Debug)]
+pub struct InfoArgs {
+    /// Scene file (.toml, .xml, .obj); the built-in scene if omitted.
+    pub scene: Option<PathBuf>,
+}

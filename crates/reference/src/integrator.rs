@@ -1,0 +1,214 @@
+//! The per-sample kernel: a unidirectional path tracer with next-event estimation of sphere
+//! lights (uniform cone sampling) and BSDF sampling, combined by multiple importance sampling
+//! with the power heuristic.
+//!
+//! Bounces: a path may reflect `max_bounces` times (1 = direct light only, Mitsuba's
+//! `max_depth = 2`). Lights are seen by camera and path rays, which end at them (as
+//! Mitsuba's black-BSDF emitter spheres do); they are not obstacles to shadow rays, so one
+//! light never shadows another (thesis §2.3).
+
+use glam::DVec3;
+use scene::{Bsdf, Rgb};
+
+use crate::rng::Pcg32;
+use crate::sampling::{
+    beckmann_normal, cosine_hemisphere, one_minus_cos_cone, sphere_hit, uniform_cone,
+    uniform_hemisphere,
+};
+use crate::scene::TracerScene;
+use crate::triangle::ShearedRay;
+
+/// What the kernel returns per camera ray.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// Radiance arriving along the ray.
+    Radiance,
+    /// The albedo of the first surface seen (black for lights, background and back faces of
+    /// one-sided surfaces).
+    Albedo,
+}
+
+/// The relative size of the offset along the geometric normal for spawned rays.
+const OFFSET: f64 = 1e-9;
+
+fn power_heuristic(a: f64, b: f64) -> f64 {
+    let (a2, b2) = (a * a, b * b);
+    if a2 + b2 == 0.0 {
+        0.0
+    } else {
+        a2 / (a2 + b2)
+    }
+}
+
+/// The nearest light whose outside the ray enters before `t_max`.
+fn nearest_light(s: &TracerScene, o: DVec3, d: DVec3, t_max: f64) -> Option<(usize, f64)> {
+    let mut best: Option<(usize, f64)> = None;
+    for (i, l) in s.lights.iter().enumerate() {
+        if let Some(t) = sphere_hit(o, d, l.center, l.radius) {
+            if t < t_max && best.is_none_or(|(_, bt)| t < bt) {
+                best = Some((i, t));
+            }
+        }
+    }
+    best
+}
+
+/// The solid-angle density with which next-event estimation picks direction towards light
+/// `i` from `x` (zero inside the light).
+fn light_pdf(s: &TracerScene, i: usize, x: DVec3) -> f64 {
+    let l = &s.lights[i];
+    let d = (l.center - x).length();
+    if d <= l.radius {
+        return 0.0;
+    }
+    1.0 / (2.0 * std::f64::consts::PI * one_minus_cos_cone(l.radius, d))
+}
+
+/// BSDF sampling result: direction, weight `f cos / pdf`, density (0 for a Dirac delta).
+struct BsdfSample {
+    wi: DVec3,
+    weight: Rgb,
+    pdf: f64,
+}
+
+fn sample_bsdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, rng: &mut Pcg32) -> Option<BsdfSample> {
+    let (u, v) = (rng.next_f64(), rng.next_f64());
+    let wi = match *bsdf {
+        Bsdf::Mirror { reflectance } => {
+            let wi = ns * (2.0 * ns.dot(wo)) - wo;
+            return Some(BsdfSample {
+                wi,
+                weight: reflectance,
+                pdf: 0.0,
+            });
+        }
+        Bsdf::Diffuse { .. } => cosine_hemisphere(ns, u, v),
+        Bsdf::Facet { .. } => uniform_hemisphere(ns, u, v),
+        Bsdf::Beckmann { alpha, .. } => {
+            let m = beckmann_normal(ns, alpha, u, v);
+            m * (2.0 * m.dot(wo)) - wo
+        }
+    };
+    let pdf = bsdf_pdf(bsdf, ns, wo, wi);
+    if pdf <= 0.0 || ns.dot(wi) <= 0.0 {
+        return None;
+    }
+    let weight = bsdf.eval_local(ns, wi, wo) * (ns.dot(wi) / pdf);
+    Some(BsdfSample { wi, weight, pdf })
+}
+
+fn bsdf_pdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, wi: DVec3) -> f64 {
+    let c = ns.dot(wi);
+    if c <= 0.0 {
+        return 0.0;
+    }
+    match *bsdf {
+        Bsdf::Mirror { .. } => 0.0,
+        Bsdf::Diffuse { .. } => c / std::f64::consts::PI,
+        Bsdf::Facet { .. } => 1.0 / (2.0 * std::f64::consts::PI),
+        Bsdf::Beckmann { alpha, .. } => {
+            let h = (wi + wo).normalize();
+            let hw = h.dot(wo);
+            if hw <= 0.0 {
+                return 0.0;
+            }
+            scene::material::beckmann_d(ns.dot(h), alpha) * ns.dot(h) / (4.0 * hw)
+        }
+    }
+}
+
+/// Traces one camera ray from `origin` along `dir` (unit) and returns the requested quantity.
+pub fn trace(
+    s: &TracerScene,
+    origin: DVec3,
+    dir: DVec3,
+    max_bounces: u32,
+    what: Quantity,
+    rng: &mut Pcg32,
+) -> Rgb {
+    let mut radiance = Rgb::ZERO;
+    let mut beta = Rgb::ONE;
+    let (mut o, mut d) = (origin, dir);
+    let mut skip: Option<u32> = None;
+    let mut prev_pdf = 0.0; // 0: the previous vertex was the camera or a Dirac delta
+    let mut depth = 0u32;
+    loop {
+        let ray = ShearedRay::new(o, d);
+        let hit = s.bvh.intersect(&ray, 0.0, f64::INFINITY, skip);
+        let t_surface = hit.map_or(f64::INFINITY, |h| h.hit.t);
+        if let Some((li, _)) = nearest_light(s, o, d, t_surface) {
+            if what == Quantity::Albedo {
+                return Rgb::ZERO;
+            }
+            let w = if prev_pdf == 0.0 {
+                1.0
+            } else {
+                power_heuristic(prev_pdf, light_pdf(s, li, o))
+            };
+            radiance += beta * s.lights[li].radiance * w;
+            return radiance;
+        }
+        let Some(h) = hit else { return radiance };
+        let tri = &s.tris[h.tri as usize];
+        let material = &s.materials[tri.material];
+        let wo = -d;
+        let ns = s.shading_normal(h.tri as usize, h.hit.bary);
+        let Some((ng, ns)) = material.oriented_normals(tri.ng, ns, wo) else {
+            return radiance;
+        };
+        if what == Quantity::Albedo {
+            return material.bsdf.albedo();
+        }
+        if depth >= max_bounces {
+            return radiance;
+        }
+        let b = h.hit.bary;
+        let p = tri.v[0] * b[0] + tri.v[1] * b[1] + tri.v[2] * b[2];
+        let p = p + ng * (OFFSET * (s.scale + p.abs().max_element()));
+        // Next-event estimation: one cone sample per light.
+        if !material.bsdf.is_dirac() {
+            for l in &s.lights {
+                let to = l.center - p;
+                let dist = to.length();
+                if dist <= l.radius {
+                    continue;
+                }
+                let omc = one_minus_cos_cone(l.radius, dist);
+                let wi = uniform_cone(to / dist, omc, rng.next_f64(), rng.next_f64());
+                if ng.dot(wi) <= 0.0 {
+                    continue;
+                }
+                let Some(t_light) = sphere_hit(p, wi, l.center, l.radius) else {
+                    continue;
+                };
+                let f = material.bsdf.eval_local(ns, wi, wo);
+                if f == Rgb::ZERO {
+                    continue;
+                }
+                if s.bvh
+                    .occluded(&ShearedRay::new(p, wi), 0.0, t_light, Some(h.tri))
+                {
+                    continue;
+                }
+                let pdf_l = 1.0 / (2.0 * std::f64::consts::PI * omc);
+                let w = power_heuristic(pdf_l, bsdf_pdf(&material.bsdf, ns, wo, wi));
+                radiance += beta * f * l.radiance * (ns.dot(wi) * w / pdf_l);
+            }
+        }
+        let Some(bs) = sample_bsdf(&material.bsdf, ns, wo, rng) else {
+            return radiance;
+        };
+        if ng.dot(bs.wi) <= 0.0 {
+            return radiance;
+        }
+        beta *= bs.weight;
+        if beta == Rgb::ZERO {
+            return radiance;
+        }
+        o = p;
+        d = bs.wi.normalize();
+        skip = Some(h.tri);
+        prev_pdf = bs.pdf;
+        depth += 1;
+    }
+}

@@ -1,0 +1,184 @@
+//! Materials and their reflectance functions (thesis §3 and `DESIGN.md`, "Shading").
+//!
+//! | material | BRDF `f(ωi, ωo)` | as in Mitsuba 3 |
+//! |---|---|---|
+//! | `diffuse` | `ρ / π` | `diffuse` |
+//! | `beckmann` | `ks · D(h) G(ωi, ωo) / (4 cos θi cos θo)`, Fresnel = 1 | `roughconductor`, `distribution="beckmann"`, `material="none"` |
+//! | `mirror` | a Dirac delta in the mirror direction, weight `ks` | `conductor`, `material="none"` |
+//! | `facet` | the thesis's §3.2 model, see [`facet_brdf`] | — |
+//!
+//! Surfaces are one-sided unless `two_sided`: the front is where the counter-clockwise
+//! normal `(v₁ − v₀) × (v₂ − v₀)` points, and seen from behind a one-sided surface is black.
+
+use std::f64::consts::PI;
+
+use glam::DVec3;
+
+use crate::Rgb;
+
+/// A named material: a BSDF and whether both faces reflect.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    /// The name the scene file gives it (for messages and AOVs).
+    pub name: String,
+    /// The reflectance model.
+    pub bsdf: Bsdf,
+    /// Whether the back face reflects too (Mitsuba's `twosided`).
+    pub two_sided: bool,
+}
+
+/// The reflectance models bundletrace renders.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Bsdf {
+    /// Lambertian reflection with albedo `reflectance`.
+    Diffuse {
+        /// Albedo per channel, in `[0, 1]`.
+        reflectance: Rgb,
+    },
+    /// Beckmann microfacet reflection, Smith shadowing with Walter's rational G1, Fresnel = 1.
+    Beckmann {
+        /// Specular reflectance factor per channel.
+        specular: Rgb,
+        /// Roughness α (the RMS slope of the microfacets), positive.
+        alpha: f64,
+    },
+    /// A perfect mirror.
+    Mirror {
+        /// Reflectance per channel.
+        reflectance: Rgb,
+    },
+    /// The thesis's microfacet model of §3.2, with Gaussian slope deviation `sigma`.
+    Facet {
+        /// Reflectance factor per channel (the thesis has none: 1).
+        reflectance: Rgb,
+        /// Standard deviation σ of the microfacet slope, positive.
+        sigma: f64,
+    },
+}
+
+impl Bsdf {
+    /// The colour shown by the `albedo` AOV: the reflectance factor of the model.
+    #[must_use]
+    pub fn albedo(&self) -> Rgb {
+        match *self {
+            Bsdf::Diffuse { reflectance }
+            | Bsdf::Mirror { reflectance }
+            | Bsdf::Facet { reflectance, .. } => reflectance,
+            Bsdf::Beckmann { specular, .. } => specular,
+        }
+    }
+
+    /// Whether the model is a Dirac delta (cannot be evaluated, only followed).
+    #[must_use]
+    pub fn is_dirac(&self) -> bool {
+        matches!(self, Bsdf::Mirror { .. })
+    }
+
+    /// The BRDF `f(ωi, ωo)` for unit directions on the front side of unit normal `n`
+    /// (`ωi` towards the light, `ωo` towards the viewer); zero below the horizon and for a
+    /// mirror.
+    #[must_use]
+    pub fn eval_local(&self, n: DVec3, wi: DVec3, wo: DVec3) -> Rgb {
+        let (ci, co) = (n.dot(wi), n.dot(wo));
+        if ci <= 0.0 || co <= 0.0 {
+            return Rgb::ZERO;
+        }
+        match *self {
+            Bsdf::Diffuse { reflectance } => reflectance / PI,
+            Bsdf::Beckmann { specular, alpha } => {
+                let h = (wi + wo).normalize();
+                if h.dot(wi) <= 0.0 {
+                    return Rgb::ZERO;
+                }
+                let d = beckmann_d(n.dot(h), alpha);
+                let g = smith_g1(wi, h, n, alpha) * smith_g1(wo, h, n, alpha);
+                specular * (d * g / (4.0 * ci * co))
+            }
+            Bsdf::Mirror { .. } => Rgb::ZERO,
+            Bsdf::Facet { reflectance, sigma } => reflectance * facet_brdf(n, wi, wo, sigma),
+        }
+    }
+}
+
+impl Material {
+    /// The BRDF seen from direction `wo` for a surface with geometric normal `ng` and shading
+    /// normal `ns` (both unit, pointing to the front): black from behind unless two-sided,
+    /// black for light arriving from behind the geometric surface.
+    #[must_use]
+    pub fn eval(&self, ng: DVec3, ns: DVec3, wi: DVec3, wo: DVec3) -> Rgb {
+        match self.oriented_normals(ng, ns, wo) {
+            Some((ng, ns)) if ng.dot(wi) > 0.0 => self.bsdf.eval_local(ns, wi, wo),
+            _ => Rgb::ZERO,
+        }
+    }
+
+    /// The normals facing the viewer at `wo`: flipped for a two-sided material seen from
+    /// behind, `None` for a one-sided material seen from behind (or edge-on).
+    #[must_use]
+    pub fn oriented_normals(&self, ng: DVec3, ns: DVec3, wo: DVec3) -> Option<(DVec3, DVec3)> {
+        let side = ng.dot(wo);
+        if side > 0.0 {
+            Some((ng, ns))
+        } else if side < 0.0 && self.two_sided {
+            Some((-ng, -ns))
+        } else {
+            None
+        }
+    }
+}
+
+/// The Beckmann distribution of microfacet normals, `D(m) = exp(−tan²θ/α²) / (π α² cos⁴θ)`,
+/// for `cos θ = n · m`; normalised so that `∫ D(m) cos θ dω = 1`.
+#[must_use]
+pub fn beckmann_d(cos_theta: f64, alpha: f64) -> f64 {
+    if cos_theta <= 0.0 {
+        return 0.0;
+    }
+    let c2 = cos_theta * cos_theta;
+    let tan2 = (1.0 - c2) / c2;
+    (-tan2 / (alpha * alpha)).exp() / (PI * alpha * alpha * c2 * c2)
+}
+
+/// Smith's monodirectional shadowing for Beckmann with Walter et al.'s rational fit:
+/// `a = 1/(α tan θ)`, `G1 = (3.535a + 2.181a²)/(1 + 2.276a + 2.577a²)` for `a < 1.6`, else 1;
+/// zero when `v` and the microfacet normal `m` lie on different sides (as Mitsuba 3).
+#[must_use]
+pub fn smith_g1(v: DVec3, m: DVec3, n: DVec3, alpha: f64) -> f64 {
+    let cos = n.dot(v);
+    if cos <= 0.0 || v.dot(m) * cos <= 0.0 {
+        return 0.0;
+    }
+    let sin = (1.0 - cos * cos).max(0.0).sqrt();
+    if sin == 0.0 {
+        return 1.0;
+    }
+    let a = cos / (alpha * sin);
+    if a >= 1.6 {
+        1.0
+    } else {
+        (3.535 * a + 2.181 * a * a) / (1.0 + 2.276 * a + 2.577 * a * a)
+    }
+}
+
+/// The thesis's reflection model (§3.2) as a BRDF.
+///
+/// The thesis gives, for light `I_i` arriving along `L` from distance `|L'|` and leaving along
+/// `R`: `ñ = (L + R)/‖L + R‖`, `I_r = I_i (ñ · L) · SD(‖ñ ∧ n‖, 0, σ) · (σ/0.4) / (L' · L')`.
+/// We read `SD(x, 0, σ)` as the normal (Gaussian) density `exp(−x²/2σ²)/(σ√(2π))` of the
+/// microfacet slope `x = ‖ñ ∧ n‖ = sin θ_ñ`, so `SD · σ/0.4 = exp(−x²/2σ²)/(0.4√(2π))`
+/// (≈ 1 at `x = 0`: the thesis's correction keeps the peak independent of σ). `I_i/(L'·L')`
+/// is the light arriving per unit area perpendicular to the ray — `L_i dω` for a light of
+/// radiance `L_i` in solid angle `dω` — so `L_r = ∫ L_i (ñ·L) g(x) dω`, which is the BRDF
+/// `f = (ñ · L) g(x) / cos θ_i`. The model is the thesis's, not energy-conserving: for large σ
+/// its albedo exceeds one.
+#[must_use]
+pub fn facet_brdf(n: DVec3, wi: DVec3, wo: DVec3, sigma: f64) -> f64 {
+    let ci = n.dot(wi);
+    if ci <= 0.0 || n.dot(wo) <= 0.0 {
+        return 0.0;
+    }
+    let h = (wi + wo).normalize();
+    let slope = h.cross(n).length();
+    let g = (-slope * slope / (2.0 * sigma * sigma)).exp() / (0.4 * (2.0 * PI).sqrt());
+    h.dot(wi) * g / ci
+}

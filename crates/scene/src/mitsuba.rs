@@ -1,0 +1,857 @@
+//! Mitsuba 3 scene files (XML), the subset that maps onto bundletrace's scene model.
+//!
+//! | element | supported | notes |
+//! |---|---|---|
+//! | `scene`, `default`, `$param` | yes | `$name` is replaced in every attribute value |
+//! | `integrator` | `path`, `volpath`, `direct` | `max_depth = N + 1` becomes `max_bounces = N`; `direct` is `max_bounces = 1` |
+//! | `sensor` | `perspective` | `fov`, `fov_axis` (`x`, `y`, `diagonal`, `smaller`, `larger`), `to_world` |
+//! | `film` | `hdrfilm` | `width`, `height`, `rfilter` (rendered as a box filter whatever its type) |
+//! | `sampler` | any type | `sample_count` |
+//! | `shape` | `obj`, `ply`, `rectangle`, `cube`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`; a `sphere` with an `area` emitter is a sphere light, without one it is tessellated |
+//! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `twosided` | see [`parse_bsdf`](self) for the mapping |
+//! | `emitter` | `area` inside a `sphere` | other emitters are errors |
+//! | `transform` | `translate`, `rotate`, `scale`, `matrix`, `lookat` | composed in document order |
+//! | `ref`, `id` | yes | for BSDFs |
+//!
+//! An unsupported plugin type is an error naming it; a property bundletrace does not use is
+//! named in a warning. Errors name the file and line.
+
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+
+use glam::{DMat4, DVec3, DVec4};
+use roxmltree::{Document, Node};
+
+use crate::source::Source;
+use crate::transform::TransformBuilder;
+use crate::values::parse_numbers;
+use crate::{
+    shapes, Bsdf, Camera, Location, Material, Mesh, RenderHints, Rgb, SceneDesc, SceneError,
+    SphereLight,
+};
+
+/// Loads a Mitsuba 3 XML scene from disk.
+pub fn load(path: &Path) -> Result<SceneDesc, SceneError> {
+    let text = Source::Disk.read_text(path)?;
+    parse(&text, path, &Source::Disk)
+}
+
+/// Parses Mitsuba 3 XML text; referenced files are read through `source`, relative to the
+/// folder of `path`.
+pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, SceneError> {
+    let doc = Document::parse(text).map_err(|e| {
+        let p = e.pos();
+        SceneError::new(
+            path,
+            Location::LineCol(p.row as usize, p.col as usize),
+            format!("not well-formed XML: {e}"),
+        )
+    })?;
+    let mut ctx = Ctx {
+        doc: &doc,
+        path,
+        dir: path.parent().unwrap_or(Path::new(".")).to_path_buf(),
+        source,
+        params: HashMap::new(),
+        warnings: Vec::new(),
+        named: HashMap::new(),
+        materials: Vec::new(),
+    };
+    let root = doc.root_element();
+    if root.tag_name().name() != "scene" {
+        return Err(ctx.err(
+            root,
+            format!(
+                "root element <{}>: expected <scene>",
+                root.tag_name().name()
+            ),
+        ));
+    }
+    ctx.scene(root)
+}
+
+/// Property nodes of a plugin by name, with a record of which ones were read.
+struct Props<'a, 'i> {
+    nodes: Vec<(String, Node<'a, 'i>)>,
+    used: HashSet<String>,
+}
+
+impl<'a, 'i> Props<'a, 'i> {
+    fn get(&mut self, name: &str) -> Option<Node<'a, 'i>> {
+        let n = self.nodes.iter().find(|(k, _)| k == name).map(|(_, n)| *n);
+        if n.is_some() {
+            self.used.insert(name.to_string());
+        }
+        n
+    }
+}
+
+const PROPERTY_TAGS: &[&str] = &[
+    "float",
+    "integer",
+    "boolean",
+    "string",
+    "rgb",
+    "spectrum",
+    "point",
+    "vector",
+    "transform",
+    "texture",
+];
+
+struct Ctx<'a, 'i> {
+    doc: &'a Document<'i>,
+    path: &'a Path,
+    dir: PathBuf,
+    source: &'a Source,
+    params: HashMap<String, String>,
+    warnings: Vec<String>,
+    /// BSDFs with an `id`, as material indices.
+    named: HashMap<String, usize>,
+    materials: Vec<Material>,
+}
+
+struct SensorOut {
+    camera: Camera,
+    spp: Option<u32>,
+}
+
+impl<'a, 'i> Ctx<'a, 'i> {
+    fn line(&self, node: Node) -> usize {
+        self.doc.text_pos_at(node.range().start).row as usize
+    }
+
+    fn err(&self, node: Node, msg: impl Into<String>) -> SceneError {
+        SceneError::at_line(self.path, self.line(node), msg)
+    }
+
+    fn warn(&mut self, node: Node, msg: impl AsRef<str>) {
+        let w = format!(
+            "{}:{}: {}",
+            self.path.display(),
+            self.line(node),
+            msg.as_ref()
+        );
+        self.warnings.push(w);
+    }
+
+    /// An attribute with `$param` substitution.
+    fn attr(&self, node: Node, name: &str) -> Result<Option<String>, SceneError> {
+        let Some(raw) = node.attribute(name) else {
+            return Ok(None);
+        };
+        let mut out = String::new();
+        let mut rest = raw;
+        while let Some(i) = rest.find('$') {
+            out.push_str(&rest[..i]);
+            let tail = &rest[i + 1..];
+            let end = tail
+                .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+                .unwrap_or(tail.len());
+            let key = &tail[..end];
+            let value = self.params.get(key).ok_or_else(|| {
+                self.err(
+                    node,
+                    format!(
+                        "parameter '${key}' has no value: expected a <default name=\"{key}\" .../>"
+                    ),
+                )
+            })?;
+            out.push_str(value);
+            rest = &tail[end..];
+        }
+        out.push_str(rest);
+        Ok(Some(out))
+    }
+
+    fn required_attr(&self, node: Node, name: &str) -> Result<String, SceneError> {
+        self.attr(node, name)?.ok_or_else(|| {
+            self.err(
+                node,
+                format!("<{}> needs a '{name}' attribute", node.tag_name().name()),
+            )
+        })
+    }
+
+    fn props(&self, node: Node<'a, 'i>) -> Result<Props<'a, 'i>, SceneError> {
+        let mut nodes = Vec::new();
+        for c in node.children().filter(|c| c.is_element()) {
+            if PROPERTY_TAGS.contains(&c.tag_name().name()) {
+                nodes.push((self.required_attr(c, "name")?, c));
+            }
+        }
+        Ok(Props {
+            nodes,
+            used: HashSet::new(),
+        })
+    }
+
+    fn warn_unused(&mut self, node: Node, props: &Props, what: &str) {
+        for (name, n) in &props.nodes {
+            if !props.used.contains(name) {
+                let msg =
+                    format!("{what}: property '{name}' is not used by bundletrace and was ignored");
+                self.warn(*n, msg);
+            }
+        }
+        let _ = node;
+    }
+
+    fn number(&self, node: Node, text: &str) -> Result<f64, SceneError> {
+        text.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| self.err(node, format!("'{text}' is not a finite number")))
+    }
+
+    fn float(
+        &self,
+        props: &mut Props,
+        name: &str,
+        default: Option<f64>,
+    ) -> Result<f64, SceneError> {
+        match props.get(name) {
+            Some(n) => {
+                if !matches!(n.tag_name().name(), "float" | "integer") {
+                    return Err(self.err(
+                        n,
+                        format!("'{name}' is a <{}>: expected <float>", n.tag_name().name()),
+                    ));
+                }
+                let v = self.required_attr(n, "value")?;
+                self.number(n, &v)
+            }
+            None => default.ok_or_else(|| {
+                SceneError::new(
+                    self.path,
+                    Location::None,
+                    format!("missing property '{name}'"),
+                )
+            }),
+        }
+    }
+
+    fn integer(&self, props: &mut Props, name: &str) -> Result<Option<i64>, SceneError> {
+        let Some(n) = props.get(name) else {
+            return Ok(None);
+        };
+        let v = self.required_attr(n, "value")?;
+        v.trim().parse::<i64>().map(Some).map_err(|_| {
+            self.err(
+                n,
+                format!("'{v}' is not an integer: expected <integer name=\"{name}\" value=\"N\"/>"),
+            )
+        })
+    }
+
+    fn boolean(&self, props: &mut Props, name: &str) -> Result<bool, SceneError> {
+        let Some(n) = props.get(name) else {
+            return Ok(false);
+        };
+        let v = self.required_attr(n, "value")?;
+        match v.trim() {
+            "true" | "True" | "1" => Ok(true),
+            "false" | "False" | "0" => Ok(false),
+            other => Err(self.err(
+                n,
+                format!("'{other}' is not a boolean: expected true or false"),
+            )),
+        }
+    }
+
+    fn string(
+        &self,
+        props: &mut Props<'a, 'i>,
+        name: &str,
+    ) -> Result<Option<(String, Node<'a, 'i>)>, SceneError> {
+        let Some(n) = props.get(name) else {
+            return Ok(None);
+        };
+        Ok(Some((self.required_attr(n, "value")?, n)))
+    }
+
+    fn colour(&self, props: &mut Props, name: &str, default: f64) -> Result<Rgb, SceneError> {
+        let Some(n) = props.get(name) else {
+            return Ok(Rgb::splat(default));
+        };
+        let tag = n.tag_name().name();
+        if tag == "texture" {
+            return Err(self.err(
+                n,
+                format!(
+                    "'{name}' is a texture: textures are not supported, expected <rgb> or <float>"
+                ),
+            ));
+        }
+        let v = self.required_attr(n, "value")?;
+        let nums = parse_numbers(&v).filter(|x| x.iter().all(|v| v.is_finite()));
+        match (tag, nums.as_deref()) {
+            ("rgb" | "float" | "spectrum", Some([g])) => Ok(Rgb::splat(*g)),
+            ("rgb", Some([r, g, b])) => Ok(Rgb::new(*r, *g, *b)),
+            ("spectrum", _) => Err(self.err(
+                n,
+                format!(
+                    "spectrum '{v}': only a single constant value is supported, expected <rgb>"
+                ),
+            )),
+            _ => Err(self.err(
+                n,
+                format!(
+                    "'{name}' = '{v}': expected <rgb value=\"r, g, b\"/> or <float value=\"v\"/>"
+                ),
+            )),
+        }
+    }
+
+    fn point(&self, n: Node) -> Result<DVec3, SceneError> {
+        if let Some(v) = self.attr(n, "value")? {
+            return match parse_numbers(&v).as_deref() {
+                Some([x, y, z]) if x.is_finite() && y.is_finite() && z.is_finite() => {
+                    Ok(DVec3::new(*x, *y, *z))
+                }
+                Some([s]) if s.is_finite() => Ok(DVec3::splat(*s)),
+                _ => Err(self.err(n, format!("'{v}': expected three numbers \"x, y, z\""))),
+            };
+        }
+        let mut p = DVec3::ZERO;
+        for (k, a) in ["x", "y", "z"].iter().enumerate() {
+            if let Some(v) = self.attr(n, a)? {
+                p[k] = self.number(n, &v)?;
+            }
+        }
+        Ok(p)
+    }
+
+    fn vec_attr(&self, n: Node, name: &str, default: DVec3) -> Result<DVec3, SceneError> {
+        match self.attr(n, name)? {
+            None => Ok(default),
+            Some(v) => match parse_numbers(&v).as_deref() {
+                Some([x, y, z]) if x.is_finite() && y.is_finite() && z.is_finite() => {
+                    Ok(DVec3::new(*x, *y, *z))
+                }
+                _ => Err(self.err(
+                    n,
+                    format!("{name}=\"{v}\": expected three numbers \"x, y, z\""),
+                )),
+            },
+        }
+    }
+
+    fn xyz_attrs(&self, n: Node, default: f64) -> Result<Option<DVec3>, SceneError> {
+        let mut any = false;
+        let mut p = DVec3::splat(default);
+        for (k, a) in ["x", "y", "z"].iter().enumerate() {
+            if let Some(v) = self.attr(n, a)? {
+                p[k] = self.number(n, &v)?;
+                any = true;
+            }
+        }
+        Ok(any.then_some(p))
+    }
+
+    fn transform(&self, n: Node) -> Result<DMat4, SceneError> {
+        let mut b = TransformBuilder::default();
+        for op in n.children().filter(|c| c.is_element()) {
+            match op.tag_name().name() {
+                "translate" => {
+                    let t = match self.xyz_attrs(op, 0.0)? {
+                        Some(t) => t,
+                        None => self.vec_attr(op, "value", DVec3::ZERO)?,
+                    };
+                    b.translate(t);
+                }
+                "scale" => {
+                    let s = match (self.xyz_attrs(op, 1.0)?, self.attr(op, "value")?) {
+                        (Some(s), _) => s,
+                        (None, Some(v)) => match parse_numbers(&v).as_deref() {
+                            Some([s]) => DVec3::splat(*s),
+                            Some([x, y, z]) => DVec3::new(*x, *y, *z),
+                            _ => return Err(self.err(op, format!("scale value=\"{v}\": expected one or three numbers"))),
+                        },
+                        (None, None) => return Err(self.err(op, "<scale> needs x, y, z or value")),
+                    };
+                    if !s.is_finite() {
+                        return Err(self.err(op, "scale is not finite"));
+                    }
+                    b.scale(s);
+                }
+                "rotate" => {
+                    let axis = match self.xyz_attrs(op, 0.0)? {
+                        Some(a) => a,
+                        None => self.vec_attr(op, "value", DVec3::ZERO)?,
+                    };
+                    let angle = self.number(op, &self.required_attr(op, "angle")?)?;
+                    if !b.rotate(axis, angle) {
+                        return Err(self.err(op, "<rotate> axis is zero: expected x, y, z attributes"));
+                    }
+                }
+                "matrix" => {
+                    let v = self.required_attr(op, "value")?;
+                    let m = match parse_numbers(&v).as_deref() {
+                        Some(m) if m.len() == 16 && m.iter().all(|x| x.is_finite()) => DMat4::from_cols_array(&[
+                            m[0], m[4], m[8], m[12], m[1], m[5], m[9], m[13], m[2], m[6], m[10], m[14], m[3], m[7], m[11], m[15],
+                        ]),
+                        Some(m) if m.len() == 9 && m.iter().all(|x| x.is_finite()) => DMat4::from_cols(
+                            DVec4::new(m[0], m[3], m[6], 0.0),
+                            DVec4::new(m[1], m[4], m[7], 0.0),
+                            DVec4::new(m[2], m[5], m[8], 0.0),
+                            DVec4::W,
+                        ),
+                        _ => return Err(self.err(op, format!("matrix value: expected 16 (or 9) numbers in row-major order, found '{v}'"))),
+                    };
+                    if m.row(3) != DVec4::W {
+                        return Err(self.err(op, "projective matrices are not supported: expected an affine matrix (last row 0 0 0 1)"));
+                    }
+                    b.then(m);
+                }
+                "lookat" => {
+                    let origin = self.vec_attr(op, "origin", DVec3::ZERO)?;
+                    let target = self.vec_attr(op, "target", DVec3::Z)?;
+                    let up = self.vec_attr(op, "up", DVec3::Y)?;
+                    if !b.look_at(origin, target, up) {
+                        return Err(self.err(op, "<lookat>: origin equals target, or up is parallel to the view direction"));
+                    }
+                }
+                other => return Err(self.err(op, format!("<{other}> in a transform: expected translate, rotate, scale, matrix or lookat"))),
+            }
+        }
+        Ok(b.matrix)
+    }
+
+    fn to_world(&self, props: &mut Props) -> Result<DMat4, SceneError> {
+        match props.get("to_world") {
+            Some(n) if n.tag_name().name() == "transform" => self.transform(n),
+            Some(n) => Err(self.err(n, "'to_world' must be a <transform>")),
+            None => Ok(DMat4::IDENTITY),
+        }
+    }
+
+    fn plugin_type(&self, n: Node) -> Result<String, SceneError> {
+        self.required_attr(n, "type")
+    }
+
+    fn scene(&mut self, root: Node<'a, 'i>) -> Result<SceneDesc, SceneError> {
+        // Defaults first (they may be used anywhere), then named BSDFs, then everything else.
+        for c in root
+            .children()
+            .filter(|c| c.is_element() && c.tag_name().name() == "default")
+        {
+            let name = self.required_attr(c, "name")?;
+            let value = self.required_attr(c, "value")?;
+            self.params.entry(name).or_insert(value);
+        }
+        for c in root
+            .children()
+            .filter(|c| c.is_element() && c.tag_name().name() == "bsdf")
+        {
+            let Some(id) = self.attr(c, "id")? else {
+                return Err(self.err(
+                    c,
+                    "a <bsdf> at the top level needs an 'id' to be referenced by shapes",
+                ));
+            };
+            let m = self.parse_bsdf(c, &id)?;
+            self.materials.push(m);
+            self.named.insert(id, self.materials.len() - 1);
+        }
+        let mut hints = RenderHints::default();
+        let mut sensor = None;
+        let mut meshes = Vec::new();
+        let mut lights = Vec::new();
+        for c in root.children().filter(|c| c.is_element()) {
+            match c.tag_name().name() {
+                "default" | "bsdf" => {}
+                "integrator" => hints.max_bounces = self.integrator(c)?,
+                "sensor" => {
+                    if sensor.is_some() {
+                        self.warn(c, "more than one <sensor>: the first is used");
+                        continue;
+                    }
+                    sensor = Some(self.sensor(c)?);
+                }
+                "shape" => self.shape(c, &mut meshes, &mut lights)?,
+                "emitter" => {
+                    let t = self.plugin_type(c)?;
+                    return Err(self.err(c, format!("emitter type '{t}' is not supported: bundletrace lights are spheres, expected <shape type=\"sphere\"> with an <emitter type=\"area\">")));
+                }
+                other => return Err(self.err(c, format!("<{other}> is not supported in a scene: expected integrator, sensor, shape, bsdf or default"))),
+            }
+        }
+        let sensor =
+            sensor.ok_or_else(|| self.err(root, "no <sensor>: expected a perspective sensor"))?;
+        hints.spp = sensor.spp;
+        Ok(SceneDesc {
+            file: self.path.to_path_buf(),
+            meshes,
+            materials: std::mem::take(&mut self.materials),
+            lights,
+            camera: sensor.camera,
+            hints,
+            warnings: std::mem::take(&mut self.warnings),
+        })
+    }
+
+    fn integrator(&mut self, n: Node<'a, 'i>) -> Result<Option<u32>, SceneError> {
+        let t = self.plugin_type(n)?;
+        let mut props = self.props(n)?;
+        let bounces = match t.as_str() {
+            "path" | "volpath" => match self.integer(&mut props, "max_depth")? {
+                None => {
+                    self.warn(n, "max_depth not given (Mitsuba's default is unlimited): using the renderer's default bounce limit");
+                    None
+                }
+                Some(-1) => {
+                    self.warn(n, "max_depth = -1 (unlimited): using the renderer's default bounce limit");
+                    None
+                }
+                Some(d) if d >= 1 => Some((d - 1) as u32),
+                Some(d) => return Err(self.err(n, format!("max_depth = {d}: expected -1 or a positive integer"))),
+            },
+            "direct" => Some(1),
+            other => return Err(self.err(n, format!("integrator type '{other}' is not supported: expected 'path' (or 'volpath', 'direct')"))),
+        };
+        self.warn_unused(n, &props, "integrator");
+        Ok(bounces)
+    }
+
+    fn sensor(&mut self, n: Node<'a, 'i>) -> Result<SensorOut, SceneError> {
+        let t = self.plugin_type(n)?;
+        if t != "perspective" {
+            return Err(self.err(
+                n,
+                format!("sensor type '{t}' is not supported: expected 'perspective'"),
+            ));
+        }
+        let mut props = self.props(n)?;
+        let fov = self
+            .float(&mut props, "fov", None)
+            .map_err(|_| self.err(n, "the sensor needs a <float name=\"fov\">"))?;
+        let axis = self.string(&mut props, "fov_axis")?;
+        let m = self.to_world(&mut props)?;
+        let (mut width, mut height, mut spp) = (768u32, 576u32, None);
+        let mut saw_filter = false;
+        for c in n.children().filter(|c| c.is_element()) {
+            match c.tag_name().name() {
+                "film" => {
+                    let ft = self.plugin_type(c)?;
+                    if ft != "hdrfilm" {
+                        self.warn(c, format!("film type '{ft}' is read as 'hdrfilm'"));
+                    }
+                    let mut fp = self.props(c)?;
+                    for (name, slot) in [("width", &mut width), ("height", &mut height)] {
+                        if let Some(v) = self.integer(&mut fp, name)? {
+                            *slot = u32::try_from(v).map_err(|_| {
+                                self.err(c, format!("film {name} = {v}: expected a size in pixels"))
+                            })?;
+                        }
+                    }
+                    for r in c
+                        .children()
+                        .filter(|r| r.is_element() && r.tag_name().name() == "rfilter")
+                    {
+                        saw_filter = true;
+                        let rt = self.plugin_type(r)?;
+                        if rt != "box" {
+                            self.warn(
+                                r,
+                                format!(
+                                    "rfilter '{rt}': bundletrace renders with an exact box filter"
+                                ),
+                            );
+                        }
+                    }
+                    self.warn_unused(c, &fp, "film");
+                }
+                "sampler" => {
+                    let mut sp = self.props(c)?;
+                    if let Some(v) = self.integer(&mut sp, "sample_count")? {
+                        spp = Some(u32::try_from(v).ok().filter(|&s| s > 0).ok_or_else(|| {
+                            self.err(
+                                c,
+                                format!("sample_count = {v}: expected a positive integer"),
+                            )
+                        })?);
+                    }
+                    self.warn_unused(c, &sp, "sampler");
+                }
+                _ => {}
+            }
+        }
+        if !saw_filter {
+            self.warn(n, "no <rfilter> (Mitsuba's default is gaussian): bundletrace renders with an exact box filter");
+        }
+        if width == 0 || height == 0 {
+            return Err(self.err(
+                n,
+                format!("film size {width}×{height}: expected width and height of at least 1"),
+            ));
+        }
+        let (w, h) = (f64::from(width), f64::from(height));
+        let tan = |deg: f64| (deg.to_radians() * 0.5).tan();
+        let axis_name = axis.as_ref().map_or("x".to_string(), |(s, _)| s.clone());
+        let tan_x = match axis_name.as_str() {
+            "x" => tan(fov),
+            "y" => tan(fov) * w / h,
+            "diagonal" => tan(fov) * w / (w * w + h * h).sqrt(),
+            "smaller" => {
+                if w <= h {
+                    tan(fov)
+                } else {
+                    tan(fov) * w / h
+                }
+            }
+            "larger" => {
+                if w >= h {
+                    tan(fov)
+                } else {
+                    tan(fov) * w / h
+                }
+            }
+            other => {
+                return Err(self.err(
+                    axis.map_or(n, |(_, a)| a),
+                    format!("fov_axis '{other}': expected x, y, diagonal, smaller or larger"),
+                ))
+            }
+        };
+        let fov_x = 2.0 * tan_x.atan().to_degrees();
+        let position = m.transform_point3(DVec3::ZERO);
+        let forward = m.transform_vector3(DVec3::Z).try_normalize();
+        let up = m.transform_vector3(DVec3::Y).try_normalize();
+        let right = m.transform_vector3(-DVec3::X).try_normalize();
+        let (Some(forward), Some(up), Some(right)) = (forward, up, right) else {
+            return Err(self.err(n, "the sensor's to_world transform is degenerate"));
+        };
+        self.warn_unused(n, &props, "sensor");
+        Ok(SensorOut {
+            camera: Camera {
+                position,
+                forward,
+                right,
+                up,
+                fov_x_deg: fov_x,
+                width,
+                height,
+            },
+            spp,
+        })
+    }
+
+    /// Parses a BSDF element (possibly `twosided`) into a material named `name`.
+    ///
+    /// `diffuse` → diffuse (`reflectance`, default 0.5); `roughconductor` → beckmann (`alpha`,
+    /// default 0.1, `specular_reflectance`), Fresnel = 1 as with `material="none"`;
+    /// `conductor` → mirror (`specular_reflectance`); `twosided` makes its child two-sided.
+    fn parse_bsdf(&mut self, n: Node<'a, 'i>, name: &str) -> Result<Material, SceneError> {
+        let t = self.plugin_type(n)?;
+        if t == "twosided" {
+            let inner: Vec<_> = n
+                .children()
+                .filter(|c| c.is_element() && matches!(c.tag_name().name(), "bsdf" | "ref"))
+                .collect();
+            let [child] = inner.as_slice() else {
+                return Err(self.err(
+                    n,
+                    "<bsdf type=\"twosided\"> needs exactly one nested <bsdf>",
+                ));
+            };
+            let mut m = if child.tag_name().name() == "ref" {
+                let id = self.required_attr(*child, "id")?;
+                let k = *self
+                    .named
+                    .get(&id)
+                    .ok_or_else(|| self.err(*child, format!("no bsdf with id '{id}'")))?;
+                self.materials[k].clone()
+            } else {
+                self.parse_bsdf(*child, name)?
+            };
+            m.name = name.to_string();
+            m.two_sided = true;
+            return Ok(m);
+        }
+        let mut props = self.props(n)?;
+        let bsdf = match t.as_str() {
+            "diffuse" => Bsdf::Diffuse { reflectance: self.colour(&mut props, "reflectance", 0.5)? },
+            "roughconductor" | "conductor" => {
+                match self.string(&mut props, "material")? {
+                    Some((m, _)) if m == "none" => {}
+                    Some((m, node)) => self.warn(node, format!("conductor material '{m}': bundletrace uses Fresnel = 1 (material=\"none\")")),
+                    None => {
+                        if props.get("eta").is_none() && props.get("k").is_none() {
+                            self.warn(n, "conductor without material=\"none\" (Mitsuba's default is 'Cu'): bundletrace uses Fresnel = 1");
+                        }
+                    }
+                }
+                if props.get("eta").is_some() || props.get("k").is_some() {
+                    self.warn(n, "conductor 'eta'/'k' ignored: bundletrace uses Fresnel = 1");
+                }
+                let specular = self.colour(&mut props, "specular_reflectance", 1.0)?;
+                if t == "conductor" {
+                    Bsdf::Mirror { reflectance: specular }
+                } else {
+                    if let Some((d, node)) = self.string(&mut props, "distribution")? {
+                        if d != "beckmann" {
+                            self.warn(node, format!("microfacet distribution '{d}' rendered as 'beckmann'"));
+                        }
+                    }
+                    let alpha = match (props.get("alpha_u"), props.get("alpha_v")) {
+                        (Some(_), _) | (_, Some(_)) => {
+                            let u = self.float(&mut props, "alpha_u", Some(0.1))?;
+                            let v = self.float(&mut props, "alpha_v", Some(0.1))?;
+                            if u != v {
+                                self.warn(n, format!("anisotropic roughness ({u}, {v}) rendered as isotropic alpha = {}", 0.5 * (u + v)));
+                            }
+                            0.5 * (u + v)
+                        }
+                        _ => self.float(&mut props, "alpha", Some(0.1))?,
+                    };
+                    Bsdf::Beckmann { specular, alpha }
+                }
+            }
+            other => {
+                return Err(self.err(n, format!("bsdf type '{other}' is not supported: expected diffuse, roughconductor, conductor or twosided")))
+            }
+        };
+        let what = format!("bsdf '{t}'");
+        self.warn_unused(n, &props, &what);
+        Ok(Material {
+            name: name.to_string(),
+            bsdf,
+            two_sided: false,
+        })
+    }
+
+    /// The material of a shape: a nested `<bsdf>`, a `<ref>`, or Mitsuba's default (diffuse 0.5).
+    fn shape_material(&mut self, n: Node<'a, 'i>, label: &str) -> Result<usize, SceneError> {
+        let mut found = None;
+        for c in n.children().filter(|c| c.is_element()) {
+            match c.tag_name().name() {
+                "bsdf" => {
+                    let name = self
+                        .attr(c, "id")?
+                        .unwrap_or_else(|| format!("{label} bsdf"));
+                    let m = self.parse_bsdf(c, &name)?;
+                    self.materials.push(m);
+                    found = Some(self.materials.len() - 1);
+                }
+                "ref" => {
+                    let id = self.required_attr(c, "id")?;
+                    let k = *self.named.get(&id).ok_or_else(|| {
+                        self.err(
+                            c,
+                            format!(
+                                "no bsdf with id '{id}': expected a top-level <bsdf id=\"{id}\">"
+                            ),
+                        )
+                    })?;
+                    found = Some(k);
+                }
+                _ => {}
+            }
+        }
+        Ok(match found {
+            Some(k) => k,
+            None => {
+                self.materials.push(Material {
+                    name: format!("{label} default bsdf"),
+                    bsdf: Bsdf::Diffuse {
+                        reflectance: Rgb::splat(0.5),
+                    },
+                    two_sided: false,
+                });
+                self.materials.len() - 1
+            }
+        })
+    }
+
+    fn shape(
+        &mut self,
+        n: Node<'a, 'i>,
+        meshes: &mut Vec<Mesh>,
+        lights: &mut Vec<SphereLight>,
+    ) -> Result<(), SceneError> {
+        let t = self.plugin_type(n)?;
+        let label = format!("shape '{t}' (line {})", self.line(n));
+        let mut props = self.props(n)?;
+        let emitter = n
+            .children()
+            .find(|c| c.is_element() && c.tag_name().name() == "emitter");
+        if let Some(e) = emitter {
+            let et = self.plugin_type(e)?;
+            if et != "area" {
+                return Err(self.err(
+                    e,
+                    format!("emitter type '{et}' inside a shape: expected 'area'"),
+                ));
+            }
+            if t != "sphere" {
+                return Err(self.err(e, format!("an area emitter on a '{t}' shape is not supported: bundletrace lights are spheres")));
+            }
+        }
+        let mut mesh = match t.as_str() {
+            "sphere" => {
+                let m = self.to_world(&mut props)?;
+                let center = match props.get("center") {
+                    Some(c) => self.point(c)?,
+                    None => DVec3::ZERO,
+                };
+                let radius = self.float(&mut props, "radius", Some(1.0))?;
+                let world_center = m.transform_point3(center);
+                let axes = [DVec3::X, DVec3::Y, DVec3::Z].map(|a| m.transform_vector3(a).length());
+                if (axes[0] - axes[1]).abs() > 1e-9 * axes[0] || (axes[0] - axes[2]).abs() > 1e-9 * axes[0] {
+                    return Err(self.err(n, "a sphere's to_world must scale uniformly: ellipsoids are not supported"));
+                }
+                let world_radius = radius * axes[0];
+                if let Some(e) = emitter {
+                    let mut ep = self.props(e)?;
+                    let radiance = self.colour(&mut ep, "radiance", 1.0)?;
+                    self.warn_unused(e, &ep, "area emitter");
+                    self.warn_unused(n, &props, &label);
+                    lights.push(SphereLight { center: world_center, radius: world_radius, radiance });
+                    return Ok(());
+                }
+                self.warn(n, "a sphere without an emitter is tessellated into 1280 triangles");
+                let mut s = shapes::icosphere(&label, 3);
+                s.transform(&(DMat4::from_translation(world_center) * DMat4::from_scale(DVec3::splat(world_radius))));
+                s
+            }
+            "obj" | "ply" => {
+                let (file, fnode) = self.string(&mut props, "filename")?.ok_or_else(|| self.err(n, format!("shape '{t}' needs a <string name=\"filename\">")))?;
+                let p = self.dir.join(&file);
+                let mut mesh = if t == "obj" {
+                    let text = self.source.read_text(&p).map_err(|e| self.err(fnode, format!("{e}")))?;
+                    crate::obj::parse_obj(&text, &p)?.merged(&file)
+                } else {
+                    let bytes = self.source.read_bytes(&p).map_err(|e| self.err(fnode, format!("{e}")))?;
+                    crate::ply::parse_ply(&bytes, &p, &file)?
+                };
+                if self.boolean(&mut props, "face_normals")? {
+                    mesh.normals = None;
+                }
+                let m = self.to_world(&mut props)?;
+                mesh.transform(&m);
+                mesh
+            }
+            "rectangle" | "cube" => {
+                let mut mesh = if t == "cube" { shapes::cube(&label) } else { shapes::rectangle(&label) };
+                let m = self.to_world(&mut props)?;
+                mesh.transform(&m);
+                mesh
+            }
+            other => {
+                return Err(self.err(n, format!("shape type '{other}' is not supported: expected obj, ply, rectangle, cube or sphere")))
+            }
+        };
+        if self.boolean(&mut props, "flip_normals")? {
+            mesh.flip();
+        }
+        mesh.material = self.shape_material(n, &label)?;
+        if mesh.name.is_empty() {
+            mesh.name = label.clone();
+        }
+        self.warn_unused(n, &props, &label);
+        meshes.push(mesh);
+        Ok(())
+    }
+}

@@ -1,0 +1,365 @@
+//! Wavefront OBJ and MTL, read by our own line-by-line parser so that every error names its
+//! line (`v`, `vn`, `f` with `v`, `v/vt`, `v//vn`, `v/vt/vn`, negative indices, polygons as
+//! fans; `usemtl`, `mtllib`; `o`, `g`, `s`, `vt`, `l`, `p` are read and ignored).
+//!
+//! As a scene (`bundletrace render model.obj`): each `usemtl` material becomes a mesh, MTL
+//! materials map to ours (see [`mtl_to_bsdf`]), surfaces are two-sided (exported models rarely
+//! have consistent winding), and a camera framing the bounds and one sphere light are added.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::DVec3;
+
+use crate::source::Source;
+use crate::{Bsdf, Camera, Material, Mesh, RenderHints, Rgb, SceneDesc, SceneError, SphereLight};
+
+/// One `usemtl` group of an OBJ file as a mesh (its `material` index not yet assigned).
+#[derive(Clone, Debug, Default)]
+pub struct ObjPart {
+    /// The `usemtl` name, if any.
+    pub material: Option<String>,
+    /// The triangles, with vertices shared where position and normal agree.
+    pub mesh: Mesh,
+}
+
+/// The parsed content of an OBJ file.
+#[derive(Clone, Debug, Default)]
+pub struct ObjFile {
+    /// Groups by material, in order of first use.
+    pub parts: Vec<ObjPart>,
+    /// The `mtllib` files named.
+    pub mtllibs: Vec<String>,
+}
+
+impl ObjFile {
+    /// All parts merged into one mesh (Mitsuba's `obj` shape ignores `usemtl`).
+    #[must_use]
+    pub fn merged(self, name: &str) -> Mesh {
+        let mut out = Mesh {
+            name: name.to_string(),
+            ..Mesh::default()
+        };
+        let all_normals = self.parts.iter().all(|p| p.mesh.normals.is_some());
+        let mut normals = Vec::new();
+        for part in self.parts {
+            let base = out.positions.len() as u32;
+            out.positions.extend(&part.mesh.positions);
+            if let Some(n) = part.mesh.normals {
+                normals.extend(n);
+            }
+            out.triangles
+                .extend(part.mesh.triangles.iter().map(|t| t.map(|i| i + base)));
+        }
+        if all_normals && !out.positions.is_empty() {
+            out.normals = Some(normals);
+        }
+        out
+    }
+}
+
+struct PartBuilder {
+    part: ObjPart,
+    map: HashMap<(usize, Option<usize>), u32>,
+    missing_normal: bool,
+    normals: Vec<DVec3>,
+}
+
+fn resolve(index: &str, count: usize, what: &str) -> Result<usize, String> {
+    let i: i64 = index
+        .parse()
+        .map_err(|_| format!("'{index}' is not a {what} index: expected an integer"))?;
+    let n = count as i64;
+    let r = if i > 0 {
+        i - 1
+    } else if i < 0 {
+        n + i
+    } else {
+        -1
+    };
+    if r < 0 || r >= n {
+        return Err(format!(
+            "{what} index {i} is out of range: {count} {what}s defined so far"
+        ));
+    }
+    Ok(r as usize)
+}
+
+fn parse_vec3(rest: &[&str], line: usize, file: &Path, what: &str) -> Result<DVec3, SceneError> {
+    if rest.len() < 3 {
+        return Err(SceneError::at_line(
+            file,
+            line,
+            format!("{what} needs three numbers, found {}", rest.len()),
+        ));
+    }
+    let mut v = [0.0f64; 3];
+    for (k, t) in rest.iter().take(3).enumerate() {
+        v[k] = t.parse().map_err(|_| {
+            SceneError::at_line(file, line, format!("'{t}' is not a number in {what}"))
+        })?;
+        if !v[k].is_finite() {
+            return Err(SceneError::at_line(
+                file,
+                line,
+                format!("'{t}' in {what} is not a finite number"),
+            ));
+        }
+    }
+    Ok(DVec3::from_array(v))
+}
+
+/// Parses OBJ text; `file` names it in errors.
+pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    let mut texcoords = 0usize;
+    let mut builders: Vec<PartBuilder> = Vec::new();
+    let mut by_name: HashMap<Option<String>, usize> = HashMap::new();
+    let mut current: Option<usize> = None;
+    let mut current_name: Option<String> = None;
+    let mut mtllibs = Vec::new();
+    for (ln, raw) in text.lines().enumerate() {
+        let line = ln + 1;
+        let content = raw.split('#').next().unwrap_or("").trim();
+        let mut tokens = content.split_whitespace();
+        let Some(keyword) = tokens.next() else {
+            continue;
+        };
+        let rest: Vec<&str> = tokens.collect();
+        match keyword {
+            "v" => positions.push(parse_vec3(&rest, line, file, "vertex 'v'")?),
+            "vn" => normals.push(parse_vec3(&rest, line, file, "normal 'vn'")?),
+            "vt" => texcoords += 1,
+            "usemtl" => {
+                current_name = Some(rest.join(" "));
+                current = None;
+            }
+            "mtllib" => mtllibs.extend(rest.iter().map(|s| s.to_string())),
+            "o" | "g" | "s" | "l" | "p" | "cstype" | "deg" | "curv" | "surf" | "end" | "parm" => {}
+            "f" => {
+                if rest.len() < 3 {
+                    return Err(SceneError::at_line(file, line, format!("face has {} vertices: expected at least 3", rest.len())));
+                }
+                let idx = *current.get_or_insert_with(|| {
+                    *by_name.entry(current_name.clone()).or_insert_with(|| {
+                        builders.push(PartBuilder {
+                            part: ObjPart { material: current_name.clone(), mesh: Mesh::default() },
+                            map: HashMap::new(),
+                            missing_normal: false,
+                            normals: Vec::new(),
+                        });
+                        builders.len() - 1
+                    })
+                });
+                let b = &mut builders[idx];
+                let mut corners = Vec::with_capacity(rest.len());
+                for corner in &rest {
+                    let mut fields = corner.split('/');
+                    let v = fields.next().unwrap_or("");
+                    let vt = fields.next();
+                    let vn = fields.next();
+                    let pos = resolve(v, positions.len(), "vertex").map_err(|m| SceneError::at_line(file, line, m))?;
+                    if let Some(t) = vt.filter(|t| !t.is_empty()) {
+                        resolve(t, texcoords, "texture coordinate").map_err(|m| SceneError::at_line(file, line, m))?;
+                    }
+                    let nrm = match vn.filter(|t| !t.is_empty()) {
+                        Some(t) => Some(resolve(t, normals.len(), "normal").map_err(|m| SceneError::at_line(file, line, m))?),
+                        None => None,
+                    };
+                    if nrm.is_none() {
+                        b.missing_normal = true;
+                    }
+                    let key = (pos, nrm);
+                    let next = b.part.mesh.positions.len() as u32;
+                    let id = *b.map.entry(key).or_insert_with(|| {
+                        b.part.mesh.positions.push(positions[pos]);
+                        b.normals.push(nrm.map_or(DVec3::ZERO, |k| normals[k]));
+                        next
+                    });
+                    corners.push(id);
+                }
+                for k in 1..corners.len() - 1 {
+                    b.part.mesh.triangles.push([corners[0], corners[k], corners[k + 1]]);
+                }
+            }
+            other => {
+                return Err(SceneError::at_line(
+                    file,
+                    line,
+                    format!("unknown OBJ statement '{other}': expected v, vn, vt, f, usemtl, mtllib, o, g or s"),
+                ))
+            }
+        }
+    }
+    let parts = builders
+        .into_iter()
+        .map(|mut b| {
+            if !b.missing_normal && b.normals.iter().all(|n| n.length_squared() > 0.0) {
+                b.part.mesh.normals = Some(b.normals.iter().map(|n| n.normalize()).collect());
+            }
+            b.part
+        })
+        .collect();
+    Ok(ObjFile { parts, mtllibs })
+}
+
+/// An MTL material as read: the statements bundletrace uses.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MtlMaterial {
+    /// `Kd`, diffuse colour.
+    pub kd: Option<Rgb>,
+    /// `Ks`, specular colour.
+    pub ks: Option<Rgb>,
+    /// `Ns`, Phong exponent.
+    pub ns: Option<f64>,
+    /// `illum` model number.
+    pub illum: Option<u32>,
+}
+
+/// Parses MTL text into materials by name.
+pub fn parse_mtl(text: &str, file: &Path) -> Result<Vec<(String, MtlMaterial)>, SceneError> {
+    let mut out: Vec<(String, MtlMaterial)> = Vec::new();
+    for (ln, raw) in text.lines().enumerate() {
+        let line = ln + 1;
+        let content = raw.split('#').next().unwrap_or("").trim();
+        let mut tokens = content.split_whitespace();
+        let Some(keyword) = tokens.next() else {
+            continue;
+        };
+        let rest: Vec<&str> = tokens.collect();
+        if keyword == "newmtl" {
+            out.push((rest.join(" "), MtlMaterial::default()));
+            continue;
+        }
+        let Some((_, m)) = out.last_mut() else {
+            return Err(SceneError::at_line(
+                file,
+                line,
+                format!("'{keyword}' before any 'newmtl'"),
+            ));
+        };
+        let number = |t: &str| {
+            t.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    SceneError::at_line(file, line, format!("'{t}' is not a number in '{keyword}'"))
+                })
+        };
+        match keyword {
+            "Kd" => m.kd = Some(parse_vec3(&rest, line, file, "'Kd'")?),
+            "Ks" => m.ks = Some(parse_vec3(&rest, line, file, "'Ks'")?),
+            "Ns" => m.ns = Some(number(rest.first().copied().unwrap_or(""))?),
+            "illum" => m.illum = Some(number(rest.first().copied().unwrap_or(""))? as u32),
+            _ => {}
+        }
+    }
+    Ok(out)
+}
+
+/// Maps an MTL material to a BSDF: `illum` 3 or 5 (or a name containing "mirror") is a
+/// mirror of colour `Ks`; a black `Kd` with a non-zero `Ks` is Beckmann with
+/// `α = √(2 / (Ns + 2))`; everything else is diffuse `Kd` (default 0.8 grey).
+#[must_use]
+pub fn mtl_to_bsdf(name: &str, m: &MtlMaterial) -> Bsdf {
+    let kd = m.kd.unwrap_or(Rgb::splat(0.8));
+    let ks = m.ks.unwrap_or(Rgb::ZERO);
+    if matches!(m.illum, Some(3) | Some(5)) || name.to_ascii_lowercase().contains("mirror") {
+        let r = if ks.max_element() > 0.0 { ks } else { kd };
+        return Bsdf::Mirror { reflectance: r };
+    }
+    if kd.max_element() == 0.0 && ks.max_element() > 0.0 {
+        let ns = m.ns.unwrap_or(100.0).max(0.0);
+        return Bsdf::Beckmann {
+            specular: ks,
+            alpha: (2.0 / (ns + 2.0)).sqrt(),
+        };
+    }
+    Bsdf::Diffuse { reflectance: kd }
+}
+
+/// Loads an OBJ file as a whole scene: its meshes and MTL materials, a camera framing the
+/// bounds from the front and above, and one sphere light above and beside the camera.
+pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
+    let source = Source::Disk;
+    let obj = parse_obj(&source.read_text(path)?, path)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut library: HashMap<String, MtlMaterial> = HashMap::new();
+    let mut warnings = Vec::new();
+    for lib in &obj.mtllibs {
+        let p = dir.join(lib);
+        match source.read_text(&p) {
+            Ok(text) => library.extend(parse_mtl(&text, &p)?),
+            Err(e) => warnings.push(format!("{e} (materials from it are grey diffuse)")),
+        }
+    }
+    let mut materials: Vec<Material> = Vec::new();
+    let mut meshes = Vec::new();
+    for (k, part) in obj.parts.into_iter().enumerate() {
+        let name = part.material.clone().unwrap_or_else(|| "default".into());
+        let mtl = library.get(&name).cloned().unwrap_or_default();
+        if part.material.is_some() && !library.contains_key(&name) {
+            warnings.push(format!(
+                "material '{name}' is not in any mtllib: grey diffuse"
+            ));
+        }
+        let index = materials
+            .iter()
+            .position(|m| m.name == name)
+            .unwrap_or_else(|| {
+                materials.push(Material {
+                    name: name.clone(),
+                    bsdf: mtl_to_bsdf(&name, &mtl),
+                    two_sided: true,
+                });
+                materials.len() - 1
+            });
+        let mut mesh = part.mesh;
+        mesh.name = format!("{} part {} ({name})", path.display(), k + 1);
+        mesh.material = index;
+        meshes.push(mesh);
+    }
+    let mut desc = SceneDesc {
+        file: path.to_path_buf(),
+        meshes,
+        materials,
+        lights: Vec::new(),
+        camera: Camera::look_at(DVec3::Z, DVec3::ZERO, DVec3::Y, 45.0, 512, 512)
+            .expect("fixed frame"),
+        hints: RenderHints::default(),
+        warnings,
+    };
+    let (lo, hi) = desc.bounds().ok_or_else(|| {
+        SceneError::new(
+            path,
+            crate::Location::None,
+            "the OBJ file has no faces: expected at least one 'f' line",
+        )
+    })?;
+    frame_default_view(&mut desc, lo, hi);
+    Ok(desc)
+}
+
+/// Adds the default camera (45° field of view, 512×512, looking at the centre of the bounds
+/// from the front and above) and one white sphere light giving an irradiance of about 3 at the
+/// centre of the bounds.
+pub fn frame_default_view(desc: &mut SceneDesc, lo: DVec3, hi: DVec3) {
+    let center = (lo + hi) * 0.5;
+    let radius = ((hi - lo).length() * 0.5).max(1e-6);
+    let view = DVec3::new(0.35, 0.45, 1.0).normalize();
+    let eye = center + view * (radius / (22.5f64.to_radians().sin()) * 1.05);
+    desc.camera =
+        Camera::look_at(eye, center, DVec3::Y, 45.0, 512, 512).expect("non-degenerate frame");
+    let light_dir = DVec3::new(-0.6, 1.2, 0.8).normalize();
+    let r = 0.1 * radius;
+    let d = 2.0 * radius;
+    desc.lights.push(SphereLight {
+        center: center + light_dir * d,
+        radius: r,
+        radiance: Rgb::splat(3.0 / (std::f64::consts::PI * (r / d).powi(2))),
+    });
+    desc.warnings.push(
+        "no camera or light in an OBJ file: added a default camera and one sphere light".into(),
+    );
+}

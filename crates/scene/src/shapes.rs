@@ -1,0 +1,120 @@
+//! Mitsuba's built-in shapes as triangle meshes: `rectangle` (the square `[-1,1]²` at `z = 0`,
+//! facing `+z`), `cube` (`[-1,1]³`, facing outward) and, for a `sphere` that is not a light,
+//! an icosphere (facing outward).
+
+use glam::DVec3;
+
+use crate::Mesh;
+
+/// The square `[-1, 1]²` in the plane `z = 0`, front face towards `+z`.
+#[must_use]
+pub fn rectangle(name: &str) -> Mesh {
+    Mesh {
+        name: name.into(),
+        positions: vec![
+            DVec3::new(-1.0, -1.0, 0.0),
+            DVec3::new(1.0, -1.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::new(-1.0, 1.0, 0.0),
+        ],
+        normals: None,
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+        material: 0,
+    }
+}
+
+/// The cube `[-1, 1]³`, twelve triangles with outward front faces.
+#[must_use]
+pub fn cube(name: &str) -> Mesh {
+    let mut mesh = Mesh {
+        name: name.into(),
+        ..Mesh::default()
+    };
+    for axis in 0..3 {
+        for sign in [-1.0, 1.0] {
+            let mut n = DVec3::ZERO;
+            n[axis] = sign;
+            // Two tangents with u × v = n.
+            let mut u = DVec3::ZERO;
+            u[(axis + 1) % 3] = 1.0;
+            let v = n.cross(u);
+            let base = mesh.positions.len() as u32;
+            for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                mesh.positions.push(n + u * a + v * b);
+            }
+            mesh.triangles.push([base, base + 1, base + 2]);
+            mesh.triangles.push([base, base + 2, base + 3]);
+        }
+    }
+    mesh
+}
+
+/// A unit icosphere centred at the origin, subdivided `levels` times (20·4^levels
+/// triangles), outward front faces and per-vertex normals.
+#[must_use]
+pub fn icosphere(name: &str, levels: u32) -> Mesh {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut positions: Vec<DVec3> = [
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
+    ]
+    .iter()
+    .map(|&(x, y, z)| DVec3::new(x, y, z).normalize())
+    .collect();
+    let mut tris: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..levels {
+        let mut mid = std::collections::HashMap::new();
+        let mut next = Vec::with_capacity(tris.len() * 4);
+        let mut midpoint = |a: u32, b: u32, positions: &mut Vec<DVec3>| {
+            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                positions.push(((positions[a as usize] + positions[b as usize]) * 0.5).normalize());
+                positions.len() as u32 - 1
+            })
+        };
+        for [a, b, c] in tris {
+            let ab = midpoint(a, b, &mut positions);
+            let bc = midpoint(b, c, &mut positions);
+            let ca = midpoint(c, a, &mut positions);
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        tris = next;
+    }
+    Mesh {
+        name: name.into(),
+        normals: Some(positions.clone()),
+        positions,
+        triangles: tris,
+        material: 0,
+    }
+}

@@ -1,0 +1,334 @@
+//! The native scene format: TOML, documented with a complete example in
+//! `docs/scene-format.md`.
+//!
+//! ```toml
+//! [camera]
+//! position = [1.6, 1.6, 1.9]
+//! look_at = [0.1, 0.5, -0.3]
+//! up = [0, 1, 0]            # optional, default +y
+//! fov = 65                  # full horizontal angle, degrees
+//! width = 256
+//! height = 256
+//!
+//! [render]                  # optional
+//! spp = 64
+//! max_bounces = 1
+//!
+//! [material.grey]
+//! type = "diffuse"          # diffuse | beckmann | mirror | facet
+//! reflectance = [0.7, 0.7, 0.7]
+//!
+//! [[mesh]]
+//! file = "meshes/room.obj"  # or inline `positions` + `triangles` (+ `normals`)
+//! material = "grey"
+//!
+//! [[light]]
+//! center = [-1, 2.5, 0.8]
+//! radius = 0.2
+//! radiance = [130, 130, 130]  # or `power = [...]` (W), converted by Φ = 4π² r² L
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use glam::DVec3;
+use serde::Deserialize;
+
+use crate::source::Source;
+use crate::transform::TransformBuilder;
+use crate::{
+    Bsdf, Camera, Location, Material, Mesh, RenderHints, SceneDesc, SceneError, SphereLight,
+};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    camera: CameraToml,
+    #[serde(default)]
+    render: RenderToml,
+    #[serde(default)]
+    material: BTreeMap<String, MaterialToml>,
+    #[serde(default)]
+    mesh: Vec<MeshToml>,
+    #[serde(default)]
+    light: Vec<LightToml>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraToml {
+    position: [f64; 3],
+    look_at: [f64; 3],
+    #[serde(default = "default_up")]
+    up: [f64; 3],
+    fov: f64,
+    width: u32,
+    height: u32,
+}
+
+fn default_up() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RenderToml {
+    spp: Option<u32>,
+    max_bounces: Option<u32>,
+}
+
+#[derive(Deserialize)]
+#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+enum MaterialToml {
+    Diffuse {
+        reflectance: [f64; 3],
+        #[serde(default)]
+        two_sided: bool,
+    },
+    Beckmann {
+        specular: [f64; 3],
+        alpha: f64,
+        #[serde(default)]
+        two_sided: bool,
+    },
+    Mirror {
+        reflectance: [f64; 3],
+        #[serde(default)]
+        two_sided: bool,
+    },
+    Facet {
+        #[serde(default = "white")]
+        reflectance: [f64; 3],
+        sigma: f64,
+        #[serde(default)]
+        two_sided: bool,
+    },
+}
+
+fn white() -> [f64; 3] {
+    [1.0; 3]
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MeshToml {
+    material: String,
+    file: Option<String>,
+    positions: Option<Vec<[f64; 3]>>,
+    triangles: Option<Vec<[u32; 3]>>,
+    normals: Option<Vec<[f64; 3]>>,
+    #[serde(default)]
+    face_normals: bool,
+    #[serde(default)]
+    flip_normals: bool,
+    transform: Option<TransformToml>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TransformToml {
+    scale: Option<[f64; 3]>,
+    rotate_axis: Option<[f64; 3]>,
+    rotate_degrees: Option<f64>,
+    translate: Option<[f64; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightToml {
+    center: [f64; 3],
+    radius: f64,
+    radiance: Option<[f64; 3]>,
+    power: Option<[f64; 3]>,
+}
+
+fn v3(a: [f64; 3]) -> DVec3 {
+    DVec3::from_array(a)
+}
+
+/// Converts a byte offset into a 1-based (line, column).
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// Loads a TOML scene file from disk.
+pub fn load(path: &Path) -> Result<SceneDesc, SceneError> {
+    let text = Source::Disk.read_text(path)?;
+    parse(&text, path, &Source::Disk)
+}
+
+/// Parses TOML scene text; mesh files are read through `source`, relative to `path`'s folder.
+pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, SceneError> {
+    let file: File = toml::from_str(text).map_err(|e| {
+        let loc = e.span().map_or(Location::None, |s| {
+            let (l, c) = line_col(text, s.start);
+            Location::LineCol(l, c)
+        });
+        SceneError::new(path, loc, e.message().trim().to_string())
+    })?;
+    let c = &file.camera;
+    let camera = Camera::look_at(
+        v3(c.position),
+        v3(c.look_at),
+        v3(c.up),
+        c.fov,
+        c.width,
+        c.height,
+    )
+    .ok_or_else(|| {
+        SceneError::at_element(
+            path,
+            "[camera]",
+            "position equals look_at, or up is parallel to the view direction",
+        )
+    })?;
+    let mut materials = Vec::new();
+    for (name, m) in &file.material {
+        let (bsdf, two_sided) = match *m {
+            MaterialToml::Diffuse {
+                reflectance,
+                two_sided,
+            } => (
+                Bsdf::Diffuse {
+                    reflectance: v3(reflectance),
+                },
+                two_sided,
+            ),
+            MaterialToml::Beckmann {
+                specular,
+                alpha,
+                two_sided,
+            } => (
+                Bsdf::Beckmann {
+                    specular: v3(specular),
+                    alpha,
+                },
+                two_sided,
+            ),
+            MaterialToml::Mirror {
+                reflectance,
+                two_sided,
+            } => (
+                Bsdf::Mirror {
+                    reflectance: v3(reflectance),
+                },
+                two_sided,
+            ),
+            MaterialToml::Facet {
+                reflectance,
+                sigma,
+                two_sided,
+            } => (
+                Bsdf::Facet {
+                    reflectance: v3(reflectance),
+                    sigma,
+                },
+                two_sided,
+            ),
+        };
+        materials.push(Material {
+            name: name.clone(),
+            bsdf,
+            two_sided,
+        });
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut meshes = Vec::new();
+    for (i, m) in file.mesh.iter().enumerate() {
+        let elem = format!("[[mesh]] #{}", i + 1);
+        let material = materials
+            .iter()
+            .position(|x| x.name == m.material)
+            .ok_or_else(|| {
+                SceneError::at_element(
+                    path,
+                    &elem,
+                    format!(
+                        "material '{}' is not defined: expected one of the [material.NAME] tables",
+                        m.material
+                    ),
+                )
+            })?;
+        let mut mesh = match (&m.file, &m.positions, &m.triangles) {
+            (Some(f), None, None) => {
+                let p = dir.join(f);
+                let text = source.read_text(&p)?;
+                crate::obj::parse_obj(&text, &p)?.merged(f)
+            }
+            (None, Some(pos), Some(tris)) => Mesh {
+                name: format!("inline mesh #{}", i + 1),
+                positions: pos.iter().copied().map(v3).collect(),
+                normals: m
+                    .normals
+                    .as_ref()
+                    .map(|n| n.iter().copied().map(v3).collect()),
+                triangles: tris.clone(),
+                material: 0,
+            },
+            _ => {
+                return Err(SceneError::at_element(
+                    path,
+                    &elem,
+                    "expected either `file` or both `positions` and `triangles`",
+                ))
+            }
+        };
+        mesh.material = material;
+        if m.face_normals {
+            mesh.normals = None;
+        }
+        if let Some(t) = &m.transform {
+            let mut b = TransformBuilder::default();
+            if let Some(s) = t.scale {
+                b.scale(v3(s));
+            }
+            if let Some(angle) = t.rotate_degrees {
+                if !b.rotate(v3(t.rotate_axis.unwrap_or([0.0, 1.0, 0.0])), angle) {
+                    return Err(SceneError::at_element(path, &elem, "rotate_axis is zero"));
+                }
+            }
+            if let Some(tr) = t.translate {
+                b.translate(v3(tr));
+            }
+            mesh.transform(&b.matrix);
+        }
+        if m.flip_normals {
+            mesh.flip();
+        }
+        meshes.push(mesh);
+    }
+    let mut lights = Vec::new();
+    for (i, l) in file.light.iter().enumerate() {
+        let radiance = match (l.radiance, l.power) {
+            (Some(r), None) => v3(r),
+            (None, Some(p)) => SphereLight::radiance_from_power(v3(p), l.radius),
+            _ => {
+                return Err(SceneError::at_element(
+                    path,
+                    format!("[[light]] #{}", i + 1),
+                    "expected exactly one of `radiance` and `power`",
+                ))
+            }
+        };
+        lights.push(SphereLight {
+            center: v3(l.center),
+            radius: l.radius,
+            radiance,
+        });
+    }
+    Ok(SceneDesc {
+        file: path.to_path_buf(),
+        meshes,
+        materials,
+        lights,
+        camera,
+        hints: RenderHints {
+            spp: file.render.spp,
+            max_bounces: file.render.max_bounces,
+        },
+        warnings: Vec::new(),
+    })
+}
