@@ -65,13 +65,17 @@ fn light_pdf(s: &TracerScene, i: usize, x: DVec3) -> f64 {
 }
 
 /// BSDF sampling result: direction, weight `f cos / pdf`, density (0 for a Dirac delta).
-struct BsdfSample {
-    wi: DVec3,
-    weight: Rgb,
-    pdf: f64,
+pub struct BsdfSample {
+    /// Sampled incident direction (towards the light).
+    pub wi: DVec3,
+    /// `f cos θi / pdf`.
+    pub weight: Rgb,
+    /// Solid-angle density; 0 for a Dirac delta.
+    pub pdf: f64,
 }
 
-fn sample_bsdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, rng: &mut Pcg32) -> Option<BsdfSample> {
+/// Samples an incident direction for `bsdf` seen from `wo` about unit normal `ns`.
+pub fn sample_bsdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, rng: &mut Pcg32) -> Option<BsdfSample> {
     let (u, v) = (rng.next_f64(), rng.next_f64());
     let wi = match *bsdf {
         Bsdf::Mirror { reflectance } => {
@@ -97,7 +101,8 @@ fn sample_bsdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, rng: &mut Pcg32) -> Option<Bsd
     Some(BsdfSample { wi, weight, pdf })
 }
 
-fn bsdf_pdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, wi: DVec3) -> f64 {
+/// The solid-angle density of [`sample_bsdf`] choosing `wi`.
+pub fn bsdf_pdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, wi: DVec3) -> f64 {
     let c = ns.dot(wi);
     if c <= 0.0 {
         return 0.0;

@@ -79,7 +79,7 @@ fn resolve(index: &str, count: usize, what: &str) -> Result<usize, String> {
     };
     if r < 0 || r >= n {
         return Err(format!(
-            "{what} index {i} is out of range: {count} {what}s defined so far"
+            "{what} index {i} is out of range: {count} defined so far"
         ));
     }
     Ok(r as usize)

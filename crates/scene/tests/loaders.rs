@@ -1,0 +1,269 @@
+//! Every loader: the example scenes load with the right content, and each kind of broken
+//! input gives its own error naming the file, the line or element, and what was expected.
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+use scene::{load_scene, Bsdf, SceneError};
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(p)
+}
+
+/// A scratch folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bt-loaders-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn error_of(path: &Path) -> SceneError {
+    match load_scene(path) {
+        Ok(_) => panic!("{} loaded, expected an error", path.display()),
+        Err(e) => e,
+    }
+}
+
+/// Asserts the message names the file and contains every fragment.
+fn assert_error(e: &SceneError, file: &str, fragments: &[&str]) {
+    let msg = e.to_string();
+    assert!(msg.contains(file), "'{msg}' does not name {file}");
+    for f in fragments {
+        assert!(msg.contains(f), "'{msg}' does not say '{f}'");
+    }
+}
+
+#[test]
+fn public_cornell_scene_loads_with_its_published_geometry() {
+    let d = load_scene(&repo("scenes/cornell/scene.xml")).unwrap();
+    assert_eq!(d.triangle_count(), 30);
+    assert_eq!(d.lights.len(), 1);
+    assert_eq!(d.lights[0].center, DVec3::new(278.0, 468.8, 279.6));
+    assert_eq!(d.lights[0].radius, 40.0);
+    assert_eq!(d.lights[0].radiance, DVec3::new(130.0, 120.0, 100.0));
+    assert!((d.camera.fov_x_deg - 39.3076).abs() < 1e-9);
+    assert_eq!((d.camera.width, d.camera.height), (256, 256));
+    assert_eq!(d.hints.max_bounces, Some(1));
+    assert_eq!(d.hints.spp, Some(16));
+    // Mitsuba's image right is direction × up: -x for a camera looking along +z.
+    assert!((d.camera.right - DVec3::new(-1.0, 0.0, 0.0)).length() < 1e-12);
+    assert!(matches!(d.materials[d.meshes[1].material].bsdf, Bsdf::Diffuse { reflectance } if reflectance == DVec3::new(0.63, 0.065, 0.05)));
+    // face_normals = true: no vertex normals.
+    assert!(d.meshes.iter().all(|m| m.normals.is_none()));
+}
+
+#[test]
+fn default_scene_is_the_box_in_box_and_matches_its_toml_version() {
+    let xml = scene::default_scene::load().unwrap();
+    let toml = load_scene(&repo("scenes/examples/box.toml")).unwrap();
+    assert_eq!(xml.triangle_count(), 22);
+    assert_eq!(xml.triangle_count(), toml.triangle_count());
+    assert_eq!(xml.lights, toml.lights);
+    assert!((xml.camera.forward - toml.camera.forward).length() < 1e-12);
+    assert!((xml.camera.right - toml.camera.right).length() < 1e-12);
+    let positions = |d: &scene::SceneDesc| d.meshes.iter().flat_map(|m| m.positions.clone()).collect::<Vec<_>>();
+    assert_eq!(positions(&xml), positions(&toml));
+}
+
+#[test]
+fn obj_scene_gets_materials_a_camera_and_a_light() {
+    let dir = scratch("objscene");
+    write(&dir, "m.mtl", "newmtl red\nKd 0.8 0.1 0.1\nnewmtl shiny\nKd 0 0 0\nKs 1 1 1\nNs 198\nnewmtl glass_mirror\nKd 1 1 1\n");
+    let p = write(
+        &dir,
+        "m.obj",
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nusemtl red\nf 1//1 2//1 3//1 4//1\nusemtl shiny\nf -4 -2 -1\nusemtl glass_mirror\nf 1 2 3\n",
+    );
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.triangle_count(), 4);
+    assert_eq!(d.materials.len(), 3);
+    assert!(matches!(d.materials[0].bsdf, Bsdf::Diffuse { .. }));
+    assert!(matches!(d.materials[1].bsdf, Bsdf::Beckmann { alpha, .. } if (alpha - 0.1).abs() < 1e-12));
+    assert!(matches!(d.materials[2].bsdf, Bsdf::Mirror { .. }));
+    assert!(d.meshes[0].normals.is_some());
+    assert_eq!(d.lights.len(), 1);
+    // The camera sees the centre of the bounds.
+    let (u, v) = d.camera.project(DVec3::new(0.5, 0.5, 0.0)).unwrap();
+    assert!((u - 256.0).abs() < 1e-6 && (v - 256.0).abs() < 1e-6);
+}
+
+#[test]
+fn mitsuba_transforms_shapes_and_refs() {
+    let dir = scratch("mitsuba-shapes");
+    let ply = b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n";
+    std::fs::write(dir.join("q.ply"), ply).unwrap();
+    let p = write(
+        &dir,
+        "s.xml",
+        r#"<scene version="3.0.0">
+  <default name="w" value="64"/>
+  <bsdf type="roughconductor" id="metal"><string name="material" value="none"/><float name="alpha" value="0.2"/></bsdf>
+  <bsdf type="twosided" id="two"><bsdf type="diffuse"><rgb name="reflectance" value="0.3"/></bsdf></bsdf>
+  <sensor type="perspective"><float name="fov" value="45"/><string name="fov_axis" value="y"/>
+    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="$w"/><integer name="height" value="32"/><rfilter type="box"/></film>
+  </sensor>
+  <shape type="rectangle"><transform name="to_world"><scale value="2"/><rotate x="1" angle="90"/><translate y="-1"/></transform><ref id="metal"/></shape>
+  <shape type="cube"><ref id="two"/></shape>
+  <shape type="ply"><string name="filename" value="q.ply"/><bsdf type="conductor"><string name="material" value="none"/></bsdf></shape>
+  <shape type="sphere"><point name="center" x="0" y="3" z="0"/><float name="radius" value="0.5"/>
+    <emitter type="area"><rgb name="radiance" value="1, 2, 3"/></emitter></shape>
+</scene>"#,
+    );
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.camera.width, 64);
+    // fov_axis y: tan(fx/2) = tan(22.5°) · 64/32.
+    assert!((d.camera.tan_half_x() - 22.5f64.to_radians().tan() * 2.0).abs() < 1e-12);
+    // Rectangle scaled by 2, rotated 90° about x (z=0 plane becomes y=0), moved down by one.
+    let r = &d.meshes[0];
+    assert!(r.positions.iter().all(|p| (p.y + 1.0).abs() < 1e-12 && p.x.abs() == 2.0));
+    assert!(matches!(d.materials[r.material].bsdf, Bsdf::Beckmann { alpha, .. } if alpha == 0.2));
+    assert!(d.materials[d.meshes[1].material].two_sided);
+    assert_eq!(d.meshes[1].triangles.len(), 12);
+    assert_eq!(d.meshes[2].triangles.len(), 2);
+    assert!(matches!(d.materials[d.meshes[2].material].bsdf, Bsdf::Mirror { .. }));
+    assert_eq!(d.lights[0].radiance, DVec3::new(1.0, 2.0, 3.0));
+    // The cube faces outward: every triangle's normal points away from the centre.
+    let c = &d.meshes[1];
+    for t in 0..c.triangles.len() {
+        let [a, b, e] = c.corners(t);
+        assert!((b - a).cross(e - a).dot(a + b + e) > 0.0);
+    }
+}
+
+#[test]
+fn icosphere_faces_outward() {
+    let s = scene::shapes::icosphere("s", 2);
+    assert_eq!(s.triangles.len(), 320);
+    for t in 0..s.triangles.len() {
+        let [a, b, c] = s.corners(t);
+        assert!((b - a).cross(c - a).dot(a + b + c) > 0.0);
+    }
+}
+
+#[test]
+fn degenerate_triangles_are_dropped_with_a_warning() {
+    let dir = scratch("degenerate");
+    let p = write(&dir, "d.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n");
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.triangle_count(), 1);
+    assert!(d.warnings.iter().any(|w| w.contains("dropped 1 degenerate")));
+}
+
+const SENSOR: &str = r#"<sensor type="perspective"><float name="fov" value="45"/><film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/><rfilter type="box"/></film></sensor>"#;
+
+fn xml_error(name: &str, body: &str) -> SceneError {
+    let dir = scratch(name);
+    let p = write(&dir, "scene.xml", &format!("<scene version=\"3.0.0\">\n{SENSOR}\n{body}\n</scene>\n"));
+    error_of(&p)
+}
+
+#[test]
+fn broken_xml_is_reported_with_its_line() {
+    let e = xml_error("malformed", "<shape type=\"obj\">\n<string name=\"filename\" value=\"x.obj\">\n</shape>");
+    assert_error(&e, "scene.xml", &["not well-formed XML"]);
+    assert!(matches!(e.location, scene::Location::LineCol(5, _)), "{e}");
+}
+
+#[test]
+fn unsupported_plugins_are_named() {
+    assert_error(&xml_error("shape", "<shape type=\"disk\"/>"), "scene.xml:3", &["shape type 'disk' is not supported", "expected obj"]);
+    assert_error(&xml_error("bsdf", "<shape type=\"cube\"><bsdf type=\"dielectric\"/></shape>"), "scene.xml:3", &["bsdf type 'dielectric' is not supported"]);
+    assert_error(&xml_error("emitter", "<emitter type=\"constant\"/>"), "scene.xml:3", &["emitter type 'constant' is not supported"]);
+    assert_error(&xml_error("mesh-emitter", "<shape type=\"cube\"><emitter type=\"area\"/></shape>"), "scene.xml:3", &["area emitter on a 'cube'"]);
+    assert_error(&xml_error("texture", "<texture type=\"bitmap\"/>"), "scene.xml:3", &["<texture> is not supported"]);
+}
+
+#[test]
+fn missing_references_and_parameters_are_named() {
+    assert_error(&xml_error("ref", "<shape type=\"cube\"><ref id=\"nope\"/></shape>"), "scene.xml:3", &["no bsdf with id 'nope'"]);
+    assert_error(&xml_error("param", "<shape type=\"sphere\"><float name=\"radius\" value=\"$r\"/></shape>"), "scene.xml:3", &["'$r' has no value"]);
+    assert_error(&xml_error("file", "<shape type=\"obj\"><string name=\"filename\" value=\"missing.obj\"/></shape>"), "missing.obj", &["cannot open"]);
+}
+
+#[test]
+fn bad_values_say_what_was_expected() {
+    assert_error(
+        &xml_error("rgb", "<shape type=\"cube\"><bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"0.1, x, 0.3\"/></bsdf></shape>"),
+        "scene.xml:3",
+        &["expected <rgb value=\"r, g, b\"/>"],
+    );
+    assert_error(&xml_error("angle", "<shape type=\"cube\"><transform name=\"to_world\"><rotate x=\"1\" angle=\"ninety\"/></transform></shape>"), "scene.xml:3", &["'ninety' is not a finite number"]);
+    assert_error(&xml_error("radius", "<shape type=\"sphere\"><float name=\"radius\" value=\"0\"/><emitter type=\"area\"/></shape>"), "scene.xml", &["light #1", "expected a positive radius"]);
+}
+
+#[test]
+fn broken_obj_files_name_the_line() {
+    let dir = scratch("obj");
+    let e = error_of(&write(&dir, "a.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\n"));
+    assert_error(&e, "a.obj:3", &["vertex index 3 is out of range", "2 defined so far"]);
+    let e = error_of(&write(&dir, "b.obj", "v 0 0 0\nv 1 zero 0\n"));
+    assert_error(&e, "b.obj:2", &["'zero' is not a number"]);
+    let e = error_of(&write(&dir, "c.obj", "v 0 0 0\nv nan 0 0\n"));
+    assert_error(&e, "c.obj:2", &["not a finite number"]);
+    let e = error_of(&write(&dir, "d.obj", "v 0 0 0\nbogus 1\n"));
+    assert_error(&e, "d.obj:2", &["unknown OBJ statement 'bogus'"]);
+    let e = error_of(&write(&dir, "e.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n"));
+    assert_error(&e, "e.obj:3", &["expected at least 3"]);
+    let e = error_of(&write(&dir, "f.obj", "v 0 0 0\n"));
+    assert_error(&e, "f.obj", &["no faces"]);
+}
+
+#[test]
+fn broken_toml_files_name_the_line_or_element() {
+    let dir = scratch("toml");
+    let cam = "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\nwidth = 8\nheight = 8\n";
+    let e = error_of(&write(&dir, "a.toml", &format!("{cam}colour = 3\n")));
+    assert_error(&e, "a.toml:7", &["unknown field `colour`"]);
+    let e = error_of(&write(&dir, "b.toml", &format!("{cam}[[mesh]]\npositions = [[0,0,0],[1,0,0],[0,1,0]]\ntriangles = [[0,1,2]]\nmaterial = \"nope\"\n")));
+    assert_error(&e, "b.toml", &["[[mesh]] #1", "material 'nope' is not defined"]);
+    let e = error_of(&write(&dir, "c.toml", &format!("{cam}[material.m]\ntype = \"diffuse\"\nreflectance = [1,1,1]\n[[mesh]]\npositions = [[0,0,0],[1,0,0],[0,1,0]]\ntriangles = [[0,1,7]]\nmaterial = \"m\"\n")));
+    assert_error(&e, "c.toml", &["triangle 1 uses vertex index 7"]);
+    let e = error_of(&write(&dir, "d.toml", &cam.replace("width = 8", "width = 0")));
+    assert_error(&e, "d.toml", &["camera", "expected width and height of at least 1"]);
+    let e = error_of(&write(&dir, "e.toml", &format!("{cam}[material.m]\ntype = \"glass\"\n")));
+    assert_error(&e, "e.toml:8", &["glass"]);
+    let e = error_of(&write(&dir, "f.toml", &format!("{cam}[[light]]\ncenter = [0,0,0]\nradius = 1\n")));
+    assert_error(&e, "f.toml", &["[[light]] #1", "exactly one of `radiance` and `power`"]);
+    let e = error_of(&write(&dir, "g.toml", &format!("{cam}[[light]]\ncenter = [0,0,0]\nradius = -1\nradiance = [1,1,1]\n")));
+    assert_error(&e, "g.toml", &["light #1", "positive radius"]);
+}
+
+#[test]
+fn files_that_are_not_scenes_fail_fast() {
+    let dir = scratch("notfiles");
+    assert_error(&error_of(&dir), "notfiles", &["unknown scene format"]);
+    let d2 = dir.join("folder.obj");
+    std::fs::create_dir_all(&d2).unwrap();
+    assert_error(&error_of(&d2), "folder.obj", &["is a directory"]);
+    assert_error(&error_of(Path::new("/nonexistent/x.xml")), "x.xml", &["cannot open"]);
+    let e = scene::source::Source::Disk.read_bytes(Path::new("/dev/zero")).unwrap_err();
+    assert!(e.to_string().contains("not a regular file"), "{e}");
+}
+
+#[test]
+fn broken_ply_files_are_reported() {
+    let dir = scratch("ply");
+    let err = |bytes: &[u8]| scene::ply::parse_ply(bytes, &dir.join("m.ply"), "m").unwrap_err().to_string();
+    assert!(err(b"plx\nend_header\n").contains("expected 'ply'"));
+    let header = b"ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+    let mut truncated = header.to_vec();
+    truncated.extend([0u8; 12]);
+    assert!(err(&truncated).contains("truncated"));
+    let ascii = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -2\n";
+    assert!(err(ascii).contains("vertex index -2"));
+}
+
+#[test]
+fn power_is_converted_to_radiance() {
+    let l = scene::SphereLight { center: DVec3::ZERO, radius: 0.5, radiance: scene::SphereLight::radiance_from_power(DVec3::splat(100.0), 0.5) };
+    assert!((l.power().x - 100.0).abs() < 1e-9);
+    // L = Φ / (4π² r²).
+    assert!((l.radiance.x - 100.0 / (4.0 * std::f64::consts::PI.powi(2) * 0.25)).abs() < 1e-12);
+}
