@@ -8,6 +8,8 @@
 //! * OpenEXR: linear 32-bit float RGB, for comparisons and compositing;
 //! * PFM: linear 32-bit float RGB, the simplest format other tools read.
 
+#![warn(missing_docs)]
+
 pub mod output;
 
 pub use output::{write_image, OutputFormat, ToneMap, WriteError};

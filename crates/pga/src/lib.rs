@@ -26,6 +26,8 @@
 //! The operators mirror the algebra as `klein` does: `a | b` is the join (`∨`), `a ^ b` the meet
 //! (`∧`). Arithmetic is plain `f64`; only signs are made exact.
 
+#![warn(missing_docs)]
+
 pub mod join;
 pub mod line;
 pub mod meet;

@@ -15,6 +15,8 @@
 //! depends on the seed only, never on the number of threads. A box filter: every sample
 //! weighs the same, and samples never leave their pixel.
 
+#![warn(missing_docs)]
+
 pub mod bvh;
 pub mod integrator;
 pub mod rng;

@@ -22,6 +22,8 @@
 //! Every loader error is a [`SceneError`] naming the file, the line or element, and what was
 //! expected; no input makes a loader panic.
 
+#![warn(missing_docs)]
+
 pub mod camera;
 pub mod default_scene;
 pub mod desc;

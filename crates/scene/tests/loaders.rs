@@ -53,7 +53,9 @@ fn public_cornell_scene_loads_with_its_published_geometry() {
     assert_eq!(d.hints.spp, Some(16));
     // Mitsuba's image right is direction × up: -x for a camera looking along +z.
     assert!((d.camera.right - DVec3::new(-1.0, 0.0, 0.0)).length() < 1e-12);
-    assert!(matches!(d.materials[d.meshes[1].material].bsdf, Bsdf::Diffuse { reflectance } if reflectance == DVec3::new(0.63, 0.065, 0.05)));
+    assert!(
+        matches!(d.materials[d.meshes[1].material].bsdf, Bsdf::Diffuse { reflectance } if reflectance == DVec3::new(0.63, 0.065, 0.05))
+    );
     // face_normals = true: no vertex normals.
     assert!(d.meshes.iter().all(|m| m.normals.is_none()));
 }
@@ -67,7 +69,12 @@ fn default_scene_is_the_box_in_box_and_matches_its_toml_version() {
     assert_eq!(xml.lights, toml.lights);
     assert!((xml.camera.forward - toml.camera.forward).length() < 1e-12);
     assert!((xml.camera.right - toml.camera.right).length() < 1e-12);
-    let positions = |d: &scene::SceneDesc| d.meshes.iter().flat_map(|m| m.positions.clone()).collect::<Vec<_>>();
+    let positions = |d: &scene::SceneDesc| {
+        d.meshes
+            .iter()
+            .flat_map(|m| m.positions.clone())
+            .collect::<Vec<_>>()
+    };
     assert_eq!(positions(&xml), positions(&toml));
 }
 
@@ -84,7 +91,9 @@ fn obj_scene_gets_materials_a_camera_and_a_light() {
     assert_eq!(d.triangle_count(), 4);
     assert_eq!(d.materials.len(), 3);
     assert!(matches!(d.materials[0].bsdf, Bsdf::Diffuse { .. }));
-    assert!(matches!(d.materials[1].bsdf, Bsdf::Beckmann { alpha, .. } if (alpha - 0.1).abs() < 1e-12));
+    assert!(
+        matches!(d.materials[1].bsdf, Bsdf::Beckmann { alpha, .. } if (alpha - 0.1).abs() < 1e-12)
+    );
     assert!(matches!(d.materials[2].bsdf, Bsdf::Mirror { .. }));
     assert!(d.meshes[0].normals.is_some());
     assert_eq!(d.lights.len(), 1);
@@ -122,12 +131,18 @@ fn mitsuba_transforms_shapes_and_refs() {
     assert!((d.camera.tan_half_x() - 22.5f64.to_radians().tan() * 2.0).abs() < 1e-12);
     // Rectangle scaled by 2, rotated 90° about x (z=0 plane becomes y=0), moved down by one.
     let r = &d.meshes[0];
-    assert!(r.positions.iter().all(|p| (p.y + 1.0).abs() < 1e-12 && p.x.abs() == 2.0));
+    assert!(r
+        .positions
+        .iter()
+        .all(|p| (p.y + 1.0).abs() < 1e-12 && p.x.abs() == 2.0));
     assert!(matches!(d.materials[r.material].bsdf, Bsdf::Beckmann { alpha, .. } if alpha == 0.2));
     assert!(d.materials[d.meshes[1].material].two_sided);
     assert_eq!(d.meshes[1].triangles.len(), 12);
     assert_eq!(d.meshes[2].triangles.len(), 2);
-    assert!(matches!(d.materials[d.meshes[2].material].bsdf, Bsdf::Mirror { .. }));
+    assert!(matches!(
+        d.materials[d.meshes[2].material].bsdf,
+        Bsdf::Mirror { .. }
+    ));
     assert_eq!(d.lights[0].radiance, DVec3::new(1.0, 2.0, 3.0));
     // The cube faces outward: every triangle's normal points away from the centre.
     let c = &d.meshes[1];
@@ -150,41 +165,99 @@ fn icosphere_faces_outward() {
 #[test]
 fn degenerate_triangles_are_dropped_with_a_warning() {
     let dir = scratch("degenerate");
-    let p = write(&dir, "d.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n");
+    let p = write(
+        &dir,
+        "d.obj",
+        "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n",
+    );
     let d = load_scene(&p).unwrap();
     assert_eq!(d.triangle_count(), 1);
-    assert!(d.warnings.iter().any(|w| w.contains("dropped 1 degenerate")));
+    assert!(d
+        .warnings
+        .iter()
+        .any(|w| w.contains("dropped 1 degenerate")));
 }
 
 const SENSOR: &str = r#"<sensor type="perspective"><float name="fov" value="45"/><film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/><rfilter type="box"/></film></sensor>"#;
 
 fn xml_error(name: &str, body: &str) -> SceneError {
     let dir = scratch(name);
-    let p = write(&dir, "scene.xml", &format!("<scene version=\"3.0.0\">\n{SENSOR}\n{body}\n</scene>\n"));
+    let p = write(
+        &dir,
+        "scene.xml",
+        &format!("<scene version=\"3.0.0\">\n{SENSOR}\n{body}\n</scene>\n"),
+    );
     error_of(&p)
 }
 
 #[test]
 fn broken_xml_is_reported_with_its_line() {
-    let e = xml_error("malformed", "<shape type=\"obj\">\n<string name=\"filename\" value=\"x.obj\">\n</shape>");
+    let e = xml_error(
+        "malformed",
+        "<shape type=\"obj\">\n<string name=\"filename\" value=\"x.obj\">\n</shape>",
+    );
     assert_error(&e, "scene.xml", &["not well-formed XML"]);
     assert!(matches!(e.location, scene::Location::LineCol(5, _)), "{e}");
 }
 
 #[test]
 fn unsupported_plugins_are_named() {
-    assert_error(&xml_error("shape", "<shape type=\"disk\"/>"), "scene.xml:3", &["shape type 'disk' is not supported", "expected obj"]);
-    assert_error(&xml_error("bsdf", "<shape type=\"cube\"><bsdf type=\"dielectric\"/></shape>"), "scene.xml:3", &["bsdf type 'dielectric' is not supported"]);
-    assert_error(&xml_error("emitter", "<emitter type=\"constant\"/>"), "scene.xml:3", &["emitter type 'constant' is not supported"]);
-    assert_error(&xml_error("mesh-emitter", "<shape type=\"cube\"><emitter type=\"area\"/></shape>"), "scene.xml:3", &["area emitter on a 'cube'"]);
-    assert_error(&xml_error("texture", "<texture type=\"bitmap\"/>"), "scene.xml:3", &["<texture> is not supported"]);
+    assert_error(
+        &xml_error("shape", "<shape type=\"disk\"/>"),
+        "scene.xml:3",
+        &["shape type 'disk' is not supported", "expected obj"],
+    );
+    assert_error(
+        &xml_error(
+            "bsdf",
+            "<shape type=\"cube\"><bsdf type=\"dielectric\"/></shape>",
+        ),
+        "scene.xml:3",
+        &["bsdf type 'dielectric' is not supported"],
+    );
+    assert_error(
+        &xml_error("emitter", "<emitter type=\"constant\"/>"),
+        "scene.xml:3",
+        &["emitter type 'constant' is not supported"],
+    );
+    assert_error(
+        &xml_error(
+            "mesh-emitter",
+            "<shape type=\"cube\"><emitter type=\"area\"/></shape>",
+        ),
+        "scene.xml:3",
+        &["area emitter on a 'cube'"],
+    );
+    assert_error(
+        &xml_error("texture", "<texture type=\"bitmap\"/>"),
+        "scene.xml:3",
+        &["<texture> is not supported"],
+    );
 }
 
 #[test]
 fn missing_references_and_parameters_are_named() {
-    assert_error(&xml_error("ref", "<shape type=\"cube\"><ref id=\"nope\"/></shape>"), "scene.xml:3", &["no bsdf with id 'nope'"]);
-    assert_error(&xml_error("param", "<shape type=\"sphere\"><float name=\"radius\" value=\"$r\"/></shape>"), "scene.xml:3", &["'$r' has no value"]);
-    assert_error(&xml_error("file", "<shape type=\"obj\"><string name=\"filename\" value=\"missing.obj\"/></shape>"), "missing.obj", &["cannot open"]);
+    assert_error(
+        &xml_error("ref", "<shape type=\"cube\"><ref id=\"nope\"/></shape>"),
+        "scene.xml:3",
+        &["no bsdf with id 'nope'"],
+    );
+    assert_error(
+        &xml_error(
+            "param",
+            "<shape type=\"sphere\"><float name=\"radius\" value=\"$r\"/></shape>",
+        ),
+        "scene.xml:3",
+        &["'$r' has no value"],
+    );
+    assert_error(
+        &xml_error(
+            "file",
+            "<shape type=\"obj\"><string name=\"filename\" value=\"missing.obj\"/></shape>",
+        ),
+        "missing.obj",
+        &["cannot open"],
+    );
 }
 
 #[test]
@@ -202,7 +275,11 @@ fn bad_values_say_what_was_expected() {
 fn broken_obj_files_name_the_line() {
     let dir = scratch("obj");
     let e = error_of(&write(&dir, "a.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\n"));
-    assert_error(&e, "a.obj:3", &["vertex index 3 is out of range", "2 defined so far"]);
+    assert_error(
+        &e,
+        "a.obj:3",
+        &["vertex index 3 is out of range", "2 defined so far"],
+    );
     let e = error_of(&write(&dir, "b.obj", "v 0 0 0\nv 1 zero 0\n"));
     assert_error(&e, "b.obj:2", &["'zero' is not a number"]);
     let e = error_of(&write(&dir, "c.obj", "v 0 0 0\nv nan 0 0\n"));
@@ -218,20 +295,49 @@ fn broken_obj_files_name_the_line() {
 #[test]
 fn broken_toml_files_name_the_line_or_element() {
     let dir = scratch("toml");
-    let cam = "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\nwidth = 8\nheight = 8\n";
+    let cam =
+        "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\nwidth = 8\nheight = 8\n";
     let e = error_of(&write(&dir, "a.toml", &format!("{cam}colour = 3\n")));
     assert_error(&e, "a.toml:7", &["unknown field `colour`"]);
     let e = error_of(&write(&dir, "b.toml", &format!("{cam}[[mesh]]\npositions = [[0,0,0],[1,0,0],[0,1,0]]\ntriangles = [[0,1,2]]\nmaterial = \"nope\"\n")));
-    assert_error(&e, "b.toml", &["[[mesh]] #1", "material 'nope' is not defined"]);
+    assert_error(
+        &e,
+        "b.toml",
+        &["[[mesh]] #1", "material 'nope' is not defined"],
+    );
     let e = error_of(&write(&dir, "c.toml", &format!("{cam}[material.m]\ntype = \"diffuse\"\nreflectance = [1,1,1]\n[[mesh]]\npositions = [[0,0,0],[1,0,0],[0,1,0]]\ntriangles = [[0,1,7]]\nmaterial = \"m\"\n")));
     assert_error(&e, "c.toml", &["triangle 1 uses vertex index 7"]);
-    let e = error_of(&write(&dir, "d.toml", &cam.replace("width = 8", "width = 0")));
-    assert_error(&e, "d.toml", &["camera", "expected width and height of at least 1"]);
-    let e = error_of(&write(&dir, "e.toml", &format!("{cam}[material.m]\ntype = \"glass\"\n")));
+    let e = error_of(&write(
+        &dir,
+        "d.toml",
+        &cam.replace("width = 8", "width = 0"),
+    ));
+    assert_error(
+        &e,
+        "d.toml",
+        &["camera", "expected width and height of at least 1"],
+    );
+    let e = error_of(&write(
+        &dir,
+        "e.toml",
+        &format!("{cam}[material.m]\ntype = \"glass\"\n"),
+    ));
     assert_error(&e, "e.toml:8", &["glass"]);
-    let e = error_of(&write(&dir, "f.toml", &format!("{cam}[[light]]\ncenter = [0,0,0]\nradius = 1\n")));
-    assert_error(&e, "f.toml", &["[[light]] #1", "exactly one of `radiance` and `power`"]);
-    let e = error_of(&write(&dir, "g.toml", &format!("{cam}[[light]]\ncenter = [0,0,0]\nradius = -1\nradiance = [1,1,1]\n")));
+    let e = error_of(&write(
+        &dir,
+        "f.toml",
+        &format!("{cam}[[light]]\ncenter = [0,0,0]\nradius = 1\n"),
+    ));
+    assert_error(
+        &e,
+        "f.toml",
+        &["[[light]] #1", "exactly one of `radiance` and `power`"],
+    );
+    let e = error_of(&write(
+        &dir,
+        "g.toml",
+        &format!("{cam}[[light]]\ncenter = [0,0,0]\nradius = -1\nradiance = [1,1,1]\n"),
+    ));
     assert_error(&e, "g.toml", &["light #1", "positive radius"]);
 }
 
@@ -242,15 +348,25 @@ fn files_that_are_not_scenes_fail_fast() {
     let d2 = dir.join("folder.obj");
     std::fs::create_dir_all(&d2).unwrap();
     assert_error(&error_of(&d2), "folder.obj", &["is a directory"]);
-    assert_error(&error_of(Path::new("/nonexistent/x.xml")), "x.xml", &["cannot open"]);
-    let e = scene::source::Source::Disk.read_bytes(Path::new("/dev/zero")).unwrap_err();
+    assert_error(
+        &error_of(Path::new("/nonexistent/x.xml")),
+        "x.xml",
+        &["cannot open"],
+    );
+    let e = scene::source::Source::Disk
+        .read_bytes(Path::new("/dev/zero"))
+        .unwrap_err();
     assert!(e.to_string().contains("not a regular file"), "{e}");
 }
 
 #[test]
 fn broken_ply_files_are_reported() {
     let dir = scratch("ply");
-    let err = |bytes: &[u8]| scene::ply::parse_ply(bytes, &dir.join("m.ply"), "m").unwrap_err().to_string();
+    let err = |bytes: &[u8]| {
+        scene::ply::parse_ply(bytes, &dir.join("m.ply"), "m")
+            .unwrap_err()
+            .to_string()
+    };
     assert!(err(b"plx\nend_header\n").contains("expected 'ply'"));
     let header = b"ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
     let mut truncated = header.to_vec();
@@ -262,8 +378,35 @@ fn broken_ply_files_are_reported() {
 
 #[test]
 fn power_is_converted_to_radiance() {
-    let l = scene::SphereLight { center: DVec3::ZERO, radius: 0.5, radiance: scene::SphereLight::radiance_from_power(DVec3::splat(100.0), 0.5) };
+    let l = scene::SphereLight {
+        center: DVec3::ZERO,
+        radius: 0.5,
+        radiance: scene::SphereLight::radiance_from_power(DVec3::splat(100.0), 0.5),
+    };
     assert!((l.power().x - 100.0).abs() < 1e-9);
     // L = Φ / (4π² r²).
     assert!((l.radiance.x - 100.0 / (4.0 * std::f64::consts::PI.powi(2) * 0.25)).abs() < 1e-12);
+}
+
+#[test]
+fn the_documented_example_loads() {
+    let doc = std::fs::read_to_string(repo("docs/scene-format.md")).unwrap();
+    let start = doc.find("```toml\n").unwrap() + "```toml\n".len();
+    let end = start + doc[start..].find("```").unwrap();
+    let path = repo("docs/example.toml");
+    let mut d =
+        scene::toml_format::parse(&doc[start..end], &path, &scene::source::Source::Disk).unwrap();
+    d.validate().unwrap();
+    assert_eq!(d.materials.len(), 4);
+    assert_eq!(d.meshes.len(), 2);
+    assert_eq!(d.lights.len(), 2);
+    assert!(d
+        .materials
+        .iter()
+        .any(|m| matches!(m.bsdf, Bsdf::Facet { sigma, .. } if sigma == 0.2)));
+    // The inline quad was rotated by 30° about y and lifted by 0.01.
+    assert!(d.meshes[1]
+        .positions
+        .iter()
+        .all(|p| (p.y - 0.01).abs() < 1e-12));
 }

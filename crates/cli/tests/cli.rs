@@ -1,0 +1,137 @@
+//! End-to-end tests of the `bundletrace` binary: what a user types, what they get back.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_bundletrace"))
+}
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(p)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("bt-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A user error: exit code 2, one message, no panic or backtrace.
+fn assert_user_error(o: &Output, fragments: &[&str]) {
+    let e = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "stderr: {e}");
+    assert!(
+        !e.contains("panicked") && !e.contains("RUST_BACKTRACE"),
+        "{e}"
+    );
+    for f in fragments {
+        assert!(e.contains(f), "'{e}' does not say '{f}'");
+    }
+}
+
+#[test]
+fn render_without_a_scene_writes_the_default_scene_as_png() {
+    let dir = scratch("default");
+    let out = dir.join("render.png");
+    let stats = dir.join("stats.json");
+    let o = bin()
+        .args(["render", "--spp", "4", "--width", "64", "-q", "-o"])
+        .arg(&out)
+        .arg("--stats")
+        .arg(&stats)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(&out).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (64, 64));
+    let first = *img.get_pixel(0, 0);
+    assert!(img.pixels().any(|p| *p != first), "all pixels are equal");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    assert_eq!(s["triangles"], 22);
+    assert_eq!(s["spp"], 4);
+}
+
+#[test]
+fn render_writes_every_requested_format() {
+    let dir = scratch("formats");
+    let o = bin()
+        .arg("render")
+        .arg(repo("scenes/cornell/scene.xml"))
+        .args(["--spp", "2", "--width", "32", "-q"])
+        .arg("-o")
+        .arg(dir.join("a.png"))
+        .arg("-o")
+        .arg(dir.join("a.exr"))
+        .arg("-o")
+        .arg(dir.join("a.pfm"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["a.png", "a.exr", "a.pfm"] {
+        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 100, "{f}");
+    }
+    let pfm = std::fs::read(dir.join("a.pfm")).unwrap();
+    assert!(pfm.starts_with(b"PF\n32 32\n-1.0\n"));
+}
+
+#[test]
+fn bundle_integrator_says_it_is_not_there_yet() {
+    let o = bin()
+        .args(["render", "--integrator", "bundle", "-o", "/tmp/never.png"])
+        .output()
+        .unwrap();
+    assert_user_error(&o, &["bundle integrator is not implemented yet"]);
+}
+
+#[test]
+fn bad_input_is_one_clear_message_with_exit_code_2() {
+    let dir = scratch("bad");
+    let broken = dir.join("broken.obj");
+    std::fs::write(&broken, "v 0 0 0\nf 1 2 3\n").unwrap();
+    assert_user_error(
+        &bin().arg("render").arg(&broken).output().unwrap(),
+        &["broken.obj:2", "out of range"],
+    );
+    assert_user_error(
+        &bin()
+            .args(["render", "/nonexistent/scene.xml"])
+            .output()
+            .unwrap(),
+        &["scene.xml", "cannot open"],
+    );
+    assert_user_error(
+        &bin().args(["render", "-o", "out.jpg"]).output().unwrap(),
+        &["out.jpg", "expected a file ending in .png"],
+    );
+    assert_user_error(
+        &bin().args(["render", "--spp", "0"]).output().unwrap(),
+        &["--spp 0"],
+    );
+    assert_user_error(
+        &bin().args(["render", "--width", "0"]).output().unwrap(),
+        &["--width/--height"],
+    );
+    assert_user_error(
+        &bin().args(["render", "--bogus"]).output().unwrap(),
+        &["--bogus"],
+    );
+}
+
+#[test]
+fn info_describes_a_scene() {
+    let o = bin()
+        .arg("info")
+        .arg(repo("scenes/cornell/scene.xml"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("triangles: 30"), "{s}");
+    assert!(s.contains("lights:    1"), "{s}");
+}
