@@ -109,6 +109,17 @@ fn parse_vec3(rest: &[&str], line: usize, file: &Path, what: &str) -> Result<DVe
     Ok(DVec3::from_array(v))
 }
 
+/// The statements of an OBJ or MTL text: (1-based line, keyword, arguments), comments and
+/// blank lines skipped.
+fn statements(text: &str) -> impl Iterator<Item = (usize, &str, Vec<&str>)> {
+    text.lines().enumerate().filter_map(|(ln, raw)| {
+        let content = raw.split('#').next().unwrap_or("").trim();
+        let mut tokens = content.split_whitespace();
+        let keyword = tokens.next()?;
+        Some((ln + 1, keyword, tokens.collect()))
+    })
+}
+
 /// Parses OBJ text; `file` names it in errors.
 pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
     let mut positions = Vec::new();
@@ -119,14 +130,7 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
     let mut current: Option<usize> = None;
     let mut current_name: Option<String> = None;
     let mut mtllibs = Vec::new();
-    for (ln, raw) in text.lines().enumerate() {
-        let line = ln + 1;
-        let content = raw.split('#').next().unwrap_or("").trim();
-        let mut tokens = content.split_whitespace();
-        let Some(keyword) = tokens.next() else {
-            continue;
-        };
-        let rest: Vec<&str> = tokens.collect();
+    for (line, keyword, rest) in statements(text) {
         match keyword {
             "v" => positions.push(parse_vec3(&rest, line, file, "vertex 'v'")?),
             "vn" => normals.push(parse_vec3(&rest, line, file, "normal 'vn'")?),
@@ -220,14 +224,7 @@ pub struct MtlMaterial {
 /// Parses MTL text into materials by name.
 pub fn parse_mtl(text: &str, file: &Path) -> Result<Vec<(String, MtlMaterial)>, SceneError> {
     let mut out: Vec<(String, MtlMaterial)> = Vec::new();
-    for (ln, raw) in text.lines().enumerate() {
-        let line = ln + 1;
-        let content = raw.split('#').next().unwrap_or("").trim();
-        let mut tokens = content.split_whitespace();
-        let Some(keyword) = tokens.next() else {
-            continue;
-        };
-        let rest: Vec<&str> = tokens.collect();
+    for (line, keyword, rest) in statements(text) {
         if keyword == "newmtl" {
             out.push((rest.join(" "), MtlMaterial::default()));
             continue;

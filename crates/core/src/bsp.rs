@@ -1,0 +1,529 @@
+//! The BSP tree that orders the scene front to back (thesis §4: "these trees divide the
+//! entire space into convex subspaces along the triangular faces ... This allows the
+//! triangles to be sorted front to back from any point of view. A small addition to a normal
+//! BSP tree is the ability to add light sources at the leaves of the tree.").
+//!
+//! * Splitting planes are the planes of the scene's triangles, chosen as the best of a few
+//!   candidates by splits and balance. Where no triangle plane balances a large node (a
+//!   convex room, a tessellated sphere: every triangle lies in front of every other), an
+//!   axis-aligned plane through the median centroid splits it instead, which keeps the
+//!   depth logarithmic; such a plane holds no triangles.
+//! * Which side a vertex is on is decided exactly ([`pga::predicates`]): a triangle plane
+//!   by `orient3d` of the triangle's own original vertices, an axis plane by an exact
+//!   comparison.
+//! * Fragments keep the index of their original triangle, so the bundle tracer can use the
+//!   original triangle's edge lines (`DESIGN.md`, "Watertightness").
+//! * Sphere lights sit in the leaves: they order among the triangles but split nothing.
+//! * Every node has the bounding box of its subtree, so a traversal can skip subtrees.
+
+use std::time::Instant;
+
+use glam::DVec3;
+use pga::predicates::orient3d;
+use pga::{Plane, Sign};
+
+use crate::polygon::split;
+
+/// An axis-aligned bounding box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    /// Minimum corner.
+    pub lo: DVec3,
+    /// Maximum corner.
+    pub hi: DVec3,
+}
+
+impl Aabb {
+    /// The empty box (grows from nothing).
+    pub const EMPTY: Aabb = Aabb {
+        lo: DVec3::splat(f64::INFINITY),
+        hi: DVec3::splat(f64::NEG_INFINITY),
+    };
+
+    /// Grows the box to hold `p`.
+    pub fn grow(&mut self, p: DVec3) {
+        self.lo = self.lo.min(p);
+        self.hi = self.hi.max(p);
+    }
+
+    /// Grows the box to hold `o`.
+    pub fn merge(&mut self, o: &Aabb) {
+        self.lo = self.lo.min(o.lo);
+        self.hi = self.hi.max(o.hi);
+    }
+}
+
+/// A convex piece of one scene triangle, lying in a single BSP node.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fragment {
+    /// Index of the original triangle (in the order the tree was built from).
+    pub triangle: u32,
+    /// The piece's vertices, in the original triangle's winding.
+    pub polygon: Vec<DVec3>,
+}
+
+/// A plane that splits a node.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SplitPlane {
+    /// The plane of a scene triangle, by its three original vertices (counter-clockwise seen
+    /// from the positive side).
+    Triangle {
+        /// The triangle's index.
+        triangle: u32,
+        /// Its original vertices.
+        verts: [DVec3; 3],
+    },
+    /// The plane `p[axis] = value`, positive above.
+    Axis {
+        /// 0, 1 or 2 for x, y, z.
+        axis: usize,
+        /// The coordinate.
+        value: f64,
+    },
+}
+
+impl SplitPlane {
+    /// The exact side of `p`.
+    #[must_use]
+    pub fn side(&self, p: DVec3) -> Sign {
+        match *self {
+            SplitPlane::Triangle {
+                verts: [a, b, c], ..
+            } => orient3d(a, b, c, p),
+            // Comparing two doubles is exact.
+            SplitPlane::Axis { axis, value } => match p[axis].partial_cmp(&value) {
+                Some(std::cmp::Ordering::Greater) => Sign::Positive,
+                Some(std::cmp::Ordering::Less) => Sign::Negative,
+                _ => Sign::Zero,
+            },
+        }
+    }
+
+    /// Which side fragment `f` of `triangles[f.triangle]` is on: `(any vertex in front, any
+    /// behind)`. A fragment whose original triangle lies in the plane is on it, `(false,
+    /// false)`, even though the vertices that splitting computed are not exactly coplanar.
+    #[must_use]
+    pub fn classify(&self, f: &Fragment, triangles: &[[DVec3; 3]]) -> (bool, bool) {
+        if let SplitPlane::Triangle { triangle, .. } = *self {
+            if triangle == f.triangle
+                || triangles[f.triangle as usize]
+                    .iter()
+                    .all(|&p| self.side(p) == Sign::Zero)
+            {
+                return (false, false);
+            }
+        }
+        let (mut pos, mut neg) = (false, false);
+        for &p in &f.polygon {
+            match self.side(p) {
+                Sign::Positive => pos = true,
+                Sign::Negative => neg = true,
+                Sign::Zero => {}
+            }
+        }
+        (pos, neg)
+    }
+
+    /// The plane as coefficients (for distances; not for decisions).
+    #[must_use]
+    pub fn plane(&self) -> Plane {
+        match *self {
+            SplitPlane::Triangle {
+                verts: [a, b, c], ..
+            } => Plane::from_points(a, b, c),
+            SplitPlane::Axis { axis, value } => {
+                let mut n = DVec3::ZERO;
+                n[axis] = 1.0;
+                Plane::from_point_normal(n * value, n)
+            }
+        }
+    }
+}
+
+/// A node of the tree.
+#[derive(Clone, Debug)]
+pub enum Node {
+    /// A split: fragments on its plane, and children on each side.
+    Split {
+        /// The splitting plane.
+        plane: SplitPlane,
+        /// Fragments lying in the plane (indices into [`Bsp::fragments`]).
+        on: Vec<u32>,
+        /// The subtree on the positive side.
+        front: Option<u32>,
+        /// The subtree on the negative side.
+        back: Option<u32>,
+        /// Bounds of everything below.
+        bounds: Aabb,
+    },
+    /// A leaf: the lights of a region that holds no triangles.
+    Leaf {
+        /// Light indices.
+        lights: Vec<u32>,
+        /// Bounds of the lights.
+        bounds: Aabb,
+    },
+}
+
+impl Node {
+    /// The bounds of the subtree.
+    #[must_use]
+    pub fn bounds(&self) -> &Aabb {
+        match self {
+            Node::Split { bounds, .. } | Node::Leaf { bounds, .. } => bounds,
+        }
+    }
+}
+
+/// Build statistics.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BspStats {
+    /// Nodes in the tree.
+    pub nodes: usize,
+    /// Input triangles.
+    pub triangles: usize,
+    /// Fragments after splitting.
+    pub fragments: usize,
+    /// Depth of the deepest node (the root is 1).
+    pub depth: usize,
+    /// Nodes split by an axis plane rather than a triangle's.
+    pub axis_splits: usize,
+    /// Seconds spent building.
+    pub build_seconds: f64,
+}
+
+/// What a front-to-back traversal meets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Item {
+    /// A fragment, by index into [`Bsp::fragments`].
+    Fragment(u32),
+    /// A light, by index.
+    Light(u32),
+}
+
+/// The tree.
+#[derive(Clone, Debug)]
+pub struct Bsp {
+    /// All nodes; the root is `root`.
+    pub nodes: Vec<Node>,
+    /// The root node, `None` for an empty scene.
+    pub root: Option<u32>,
+    /// All fragments.
+    pub fragments: Vec<Fragment>,
+    /// Build statistics.
+    pub stats: BspStats,
+}
+
+/// Candidate triangle planes scored per node.
+const CANDIDATES: usize = 8;
+/// Fragments sampled to score a candidate.
+const SCORE_SAMPLE: usize = 256;
+/// Nodes at least this large fall back to an axis split when no triangle plane balances.
+const AXIS_SPLIT_MIN: usize = 32;
+
+struct Work {
+    node: u32,
+    frags: Vec<Fragment>,
+    lights: Vec<u32>,
+    depth: usize,
+}
+
+impl Bsp {
+    /// Builds the tree over `triangles` (their original vertices) and sphere lights at
+    /// `lights` (their centres).
+    #[must_use]
+    pub fn build(triangles: &[[DVec3; 3]], lights: &[DVec3]) -> Self {
+        let start = Instant::now();
+        let mut bsp = Bsp {
+            nodes: Vec::new(),
+            root: None,
+            fragments: Vec::new(),
+            stats: BspStats::default(),
+        };
+        let frags: Vec<Fragment> = triangles
+            .iter()
+            .enumerate()
+            .map(|(i, t)| Fragment {
+                triangle: i as u32,
+                polygon: t.to_vec(),
+            })
+            .collect();
+        let light_ids: Vec<u32> = (0..lights.len() as u32).collect();
+        bsp.root = bsp.make_node(frags, light_ids, 1, triangles, lights, &mut Vec::new());
+        // Bounds bottom-up: children always have larger indices than their parents.
+        for i in (0..bsp.nodes.len()).rev() {
+            let mut b = Aabb::EMPTY;
+            match &bsp.nodes[i] {
+                Node::Split {
+                    on, front, back, ..
+                } => {
+                    for &f in on {
+                        for &p in &bsp.fragments[f as usize].polygon {
+                            b.grow(p);
+                        }
+                    }
+                    for c in [front, back].into_iter().flatten() {
+                        b.merge(bsp.nodes[*c as usize].bounds());
+                    }
+                }
+                Node::Leaf { lights: ls, .. } => {
+                    for &l in ls {
+                        b.grow(lights[l as usize]);
+                    }
+                }
+            }
+            match &mut bsp.nodes[i] {
+                Node::Split { bounds, .. } | Node::Leaf { bounds, .. } => *bounds = b,
+            }
+        }
+        bsp.stats.nodes = bsp.nodes.len();
+        bsp.stats.triangles = triangles.len();
+        bsp.stats.fragments = bsp.fragments.len();
+        bsp.stats.build_seconds = start.elapsed().as_secs_f64();
+        bsp
+    }
+
+    /// Allocates a node for `frags` and `lights` and builds its subtree (iteratively, so a
+    /// deep tree cannot overflow the stack).
+    fn make_node(
+        &mut self,
+        frags: Vec<Fragment>,
+        lights: Vec<u32>,
+        depth: usize,
+        triangles: &[[DVec3; 3]],
+        light_pos: &[DVec3],
+        stack: &mut Vec<Work>,
+    ) -> Option<u32> {
+        let root = self.alloc(frags, lights, depth, stack)?;
+        while let Some(w) = stack.pop() {
+            self.stats.depth = self.stats.depth.max(w.depth);
+            let plane = self.choose_plane(&w.frags, triangles);
+            let (mut on, mut front, mut back) = (Vec::new(), Vec::new(), Vec::new());
+            for f in w.frags {
+                match plane.classify(&f, triangles) {
+                    (false, false) => on.push(f),
+                    (true, false) => front.push(f),
+                    (false, true) => back.push(f),
+                    (true, true) => {
+                        let signs: Vec<Sign> = f.polygon.iter().map(|&p| plane.side(p)).collect();
+                        let pl = plane.plane();
+                        let values: Vec<f64> = f.polygon.iter().map(|&p| pl.eval_vec(p)).collect();
+                        let parts = split(&f.polygon, &signs, &values);
+                        if !parts.front.is_empty() {
+                            front.push(Fragment {
+                                triangle: f.triangle,
+                                polygon: parts.front,
+                            });
+                        }
+                        if !parts.back.is_empty() {
+                            back.push(Fragment {
+                                triangle: f.triangle,
+                                polygon: parts.back,
+                            });
+                        }
+                    }
+                }
+            }
+            let (mut lf, mut lb) = (Vec::new(), Vec::new());
+            for l in w.lights {
+                if plane.side(light_pos[l as usize]) == Sign::Negative {
+                    lb.push(l);
+                } else {
+                    lf.push(l);
+                }
+            }
+            let on_ids: Vec<u32> = on
+                .into_iter()
+                .map(|f| {
+                    self.fragments.push(f);
+                    self.fragments.len() as u32 - 1
+                })
+                .collect();
+            let front_id = self.alloc(front, lf, w.depth + 1, stack);
+            let back_id = self.alloc(back, lb, w.depth + 1, stack);
+            if matches!(plane, SplitPlane::Axis { .. }) {
+                self.stats.axis_splits += 1;
+            }
+            self.nodes[w.node as usize] = Node::Split {
+                plane,
+                on: on_ids,
+                front: front_id,
+                back: back_id,
+                bounds: Aabb::EMPTY,
+            };
+        }
+        Some(root)
+    }
+
+    /// A node for a region: a leaf if it holds only lights, a pending split if it holds
+    /// fragments, nothing if it is empty.
+    fn alloc(
+        &mut self,
+        frags: Vec<Fragment>,
+        lights: Vec<u32>,
+        depth: usize,
+        stack: &mut Vec<Work>,
+    ) -> Option<u32> {
+        if frags.is_empty() && lights.is_empty() {
+            return None;
+        }
+        let id = self.nodes.len() as u32;
+        if frags.is_empty() {
+            self.stats.depth = self.stats.depth.max(depth);
+            self.nodes.push(Node::Leaf {
+                lights,
+                bounds: Aabb::EMPTY,
+            });
+        } else {
+            self.nodes.push(Node::Leaf {
+                lights: Vec::new(),
+                bounds: Aabb::EMPTY,
+            });
+            stack.push(Work {
+                node: id,
+                frags,
+                lights,
+                depth,
+            });
+        }
+        Some(id)
+    }
+
+    /// The best of a few triangle planes by `8 · splits + |front − back|` on a sample of the
+    /// fragments, or an axis plane at the median centroid when none balances a large node.
+    fn choose_plane(&self, frags: &[Fragment], triangles: &[[DVec3; 3]]) -> SplitPlane {
+        let n = frags.len();
+        let step = n.div_ceil(SCORE_SAMPLE).max(1);
+        let mut best: Option<(i64, SplitPlane, usize)> = None;
+        for c in 0..CANDIDATES.min(n) {
+            let f = &frags[c * n / CANDIDATES.min(n)];
+            let plane = SplitPlane::Triangle {
+                triangle: f.triangle,
+                verts: triangles[f.triangle as usize],
+            };
+            let (mut fr, mut bk, mut sp) = (0i64, 0i64, 0i64);
+            for g in frags.iter().step_by(step) {
+                match plane.classify(g, triangles) {
+                    (true, true) => sp += 1,
+                    (true, false) => fr += 1,
+                    (false, true) => bk += 1,
+                    _ => {}
+                }
+            }
+            let score = 8 * sp + (fr - bk).abs();
+            let smaller = fr.min(bk) as usize * step;
+            if best.as_ref().is_none_or(|b| score < b.0) {
+                best = Some((score, plane, smaller));
+            }
+        }
+        let (_, plane, smaller) = best.expect("a node has at least one fragment");
+        if n >= AXIS_SPLIT_MIN && smaller < n / 8 {
+            if let Some(axis_plane) = median_axis_plane(frags) {
+                // Only if both sides shrink well, counting the fragments it cuts on both:
+                // otherwise repeated cuts could multiply fragments without end.
+                let (fr, bk) = frags.iter().fold((0usize, 0usize), |(fr, bk), g| {
+                    let (pos, neg) = axis_plane.classify(g, triangles);
+                    (fr + usize::from(pos), bk + usize::from(neg))
+                });
+                if fr.max(bk) * 4 <= n * 3 {
+                    return axis_plane;
+                }
+            }
+        }
+        plane
+    }
+
+    /// Visits the tree's fragments and lights in front-to-back order seen from `eye`,
+    /// skipping subtrees whose bounds `keep` rejects. `visit` returns `false` to stop.
+    pub fn front_to_back(
+        &self,
+        eye: DVec3,
+        mut keep: impl FnMut(&Aabb) -> bool,
+        mut visit: impl FnMut(Item) -> bool,
+    ) {
+        enum Step {
+            Node(u32),
+            On(u32),
+        }
+        let Some(root) = self.root else { return };
+        let mut stack = vec![Step::Node(root)];
+        while let Some(step) = stack.pop() {
+            match step {
+                Step::On(n) => {
+                    if let Node::Split { on, .. } = &self.nodes[n as usize] {
+                        for &f in on {
+                            if !visit(Item::Fragment(f)) {
+                                return;
+                            }
+                        }
+                    }
+                }
+                Step::Node(n) => {
+                    let node = &self.nodes[n as usize];
+                    if !keep(node.bounds()) {
+                        continue;
+                    }
+                    match node {
+                        Node::Leaf { lights, .. } => {
+                            for &l in lights {
+                                if !visit(Item::Light(l)) {
+                                    return;
+                                }
+                            }
+                        }
+                        Node::Split {
+                            plane, front, back, ..
+                        } => {
+                            let (near, far) = if plane.side(eye) == Sign::Negative {
+                                (back, front)
+                            } else {
+                                (front, back)
+                            };
+                            // Pushed in reverse: near subtree, then the plane's fragments, then far.
+                            if let Some(f) = far {
+                                stack.push(Step::Node(*f));
+                            }
+                            stack.push(Step::On(n));
+                            if let Some(c) = near {
+                                stack.push(Step::Node(*c));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// An axis plane through the median fragment centroid along the longest extent of the
+/// centroids, or `None` when all centroids coincide along every axis.
+fn median_axis_plane(frags: &[Fragment]) -> Option<SplitPlane> {
+    let centroids: Vec<DVec3> = frags
+        .iter()
+        .map(|f| f.polygon.iter().copied().sum::<DVec3>() / f.polygon.len() as f64)
+        .collect();
+    let mut b = Aabb::EMPTY;
+    for &c in &centroids {
+        b.grow(c);
+    }
+    let ext = b.hi - b.lo;
+    let axis = if ext.x >= ext.y && ext.x >= ext.z {
+        0
+    } else if ext.y >= ext.z {
+        1
+    } else {
+        2
+    };
+    if ext[axis] <= 0.0 {
+        return None;
+    }
+    let mut v: Vec<f64> = centroids.iter().map(|c| c[axis]).collect();
+    let mid = v.len() / 2;
+    v.select_nth_unstable_by(mid, f64::total_cmp);
+    let mut value = v[mid];
+    if value <= b.lo[axis] {
+        // Everything would fall on one side: move the plane to the middle of the extent.
+        value = 0.5 * (b.lo[axis] + b.hi[axis]);
+    }
+    Some(SplitPlane::Axis { axis, value })
+}

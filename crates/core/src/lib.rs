@@ -1,0 +1,11 @@
+//! # bundletrace-core: the bundle tracer
+//!
+//! The pipeline of the thesis (§4): the scene's triangles are ordered by a BSP tree
+//! ([`bsp`]), camera bundles are subdivided front to back along cutting edges, light is
+//! computed over the bundles, and the film receives exact pixel coverage. This crate grows
+//! one stage at a time; so far it holds the BSP tree.
+
+#![warn(missing_docs)]
+
+pub mod bsp;
+pub mod polygon;
