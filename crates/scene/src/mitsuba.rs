@@ -186,7 +186,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
         })
     }
 
-    fn warn_unused(&mut self, node: Node, props: &Props, what: &str) {
+    fn warn_unused(&mut self, props: &Props, what: &str) {
         for (name, n) in &props.nodes {
             if !props.used.contains(name) {
                 let msg =
@@ -194,7 +194,6 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 self.warn(*n, msg);
             }
         }
-        let _ = node;
     }
 
     fn number(&self, node: Node, text: &str) -> Result<f64, SceneError> {
@@ -511,7 +510,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
             "direct" => Some(1),
             other => return Err(self.err(n, format!("integrator type '{other}' is not supported: expected 'path' (or 'volpath', 'direct')"))),
         };
-        self.warn_unused(n, &props, "integrator");
+        self.warn_unused(&props, "integrator");
         Ok(bounces)
     }
 
@@ -561,7 +560,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                             );
                         }
                     }
-                    self.warn_unused(c, &fp, "film");
+                    self.warn_unused(&fp, "film");
                 }
                 "sampler" => {
                     let mut sp = self.props(c)?;
@@ -573,7 +572,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                             )
                         })?);
                     }
-                    self.warn_unused(c, &sp, "sampler");
+                    self.warn_unused(&sp, "sampler");
                 }
                 _ => {}
             }
@@ -623,7 +622,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
         let (Some(forward), Some(up), Some(right)) = (forward, up, right) else {
             return Err(self.err(n, "the sensor's to_world transform is degenerate"));
         };
-        self.warn_unused(n, &props, "sensor");
+        self.warn_unused(&props, "sensor");
         Ok(SensorOut {
             camera: Camera {
                 position,
@@ -714,7 +713,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
             }
         };
         let what = format!("bsdf '{t}'");
-        self.warn_unused(n, &props, &what);
+        self.warn_unused(&props, &what);
         Ok(Material {
             name: name.to_string(),
             bsdf,
@@ -806,8 +805,8 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 if let Some(e) = emitter {
                     let mut ep = self.props(e)?;
                     let radiance = self.colour(&mut ep, "radiance", 1.0)?;
-                    self.warn_unused(e, &ep, "area emitter");
-                    self.warn_unused(n, &props, &label);
+                    self.warn_unused(&ep, "area emitter");
+                    self.warn_unused(&props, &label);
                     lights.push(SphereLight { center: world_center, radius: world_radius, radiance });
                     return Ok(());
                 }
@@ -850,7 +849,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
         if mesh.name.is_empty() {
             mesh.name = label.clone();
         }
-        self.warn_unused(n, &props, &label);
+        self.warn_unused(&props, &label);
         meshes.push(mesh);
         Ok(())
     }
