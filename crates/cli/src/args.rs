@@ -25,7 +25,8 @@ pub enum Command {
 /// Which integrator renders.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Integrator {
-    /// Bundle tracing (the thesis's method): exact, noise-free. Not yet available.
+    /// Bundle tracing (the thesis's method): exact, noise-free. So far it renders the unlit
+    /// AOVs (--aov); shaded images come with the light bundles.
     Bundle,
     /// The reference Monte Carlo path tracer (the oracle).
     Reference,
@@ -44,6 +45,11 @@ pub struct RenderArgs {
         default_value = "render.png"
     )]
     pub outputs: Vec<PathBuf>,
+    /// Write an AOV instead of the shaded image to the -o at the same position (the first
+    /// --aov goes to the first -o, ...): albedo, normal, depth, coverage or bundles. The
+    /// bundle integrator renders all of them exactly; the reference tracer renders albedo.
+    #[arg(long = "aov", value_name = "NAME")]
+    pub aovs: Vec<String>,
     /// Integrator [default: reference until the bundle integrator shades].
     #[arg(long, value_enum)]
     pub integrator: Option<Integrator>,

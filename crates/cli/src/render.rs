@@ -9,6 +9,8 @@ use anyhow::Context;
 use film::{write_image, OutputFormat, ToneMap};
 use scene::SceneDesc;
 
+use bt_core::aov::Aov;
+
 use crate::args::{Integrator, RenderArgs};
 use crate::UserError;
 
@@ -49,6 +51,35 @@ fn resolve_size(desc: &SceneDesc, w: Option<u32>, h: Option<u32>) -> anyhow::Res
     Ok((w, h))
 }
 
+/// What one `-o` receives: the shaded image or an AOV.
+type Target = (std::path::PathBuf, Option<Aov>);
+
+/// Pairs each `--aov` with the `-o` at the same position.
+fn targets(a: &RenderArgs) -> anyhow::Result<Vec<Target>> {
+    if a.aovs.len() > a.outputs.len() {
+        return Err(user(format!(
+            "{} --aov but {} -o: give one -o for each --aov (the k-th --aov goes to the k-th -o)",
+            a.aovs.len(),
+            a.outputs.len()
+        )));
+    }
+    let mut out = Vec::new();
+    for (k, o) in a.outputs.iter().enumerate() {
+        let aov = match a.aovs.get(k) {
+            None => None,
+            Some(name) => Some(Aov::from_name(name).ok_or_else(|| {
+                let names: Vec<&str> = Aov::ALL.iter().map(|(n, _)| *n).collect();
+                user(format!(
+                    "--aov {name}: expected one of {}",
+                    names.join(", ")
+                ))
+            })?),
+        };
+        out.push((o.clone(), aov));
+    }
+    Ok(out)
+}
+
 /// Runs `bundletrace render`.
 pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     for o in &a.outputs {
@@ -71,11 +102,18 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     if a.spp == Some(0) {
         return Err(user("--spp 0: expected at least 1 sample per pixel"));
     }
+    let targets = targets(&a)?;
     let integrator = a.integrator.unwrap_or(Integrator::Reference);
-    if integrator == Integrator::Bundle {
-        return Err(user(
-            "--integrator bundle: the bundle integrator is not implemented yet in this version; use --integrator reference",
-        ));
+    match integrator {
+        Integrator::Bundle if targets.iter().any(|(_, aov)| aov.is_none()) => {
+            return Err(user(
+                "--integrator bundle renders only AOVs so far: shaded images need the light bundles, which are not implemented yet; give --aov NAME for each -o, or use --integrator reference",
+            ))
+        }
+        Integrator::Reference if targets.iter().any(|(_, aov)| aov.is_some_and(|x| x != Aov::Albedo)) => {
+            return Err(user("--integrator reference renders only the albedo AOV; use --integrator bundle for the others"))
+        }
+        _ => {}
     }
     let t_load = Instant::now();
     let mut desc = load(a.scene.as_deref())?;
@@ -95,14 +133,19 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         .num_threads(threads)
         .build()
         .map_err(|e| user(format!("--threads {threads}: {e}")))?;
-    let settings = reference::Settings {
-        spp,
-        max_bounces,
-        seed: a.seed,
-        quantity: reference::Quantity::Radiance,
+    // One distinct image per distinct target kind.
+    let mut kinds: Vec<Option<Aov>> = Vec::new();
+    for (_, k) in &targets {
+        if !kinds.contains(k) {
+            kinds.push(*k);
+        }
+    }
+    let passes = match integrator {
+        Integrator::Bundle => 1,
+        Integrator::Reference => kinds.len() as u64,
     };
     let bar = if !a.quiet && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(u64::from(w) * u64::from(h));
+        let b = indicatif::ProgressBar::new(u64::from(w) * u64::from(h) * passes);
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "{elapsed_precise} [{bar:40}] {percent}% eta {eta}",
@@ -113,42 +156,119 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     } else {
         indicatif::ProgressBar::hidden()
     };
+    let progress = |n| bar.inc(n);
+    let mut stages = serde_json::Map::new();
+    stages.insert("load".into(), load_s.into());
+    let mut extra = serde_json::Map::new();
     let t_render = Instant::now();
-    let film = pool.install(|| reference::render(&desc, &settings, &|n| bar.inc(n)));
+    let films: Vec<film::Film> = match integrator {
+        Integrator::Reference => kinds
+            .iter()
+            .map(|k| {
+                let quantity = if k.is_some() {
+                    reference::Quantity::Albedo
+                } else {
+                    reference::Quantity::Radiance
+                };
+                let settings = reference::Settings {
+                    spp,
+                    max_bounces,
+                    seed: a.seed,
+                    quantity,
+                };
+                pool.install(|| reference::render(&desc, &settings, &progress))
+            })
+            .collect(),
+        Integrator::Bundle => {
+            let t_bsp = Instant::now();
+            let prepared = bt_core::prepared::PreparedScene::new(&desc);
+            stages.insert("bsp".into(), t_bsp.elapsed().as_secs_f64().into());
+            let aovs: Vec<Aov> = kinds
+                .iter()
+                .map(|k| k.expect("checked: bundle targets are AOVs"))
+                .collect();
+            let (films, cs) = pool
+                .install(|| bt_core::aov::render_aovs(&prepared, &desc.camera, &aovs, &progress));
+            stages.insert("bundles_cpu".into(), cs.bundle_seconds.into());
+            stages.insert("shading_cpu".into(), cs.shading_seconds.into());
+            let b = &prepared.bsp.stats;
+            extra.insert(
+                "bsp".into(),
+                serde_json::json!({
+                    "nodes": b.nodes, "triangles": b.triangles, "fragments": b.fragments,
+                    "fragments_per_triangle": b.fragments as f64 / b.triangles.max(1) as f64,
+                    "depth": b.depth, "axis_splits": b.axis_splits, "build_seconds": b.build_seconds,
+                }),
+            );
+            extra.insert(
+                "camera_bundles".into(),
+                serde_json::json!({
+                    "tiles": cs.tiles, "confined": cs.confined, "empty_dropped": cs.empty_dropped,
+                    "fragments_visited": cs.fragments_visited,
+                    "cutting_edges_mean": cs.cutting_edges_mean, "cutting_edges_max": cs.cutting_edges_max,
+                    "confined_area": cs.confined_area, "escaped_area": cs.escaped_area,
+                }),
+            );
+            films
+        }
+    };
     bar.finish_and_clear();
     let render_s = t_render.elapsed().as_secs_f64();
+    stages.insert("render".into(), render_s.into());
     let t_out = Instant::now();
     let tone = ToneMap {
         exposure: a.exposure,
         gamma: a.gamma,
         srgb: a.srgb,
     };
-    for o in &a.outputs {
-        write_image(&film, o, &tone).map_err(|e| user(e.to_string()))?;
+    for (path, kind) in &targets {
+        let k = kinds
+            .iter()
+            .position(|x| x == kind)
+            .expect("every target kind was rendered");
+        write_image(&films[k], path, &tone).map_err(|e| user(e.to_string()))?;
     }
     let output_s = t_out.elapsed().as_secs_f64();
-    let stats = serde_json::json!({
-        "integrator": "reference",
+    stages.insert("output".into(), output_s.into());
+    let name = match integrator {
+        Integrator::Bundle => "bundle",
+        Integrator::Reference => "reference",
+    };
+    let mut stats = serde_json::json!({
+        "integrator": name,
         "scene": desc.file.display().to_string(),
         "width": w,
         "height": h,
-        "spp": spp,
-        "max_bounces": max_bounces,
-        "seed": a.seed,
         "threads": pool.current_num_threads(),
         "triangles": desc.triangle_count(),
         "lights": desc.lights.len(),
-        "time_s": { "load": load_s, "render": render_s, "output": output_s },
-        "mean_rgb": film.mean(),
+        "time_s": stages,
     });
+    if integrator == Integrator::Reference {
+        stats["spp"] = spp.into();
+        stats["max_bounces"] = max_bounces.into();
+        stats["seed"] = a.seed.into();
+    }
+    for (k, v) in extra {
+        stats[k] = v;
+    }
     if let Some(p) = &a.stats {
         let text = serde_json::to_string_pretty(&stats).context("serialising statistics")?;
         std::fs::write(p, text + "\n")
             .map_err(|e| user(format!("{}: cannot write: {e}", p.display())))?;
     }
     if !a.quiet {
+        let detail = match integrator {
+            Integrator::Reference => format!("{spp} spp, max_bounces {max_bounces}"),
+            Integrator::Bundle => format!(
+                "{} confined bundles, {} empty pieces dropped, cutting edges per bundle {:.2} mean / {} max, BSP {} nodes depth {}",
+                stats["camera_bundles"]["confined"], stats["camera_bundles"]["empty_dropped"],
+                stats["camera_bundles"]["cutting_edges_mean"].as_f64().unwrap_or(0.0), stats["camera_bundles"]["cutting_edges_max"],
+                stats["bsp"]["nodes"], stats["bsp"]["depth"]
+            ),
+        };
         eprintln!(
-            "reference: {w}×{h}, {spp} spp, max_bounces {max_bounces}, {} triangles, {} lights: load {load_s:.3}s, render {render_s:.3}s, output {output_s:.3}s",
+            "{name}: {w}×{h}, {detail}, {} triangles, {} lights: load {load_s:.3}s, render {render_s:.3}s, output {output_s:.3}s",
             desc.triangle_count(),
             desc.lights.len()
         );

@@ -81,12 +81,78 @@ fn render_writes_every_requested_format() {
 }
 
 #[test]
-fn bundle_integrator_says_it_is_not_there_yet() {
+fn bundle_integrator_says_it_shades_only_aovs_so_far() {
     let o = bin()
         .args(["render", "--integrator", "bundle", "-o", "/tmp/never.png"])
         .output()
         .unwrap();
-    assert_user_error(&o, &["bundle integrator is not implemented yet"]);
+    assert_user_error(&o, &["renders only AOVs so far", "not implemented yet"]);
+    let o = bin()
+        .args([
+            "render",
+            "--integrator",
+            "bundle",
+            "--aov",
+            "shiny",
+            "-o",
+            "/tmp/never.png",
+        ])
+        .output()
+        .unwrap();
+    assert_user_error(
+        &o,
+        &["--aov shiny", "albedo, normal, depth, coverage, bundles"],
+    );
+    let o = bin()
+        .args(["render", "--aov", "depth", "-o", "/tmp/never.png"])
+        .output()
+        .unwrap();
+    assert_user_error(&o, &["reference renders only the albedo AOV"]);
+}
+
+#[test]
+fn bundle_aovs_are_written_to_their_outputs() {
+    let dir = scratch("aovs");
+    let stats = dir.join("s.json");
+    let o = bin()
+        .arg("render")
+        .arg(repo("scenes/cornell/scene.xml"))
+        .args([
+            "--integrator",
+            "bundle",
+            "--width",
+            "64",
+            "-q",
+            "--aov",
+            "albedo",
+            "--aov",
+            "bundles",
+            "--aov",
+            "coverage",
+        ])
+        .arg("-o")
+        .arg(dir.join("a.exr"))
+        .arg("-o")
+        .arg(dir.join("b.png"))
+        .arg("-o")
+        .arg(dir.join("c.pfm"))
+        .arg("--stats")
+        .arg(&stats)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let b = image::open(dir.join("b.png")).unwrap().to_rgb8();
+    assert_eq!(b.dimensions(), (64, 64));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    assert_eq!(s["integrator"], "bundle");
+    assert!(s["camera_bundles"]["confined"].as_u64().unwrap() > 30);
+    assert!(s["bsp"]["nodes"].as_u64().unwrap() > 0);
+    for stage in ["load", "bsp", "render", "output"] {
+        assert!(s["time_s"][stage].is_number(), "{stage}");
+    }
+    assert!(std::fs::metadata(dir.join("a.exr")).unwrap().len() > 100);
+    assert!(std::fs::metadata(dir.join("c.pfm")).unwrap().len() > 64 * 64 * 12);
 }
 
 #[test]

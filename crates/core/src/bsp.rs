@@ -22,7 +22,7 @@ use glam::DVec3;
 use pga::predicates::orient3d;
 use pga::{Plane, Sign};
 
-use crate::polygon::split;
+use crate::polygon::{split, EdgeLine, Polygon};
 
 /// An axis-aligned bounding box.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,6 +60,9 @@ pub struct Fragment {
     pub triangle: u32,
     /// The piece's vertices, in the original triangle's winding.
     pub polygon: Vec<DVec3>,
+    /// The line of each edge (`edges[i]` from `polygon[i]` to `polygon[i + 1]`): the original
+    /// triangle's edge lines where the piece's edge lies on one, split lines elsewhere.
+    pub edges: Vec<EdgeLine>,
 }
 
 /// A plane that splits a node.
@@ -243,9 +246,13 @@ impl Bsp {
         let frags: Vec<Fragment> = triangles
             .iter()
             .enumerate()
-            .map(|(i, t)| Fragment {
-                triangle: i as u32,
-                polygon: t.to_vec(),
+            .map(|(i, t)| {
+                let p = Polygon::triangle(*t);
+                Fragment {
+                    triangle: i as u32,
+                    polygon: p.verts,
+                    edges: p.edges,
+                }
             })
             .collect();
         let light_ids: Vec<u32> = (0..lights.len() as u32).collect();
@@ -308,18 +315,19 @@ impl Bsp {
                         let signs: Vec<Sign> = f.polygon.iter().map(|&p| plane.side(p)).collect();
                         let pl = plane.plane();
                         let values: Vec<f64> = f.polygon.iter().map(|&p| pl.eval_vec(p)).collect();
-                        let parts = split(&f.polygon, &signs, &values);
-                        if !parts.front.is_empty() {
-                            front.push(Fragment {
-                                triangle: f.triangle,
-                                polygon: parts.front,
-                            });
-                        }
-                        if !parts.back.is_empty() {
-                            back.push(Fragment {
-                                triangle: f.triangle,
-                                polygon: parts.back,
-                            });
+                        let poly = Polygon {
+                            verts: f.polygon,
+                            edges: f.edges,
+                        };
+                        let parts = split(&poly, &signs, &values);
+                        for (part, list) in [(parts.front, &mut front), (parts.back, &mut back)] {
+                            if !part.is_empty() {
+                                list.push(Fragment {
+                                    triangle: f.triangle,
+                                    polygon: part.verts,
+                                    edges: part.edges,
+                                });
+                            }
                         }
                     }
                 }

@@ -1,53 +1,129 @@
 //! Convex polygons in 3D and their exact split by a plane (Sutherland–Hodgman; the crossing
 //! points are the meets `(v_i ∨ v_{i+1}) ∧ π`, `DESIGN.md`, "The core primitive").
+//!
+//! Every edge of a polygon carries the line it lies on, as two points in canonical order
+//! ([`EdgeLine`]). An edge of the original triangle keeps the triangle's two original
+//! vertices, however often it is cut, so that two triangles sharing an edge — and every
+//! fragment of them — build the bit-identical cutting edge (`DESIGN.md`, "Watertightness").
+//! An edge made by a split carries its two crossing points, which the fragments on both sides
+//! of the split share.
 
 use glam::DVec3;
 use pga::meet::segment_plane_crossing;
 use pga::Sign;
 
+/// The line an edge lies on, as two distinct points in canonical (lexicographic) order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeLine(pub [DVec3; 2]);
+
+impl EdgeLine {
+    /// The line through `a` and `b`, whatever their order.
+    #[must_use]
+    pub fn new(a: DVec3, b: DVec3) -> Self {
+        let key = |p: DVec3| (p.x, p.y, p.z);
+        let (ka, kb) = (key(a), key(b));
+        let less =
+            ka.0.total_cmp(&kb.0)
+                .then(ka.1.total_cmp(&kb.1))
+                .then(ka.2.total_cmp(&kb.2))
+                .is_lt();
+        if less {
+            Self([a, b])
+        } else {
+            Self([b, a])
+        }
+    }
+}
+
+/// A convex polygon with the line of each edge: `edges[i]` runs from `verts[i]` to
+/// `verts[i + 1]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Polygon {
+    /// Vertices, in order.
+    pub verts: Vec<DVec3>,
+    /// The line of each edge.
+    pub edges: Vec<EdgeLine>,
+}
+
+impl Polygon {
+    /// A triangle whose edges lie on its own (original) lines.
+    #[must_use]
+    pub fn triangle(t: [DVec3; 3]) -> Self {
+        Self {
+            verts: t.to_vec(),
+            edges: vec![
+                EdgeLine::new(t[0], t[1]),
+                EdgeLine::new(t[1], t[2]),
+                EdgeLine::new(t[2], t[0]),
+            ],
+        }
+    }
+
+    /// Whether the polygon has no vertices (an empty part of a split).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.verts.is_empty()
+    }
+}
+
 /// The parts of a convex polygon on each side of a plane.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Split {
     /// The part on the positive side (empty if none).
-    pub front: Vec<DVec3>,
+    pub front: Polygon,
     /// The part on the negative side (empty if none).
-    pub back: Vec<DVec3>,
+    pub back: Polygon,
 }
 
 /// Splits convex polygon `poly` given each vertex's exact side `signs[i]` and the plane's
 /// floating-point values `values[i]` (used only to place crossing points). Vertices exactly
 /// on the plane go to both parts; a part with fewer than three vertices is empty.
 #[must_use]
-pub fn split(poly: &[DVec3], signs: &[Sign], values: &[f64]) -> Split {
-    let mut out = Split::default();
-    let n = poly.len();
+pub fn split(poly: &Polygon, signs: &[Sign], values: &[f64]) -> Split {
+    Split {
+        front: side(poly, signs, values, Sign::Positive),
+        back: side(poly, signs, values, Sign::Negative),
+    }
+}
+
+/// The part of `poly` on side `keep` (with the vertices on the plane), with edge lines:
+/// pieces of input edges keep their line; the new edge along the plane gets the line through
+/// its two ends.
+fn side(poly: &Polygon, signs: &[Sign], values: &[f64], keep: Sign) -> Polygon {
+    let other = keep.flip();
+    let n = poly.verts.len();
+    // Emitted vertices, and for each whether its outgoing edge is an input edge's piece.
+    let mut verts = Vec::with_capacity(n + 1);
+    let mut out_label: Vec<Option<EdgeLine>> = Vec::with_capacity(n + 1);
     for i in 0..n {
         let j = (i + 1) % n;
-        let (a, sa, fa) = (poly[i], signs[i], values[i]);
-        let (b, sb) = (poly[j], signs[j]);
-        match sa {
-            Sign::Positive => out.front.push(a),
-            Sign::Negative => out.back.push(a),
-            Sign::Zero => {
-                out.front.push(a);
-                out.back.push(a);
-            }
+        let (sa, sb) = (signs[i], signs[j]);
+        let label = poly.edges[i];
+        if sa == keep {
+            verts.push(poly.verts[i]);
+            out_label.push(Some(label));
+        } else if sa == Sign::Zero {
+            verts.push(poly.verts[i]);
+            out_label.push(if sb == other { None } else { Some(label) });
         }
-        if (sa == Sign::Positive && sb == Sign::Negative)
-            || (sa == Sign::Negative && sb == Sign::Positive)
-        {
-            let x = segment_plane_crossing(a, b, fa, values[j]);
-            out.front.push(x);
-            out.back.push(x);
+        if (sa == keep && sb == other) || (sa == other && sb == keep) {
+            verts.push(segment_plane_crossing(
+                poly.verts[i],
+                poly.verts[j],
+                values[i],
+                values[j],
+            ));
+            out_label.push(if sa == other { Some(label) } else { None });
         }
     }
-    if out.front.len() < 3 {
-        out.front.clear();
+    if verts.len() < 3 {
+        return Polygon::default();
     }
-    if out.back.len() < 3 {
-        out.back.clear();
-    }
-    out
+    let m = verts.len();
+    let edges = (0..m)
+        .map(|k| out_label[k].unwrap_or_else(|| EdgeLine::new(verts[k], verts[(k + 1) % m])))
+        .collect();
+    Polygon { verts, edges }
 }
 
 /// The area of a planar convex polygon.

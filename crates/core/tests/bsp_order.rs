@@ -113,6 +113,27 @@ proptest! {
         for eye in eyes {
             prop_assert_eq!(check_order(&bsp, &lights, eye), Ok(()));
         }
+        // Every fragment edge lies on the line it carries; edges on the original triangle's
+        // boundary carry the original vertices (so neighbours build identical cutting edges).
+        for f in &bsp.fragments {
+            let n = f.polygon.len();
+            prop_assert_eq!(f.edges.len(), n);
+            let t = tris[f.triangle as usize];
+            for (i, e) in f.edges.iter().enumerate() {
+                let [a, b] = e.0;
+                let line = pga::Line::through(a, b);
+                for p in [f.polygon[i], f.polygon[(i + 1) % n]] {
+                    prop_assert!(line.distance_to(p) < 1e-9, "edge {} of a fragment is off its line by {}", i, line.distance_to(p));
+                }
+                let on_original = (0..3).any(|k| {
+                    let l = pga::Line::through(t[k], t[(k + 1) % 3]);
+                    l.distance_to(f.polygon[i]) < 1e-12 && l.distance_to(f.polygon[(i + 1) % n]) < 1e-12
+                });
+                if on_original {
+                    prop_assert!(t.contains(&a) && t.contains(&b), "an edge on the triangle's boundary lost its original vertices");
+                }
+            }
+        }
         // Splitting conserves each triangle's area.
         let mut areas = vec![0.0; tris.len()];
         for f in &bsp.fragments {

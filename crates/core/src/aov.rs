@@ -1,0 +1,232 @@
+//! Unlit images from the camera bundles (AOVs), and the driver that renders them tile by
+//! tile in parallel.
+//!
+//! | AOV | per confined bundle, at the centroid of each pixel piece |
+//! |---|---|
+//! | `albedo` | the material's reflectance colour; black for the back of a one-sided surface |
+//! | `normal` | the shading normal (front side), raw components in `[-1, 1]` |
+//! | `depth` | the distance from the eye to the surface |
+//! | `coverage` | 1: the pixel value is the covered area (1 in a closed scene) |
+//! | `bundles` | a colour per confined bundle (the thesis's Figure 12) |
+//!
+//! A pixel's value is `Σ area · value` over the pieces of bundles inside it (box filter).
+//! Tiles cover whole pixels, so each pixel is summed by one tile in a fixed order: the image
+//! is the same on any number of threads.
+
+use std::time::Instant;
+
+use film::Film;
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+use scene::Camera;
+
+use crate::camera_bundles::{subdivide_tile, Frame, TileResult};
+use crate::coverage::for_each_pixel;
+use crate::prepared::PreparedScene;
+
+/// The unlit outputs of the bundle integrator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Aov {
+    /// Reflectance colour of the first surface seen.
+    Albedo,
+    /// Shading normal of the first surface seen.
+    Normal,
+    /// Distance from the eye to the first surface seen.
+    Depth,
+    /// Covered fraction of the pixel.
+    Coverage,
+    /// A colour per confined bundle.
+    Bundles,
+}
+
+impl Aov {
+    /// Every AOV, by name.
+    pub const ALL: [(&'static str, Aov); 5] = [
+        ("albedo", Aov::Albedo),
+        ("normal", Aov::Normal),
+        ("depth", Aov::Depth),
+        ("coverage", Aov::Coverage),
+        ("bundles", Aov::Bundles),
+    ];
+
+    /// The AOV called `name`.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Aov> {
+        Self::ALL.iter().find(|(n, _)| *n == name).map(|(_, a)| *a)
+    }
+}
+
+/// Tile side in pixels.
+pub const TILE: u32 = 32;
+
+/// Figures from one render of the camera bundles.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CameraStats {
+    /// Tiles rendered.
+    pub tiles: u64,
+    /// Confined bundles made.
+    pub confined: u64,
+    /// Candidate pieces found empty and dropped.
+    pub empty_dropped: u64,
+    /// Fragments visited in BSP order, over all tiles.
+    pub fragments_visited: u64,
+    /// Mean number of cutting edges bounding a confined bundle's window.
+    pub cutting_edges_mean: f64,
+    /// The most cutting edges bounding one confined bundle.
+    pub cutting_edges_max: u64,
+    /// Sum of the confined bundles' window areas (pixels²).
+    pub confined_area: f64,
+    /// Area of the image whose rays leave the scene (pixels²).
+    pub escaped_area: f64,
+    /// Seconds spent subdividing bundles.
+    pub bundle_seconds: f64,
+    /// Seconds spent on coverage and shading.
+    pub shading_seconds: f64,
+}
+
+/// A deterministic, well-spread colour for bundle number `k` of tile `t`.
+fn bundle_colour(t: u64, k: u64) -> DVec3 {
+    let mut h = (t << 32 | k).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    h ^= h >> 29;
+    h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    h ^= h >> 32;
+    let c = |s: u32| 0.15 + 0.85 * f64::from(((h >> s) & 0xff) as u8) / 255.0;
+    DVec3::new(c(0), c(8), c(16))
+}
+
+/// The value of `aov` for a confined bundle on `triangle` seen at film point `p`.
+fn shade(
+    scene: &PreparedScene,
+    frame: &Frame,
+    triangle: u32,
+    p: DVec2,
+    aov: Aov,
+    colour: DVec3,
+) -> DVec3 {
+    let tri = &scene.triangles[triangle as usize];
+    let d = frame.direction(p);
+    // The point where the ray meets the triangle's plane.
+    let t = tri.ng.dot(tri.v[0] - frame.eye) / tri.ng.dot(d);
+    let x = frame.eye + d * t;
+    match aov {
+        Aov::Coverage => DVec3::ONE,
+        Aov::Bundles => colour,
+        Aov::Depth => DVec3::splat((x - frame.eye).length()),
+        Aov::Normal => tri.shading_normal(x),
+        Aov::Albedo => {
+            let m = &scene.materials[tri.material];
+            match m.oriented_normals(tri.ng, tri.ng, -d) {
+                Some(_) => m.bsdf.albedo(),
+                None => DVec3::ZERO,
+            }
+        }
+    }
+}
+
+/// Renders `aovs` of `scene` seen by `camera`, one film each. `progress` is called with the
+/// number of pixels finished after each tile.
+pub fn render_aovs(
+    scene: &PreparedScene,
+    camera: &Camera,
+    aovs: &[Aov],
+    progress: &(dyn Fn(u64) + Sync),
+) -> (Vec<Film>, CameraStats) {
+    let frame = Frame::new(camera);
+    let (w, h) = (camera.width, camera.height);
+    let tiles_x = w.div_ceil(TILE);
+    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
+        .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
+        .collect();
+    struct TileOut {
+        x0: u32,
+        y0: u32,
+        tw: u32,
+        values: Vec<Vec<DVec3>>,
+        result: TileResult,
+        bundle_s: f64,
+        shade_s: f64,
+    }
+    let outs: Vec<TileOut> = tiles
+        .par_iter()
+        .enumerate()
+        .map(|(ti, &(tx, ty))| {
+            let (x0, y0) = (tx * TILE, ty * TILE);
+            let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+            let t0 = Instant::now();
+            let result = subdivide_tile(
+                scene,
+                &frame,
+                f64::from(x0),
+                f64::from(y0),
+                f64::from(x1),
+                f64::from(y1),
+            );
+            let bundle_s = t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            let tw = x1 - x0;
+            let mut values = vec![vec![DVec3::ZERO; (tw * (y1 - y0)) as usize]; aovs.len()];
+            for (k, c) in result.confined.iter().enumerate() {
+                let colour = bundle_colour(ti as u64, k as u64);
+                for_each_pixel(&c.window.verts, w, h, |x, y, area, centroid| {
+                    let i = ((y - y0) * tw + (x - x0)) as usize;
+                    for (a, aov) in aovs.iter().enumerate() {
+                        values[a][i] +=
+                            shade(scene, &frame, c.triangle, centroid, *aov, colour) * area;
+                    }
+                });
+            }
+            let shade_s = t1.elapsed().as_secs_f64();
+            progress(u64::from(tw * (y1 - y0)));
+            TileOut {
+                x0,
+                y0,
+                tw,
+                values,
+                result,
+                bundle_s,
+                shade_s,
+            }
+        })
+        .collect();
+    let mut films: Vec<Film> = aovs.iter().map(|_| Film::new(w, h)).collect();
+    let mut stats = CameraStats {
+        tiles: outs.len() as u64,
+        ..CameraStats::default()
+    };
+    let mut edges_total = 0u64;
+    for o in &outs {
+        for (a, vals) in o.values.iter().enumerate() {
+            for (i, v) in vals.iter().enumerate() {
+                let (x, y) = (o.x0 + i as u32 % o.tw, o.y0 + i as u32 / o.tw);
+                films[a].set(x, y, [v.x as f32, v.y as f32, v.z as f32]);
+            }
+        }
+        let r = &o.result;
+        stats.confined += r.confined.len() as u64;
+        stats.empty_dropped += r.empty_dropped;
+        stats.fragments_visited += r.fragments_visited;
+        stats.escaped_area += r.escaped_area;
+        for c in &r.confined {
+            let mut ids: Vec<u32> = c
+                .window
+                .edges
+                .iter()
+                .copied()
+                .filter(|&e| e != crate::window::BORDER)
+                .collect();
+            ids.sort_unstable();
+            ids.dedup();
+            edges_total += ids.len() as u64;
+            stats.cutting_edges_max = stats.cutting_edges_max.max(ids.len() as u64);
+            stats.confined_area += crate::window::signed_area(&c.window.verts).abs();
+        }
+        stats.bundle_seconds += o.bundle_s;
+        stats.shading_seconds += o.shade_s;
+    }
+    stats.cutting_edges_mean = if stats.confined > 0 {
+        edges_total as f64 / stats.confined as f64
+    } else {
+        0.0
+    };
+    (films, stats)
+}

@@ -1,0 +1,304 @@
+//! Subdividing a camera bundle along cutting edges (thesis §2.4, Figure 5; §4.1, the first
+//! loop of Algorithm 1).
+//!
+//! One unconfined bundle leaves the eye through each image tile. Triangles (BSP fragments)
+//! come in front-to-back order; each unconfined piece `R` that fragment `T` hits becomes the
+//! confined bundle `R ∩ T` and the unconfined pieces `R ∩ out(e_i) ∩ in(e_1 … e_{i−1})`, one
+//! per edge `e_i` of `T` (at most three for a whole triangle). Empty pieces are dropped, found
+//! exactly by the sign of each window vertex. The tile is done when no unconfined piece is
+//! left; BSP subtrees whose bounds miss every remaining piece are skipped.
+//!
+//! A cutting edge is built from its two points in canonical order ([`EdgeLine`]), and the
+//! original triangle's edges stay its fragments' edges, so two triangles that share an edge
+//! cut along the bit-identical line: no crack, no overlap. Triangles behind the eye or across
+//! the eye's plane need no special case: the planes through the eye and the triangle's edges
+//! bound exactly the rays that hit it in front of the eye.
+
+use std::cell::Cell;
+
+use glam::{DVec2, DVec3};
+use pga::predicates::{dot_sign, orient3d};
+use pga::{Line, Sign};
+use scene::Camera;
+
+use crate::bsp::{Aabb, Item};
+use crate::bundle::{CuttingEdge, GenericBundle, Source};
+use crate::polygon::EdgeLine;
+use crate::prepared::PreparedScene;
+use crate::window::{split, Line2, Window, BORDER};
+
+/// The camera's frame, with the map from planes through the eye to film-coordinate lines.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame {
+    /// The eye.
+    pub eye: DVec3,
+    forward: DVec3,
+    right: DVec3,
+    up: DVec3,
+    tan_x: f64,
+    tan_y: f64,
+    width: f64,
+    height: f64,
+}
+
+impl Frame {
+    /// The frame of `camera`.
+    #[must_use]
+    pub fn new(camera: &Camera) -> Self {
+        Self {
+            eye: camera.position,
+            forward: camera.forward,
+            right: camera.right,
+            up: camera.up,
+            tan_x: camera.tan_half_x(),
+            tan_y: camera.tan_half_y(),
+            width: f64::from(camera.width),
+            height: f64::from(camera.height),
+        }
+    }
+
+    /// The film line of the plane through the eye with normal `n`: a ray through film point
+    /// `(u, v)` has direction `d = f + r (2u/W − 1) tx + up (1 − 2v/H) ty`, so `n · d` is
+    /// `a u + b v + c`.
+    #[must_use]
+    pub fn film_line(&self, n: DVec3) -> Line2 {
+        let (nr, nu, nf) = (n.dot(self.right), n.dot(self.up), n.dot(self.forward));
+        Line2 {
+            a: 2.0 * self.tan_x * nr / self.width,
+            b: -2.0 * self.tan_y * nu / self.height,
+            c: nf - self.tan_x * nr + self.tan_y * nu,
+        }
+    }
+
+    /// The film line of cutting edge `e`, positive where rays pass on the side of
+    /// `(lo − eye) × (hi − eye)`.
+    #[must_use]
+    pub fn edge_line(&self, e: &EdgeLine) -> Line2 {
+        let [lo, hi] = e.0;
+        self.film_line((lo - self.eye).cross(hi - self.eye))
+    }
+
+    /// The direction (not normalised) of the ray through film point `p`.
+    #[must_use]
+    pub fn direction(&self, p: DVec2) -> DVec3 {
+        let sx = (2.0 * p.x / self.width - 1.0) * self.tan_x;
+        let sy = (1.0 - 2.0 * p.y / self.height) * self.tan_y;
+        self.forward + self.right * sx + self.up * sy
+    }
+
+    /// Film coordinates of `p`, `None` unless it lies strictly in front of the eye.
+    fn project(&self, p: DVec3) -> Option<DVec2> {
+        let d = p - self.eye;
+        let z = d.dot(self.forward);
+        if z <= 0.0 {
+            return None;
+        }
+        let sx = d.dot(self.right) / (z * self.tan_x);
+        let sy = d.dot(self.up) / (z * self.tan_y);
+        Some(DVec2::new(
+            (sx + 1.0) * 0.5 * self.width,
+            (1.0 - sy) * 0.5 * self.height,
+        ))
+    }
+
+    /// A film rectangle holding every point of `b` that can be seen, or `None` when `b`
+    /// reaches the eye's plane (then anything may be seen).
+    fn film_bounds(&self, b: &Aabb) -> Option<[f64; 4]> {
+        let mut r = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for k in 0..8 {
+            let c = DVec3::new(
+                if k & 1 == 0 { b.lo.x } else { b.hi.x },
+                if k & 2 == 0 { b.lo.y } else { b.hi.y },
+                if k & 4 == 0 { b.lo.z } else { b.hi.z },
+            );
+            let p = self.project(c)?;
+            r = [r[0].min(p.x), r[1].min(p.y), r[2].max(p.x), r[3].max(p.y)];
+        }
+        Some(r)
+    }
+}
+
+/// A confined camera bundle: the window of rays from the eye that reach triangle `triangle`
+/// first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Confined {
+    /// The window, in film coordinates, with the cut of each edge.
+    pub window: Window,
+    /// The original triangle hit.
+    pub triangle: u32,
+}
+
+/// A cutting edge used in a tile: its line and its film line (positive where rays pass the
+/// line's positive side, `(Λ ∨ eye) ∨ p > 0`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cut {
+    /// The edge's line, by two points in canonical order.
+    pub edge: EdgeLine,
+    /// Its film line, unflipped.
+    pub film: Line2,
+}
+
+/// What subdividing one tile found.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TileResult {
+    /// Confined bundles, in the order they were made.
+    pub confined: Vec<Confined>,
+    /// The cutting edges the windows' edge ids refer to.
+    pub cuts: Vec<Cut>,
+    /// Candidate pieces found empty and dropped.
+    pub empty_dropped: u64,
+    /// Fragments visited in BSP order.
+    pub fragments_visited: u64,
+    /// Area (pixels²) of the tile left unconfined: rays that leave the scene.
+    pub escaped_area: f64,
+}
+
+impl TileResult {
+    /// Confined bundle `k` as the thesis's generic bundle: source the eye, target its
+    /// triangle, and the cutting edges that bound its window.
+    #[must_use]
+    pub fn bundle(&self, k: usize, eye: DVec3) -> GenericBundle {
+        let c = &self.confined[k];
+        let mut ids: Vec<u32> = c
+            .window
+            .edges
+            .iter()
+            .copied()
+            .filter(|&e| e != BORDER)
+            .collect();
+        ids.sort_unstable();
+        ids.dedup();
+        GenericBundle {
+            source: Source::Point(eye),
+            cutting_edges: ids
+                .into_iter()
+                .map(|i| {
+                    let cut = &self.cuts[i as usize];
+                    let [a, b] = cut.edge.0;
+                    let centre = crate::window::centroid(&c.window.verts);
+                    CuttingEdge {
+                        line: Line::through(a, b),
+                        positive: cut.film.eval(centre) > 0.0,
+                    }
+                })
+                .collect(),
+            target: Some(c.triangle),
+            window: c.window.verts.clone(),
+            parent: None,
+        }
+    }
+}
+
+fn window_bounds(pieces: &[Window]) -> [f64; 4] {
+    let mut r = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for w in pieces {
+        for p in &w.verts {
+            r = [r[0].min(p.x), r[1].min(p.y), r[2].max(p.x), r[3].max(p.y)];
+        }
+    }
+    r
+}
+
+/// Subdivides the camera bundle through the film rectangle `[u0, u1] × [v0, v1]`.
+#[must_use]
+pub fn subdivide_tile(
+    scene: &PreparedScene,
+    frame: &Frame,
+    u0: f64,
+    v0: f64,
+    u1: f64,
+    v1: f64,
+) -> TileResult {
+    let mut out = TileResult::default();
+    let mut pieces = vec![Window::rect(u0, v0, u1, v1)];
+    let bounds = Cell::new(window_bounds(&pieces));
+    let keep = |b: &Aabb| match frame.film_bounds(b) {
+        None => true,
+        Some(r) => {
+            let w = bounds.get();
+            r[0] <= w[2] && r[2] >= w[0] && r[1] <= w[3] && r[3] >= w[1]
+        }
+    };
+    let mut lines: Vec<(Line2, u32)> = Vec::new();
+    scene.bsp.front_to_back(frame.eye, keep, |item| {
+        let Item::Fragment(fi) = item else {
+            return true;
+        };
+        out.fragments_visited += 1;
+        let frag = &scene.bsp.fragments[fi as usize];
+        let [a, b, c] = scene.triangles[frag.triangle as usize].v;
+        // Which way the triangle turns seen from the eye; edge-on covers nothing.
+        let facing = orient3d(frame.eye, a, b, c);
+        if facing == Sign::Zero {
+            return true;
+        }
+        lines.clear();
+        let n = frag.polygon.len();
+        for (i, e) in frag.edges.iter().enumerate() {
+            let along = frag.polygon[(i + 1) % n] - frag.polygon[i];
+            let with_canonical = dot_sign(along, e.0[1] - e.0[0]) != Sign::Negative;
+            // Inside the triangle's pyramid: the side of (p_i − eye) × (p_{i+1} − eye) that
+            // the triangle turns to.
+            let inside_positive = with_canonical == (facing == Sign::Positive);
+            let l = frame.edge_line(e);
+            lines.push((if inside_positive { l } else { l.flipped() }, u32::MAX));
+        }
+        let mut next = Vec::with_capacity(pieces.len() + 2);
+        for piece in pieces.drain(..) {
+            // Quick reject: wholly outside one edge.
+            if lines
+                .iter()
+                .any(|(l, _)| piece.verts.iter().all(|&p| l.side(p) != Sign::Positive))
+            {
+                next.push(piece);
+                continue;
+            }
+            let mut inside = piece;
+            for ((l, id), edge) in lines.iter_mut().zip(&frag.edges) {
+                if *id == u32::MAX {
+                    *id = out.cuts.len() as u32;
+                    out.cuts.push(Cut {
+                        edge: *edge,
+                        film: frame.edge_line(edge),
+                    });
+                }
+                let (pos, neg) = split(&inside, l, *id);
+                if neg.is_empty() {
+                    out.empty_dropped += 1;
+                } else {
+                    next.push(neg);
+                }
+                inside = pos;
+                if inside.is_empty() {
+                    break;
+                }
+            }
+            if inside.is_empty() {
+                out.empty_dropped += 1;
+            } else {
+                out.confined.push(Confined {
+                    window: inside,
+                    triangle: frag.triangle,
+                });
+            }
+        }
+        pieces = next;
+        bounds.set(window_bounds(&pieces));
+        !pieces.is_empty()
+    });
+    out.escaped_area = pieces
+        .iter()
+        .map(|w| crate::window::signed_area(&w.verts).abs())
+        .sum();
+    out
+}

@@ -1,0 +1,370 @@
+//! Camera bundles (thesis §2.4–2.5): exact coverage, no cracks along shared edges, agreement
+//! with the reference tracer's albedo, the same bits on any number of threads, and no failure
+//! on degenerate input.
+
+use bt_core::aov::{render_aovs, Aov};
+use bt_core::prepared::PreparedScene;
+use film::Film;
+use glam::{DVec2, DVec3};
+use scene::{Bsdf, Camera, Material, Mesh, RenderHints, Rgb, SceneDesc};
+
+fn material(r: f64) -> Material {
+    Material {
+        name: format!("grey {r}"),
+        bsdf: Bsdf::Diffuse {
+            reflectance: Rgb::splat(r),
+        },
+        two_sided: false,
+    }
+}
+
+fn desc(meshes: Vec<Mesh>, materials: Vec<Material>, camera: Camera) -> SceneDesc {
+    let mut d = SceneDesc {
+        file: "test".into(),
+        meshes,
+        materials,
+        lights: vec![],
+        camera,
+        hints: RenderHints::default(),
+        warnings: vec![],
+    };
+    d.validate().unwrap();
+    d
+}
+
+fn render(d: &SceneDesc, aovs: &[Aov]) -> (Vec<Film>, bt_core::aov::CameraStats) {
+    render_aovs(&PreparedScene::new(d), &d.camera, aovs, &|_| {})
+}
+
+/// A closed room: a cube seen from inside.
+fn room() -> Mesh {
+    let mut m = scene::shapes::cube("room");
+    m.flip();
+    m
+}
+
+#[test]
+fn closed_room_coverage_is_one_in_every_pixel() {
+    for (eye, target) in [
+        (DVec3::new(-0.3, 0.2, -0.5), DVec3::new(0.5, -0.1, 0.7)),
+        (DVec3::new(0.9, 0.9, 0.9), DVec3::new(-1.0, -1.0, -0.8)),
+        (DVec3::ZERO, DVec3::new(0.0, 0.0, 1.0)),
+    ] {
+        let cam = Camera::look_at(eye, target, DVec3::Y, 100.0, 97, 61).unwrap();
+        let d = desc(vec![room()], vec![material(0.5)], cam);
+        let (films, stats) = render(&d, &[Aov::Coverage]);
+        for p in &films[0].pixels {
+            assert!(
+                (f64::from(p[0]) - 1.0).abs() < 1e-9,
+                "coverage {} from {eye:?}",
+                p[0]
+            );
+        }
+        assert!(
+            (stats.confined_area - 97.0 * 61.0).abs() < 1e-9 * 97.0 * 61.0,
+            "areas sum to {}",
+            stats.confined_area
+        );
+        assert!(stats.escaped_area < 1e-9);
+    }
+}
+
+/// The area of convex polygon `poly` inside pixel `(x, y)`, by clipping against the four
+/// sides in the plainest way (independent of the renderer's code).
+fn area_in_pixel(poly: &[DVec2], x: f64, y: f64) -> f64 {
+    let mut p = poly.to_vec();
+    let planes: [(DVec2, f64); 4] = [
+        (DVec2::X, x),
+        (-DVec2::X, -(x + 1.0)),
+        (DVec2::Y, y),
+        (-DVec2::Y, -(y + 1.0)),
+    ];
+    for (n, c) in planes {
+        let mut out = Vec::new();
+        for i in 0..p.len() {
+            let (a, b) = (p[i], p[(i + 1) % p.len()]);
+            let (fa, fb) = (n.dot(a) - c, n.dot(b) - c);
+            if fa >= 0.0 {
+                out.push(a);
+            }
+            if (fa >= 0.0) != (fb >= 0.0) {
+                out.push(a + (b - a) * (fa / (fa - fb)));
+            }
+        }
+        p = out;
+        if p.len() < 3 {
+            return 0.0;
+        }
+    }
+    let mut s = 0.0;
+    for i in 0..p.len() {
+        let (a, b) = (p[i], p[(i + 1) % p.len()]);
+        s += a.x * b.y - b.x * a.y;
+    }
+    0.5 * s.abs()
+}
+
+#[test]
+fn single_triangle_coverage_is_its_projected_area_per_pixel() {
+    let cam = Camera::look_at(
+        DVec3::new(0.2, 0.1, 4.0),
+        DVec3::ZERO,
+        DVec3::Y,
+        50.0,
+        40,
+        30,
+    )
+    .unwrap();
+    let v = [
+        DVec3::new(-1.3, -0.9, 0.2),
+        DVec3::new(1.1, -0.4, -0.6),
+        DVec3::new(0.1, 1.2, 0.3),
+    ];
+    let mesh = Mesh {
+        name: "t".into(),
+        positions: v.to_vec(),
+        normals: None,
+        triangles: vec![[0, 1, 2]],
+        material: 0,
+    };
+    let d = desc(vec![mesh], vec![material(1.0)], cam.clone());
+    let (films, _) = render(&d, &[Aov::Coverage]);
+    let proj: Vec<DVec2> = v
+        .iter()
+        .map(|&p| {
+            let (u, w) = cam.project(p).unwrap();
+            DVec2::new(u, w)
+        })
+        .collect();
+    let mut total = 0.0;
+    for y in 0..30 {
+        for x in 0..40 {
+            let exact = area_in_pixel(&proj, f64::from(x), f64::from(y));
+            total += exact;
+            let got = f64::from(films[0].get(x, y)[0]);
+            assert!(
+                (got - exact).abs() < 1e-6,
+                "pixel ({x}, {y}): {got} vs {exact}"
+            );
+        }
+    }
+    assert!(
+        total > 100.0,
+        "the triangle should cover many pixels, covers {total}"
+    );
+}
+
+#[test]
+fn a_fan_of_triangles_has_no_crack_and_no_overlap_on_its_seams() {
+    // A regular 40-gon of triangles around an off-centre hub, far bigger than the pixels,
+    // seen at an angle: every pixel well inside it is covered exactly once.
+    let n = 40;
+    let mut positions = vec![DVec3::new(0.13, 0.07, 0.0)];
+    for k in 0..n {
+        let a = std::f64::consts::TAU * k as f64 / n as f64;
+        positions.push(DVec3::new(3.0 * a.cos(), 3.0 * a.sin(), 0.0));
+    }
+    let triangles = (0..n)
+        .map(|k| [0, 1 + k as u32, 1 + ((k + 1) % n) as u32])
+        .collect();
+    let mesh = Mesh {
+        name: "fan".into(),
+        positions,
+        normals: None,
+        triangles,
+        material: 0,
+    };
+    let cam = Camera::look_at(
+        DVec3::new(0.4, -0.7, 2.2),
+        DVec3::new(0.1, 0.05, 0.0),
+        DVec3::Y,
+        60.0,
+        120,
+        90,
+    )
+    .unwrap();
+    let d = desc(vec![mesh], vec![material(1.0)], cam);
+    let (films, stats) = render(&d, &[Aov::Coverage]);
+    // The fan fills the view: every pixel is inside it.
+    for (i, p) in films[0].pixels.iter().enumerate() {
+        assert!(
+            (f64::from(p[0]) - 1.0).abs() < 1e-9,
+            "pixel {i}: coverage {}",
+            p[0]
+        );
+    }
+    assert!(stats.confined >= 40);
+}
+
+#[test]
+fn albedo_agrees_with_the_reference_tracer_on_the_public_scenes() {
+    let spp = 4096;
+    for file in ["cornell/scene.xml", "box_in_box/scene.xml"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenes")
+            .join(file);
+        let mut d = scene::load_scene(&path).unwrap();
+        d.camera.width = 48;
+        d.camera.height = 48;
+        let (films, _) = render(&d, &[Aov::Albedo]);
+        let settings = reference::Settings {
+            spp,
+            max_bounces: 1,
+            seed: 5,
+            quantity: reference::Quantity::Albedo,
+        };
+        let oracle = reference::render(&d, &settings, &|_| {});
+        // Lights are not yet part of the camera bundles (they become disks with the light
+        // bundles); the oracle sees them black. Leave out the pixels near each light's disk.
+        let near_light = |x: u32, y: u32| {
+            d.lights.iter().any(|l| {
+                let Some((u, v)) = d.camera.project(l.center) else {
+                    return false;
+                };
+                let dist = (l.center - d.camera.position).length();
+                let r_px = l.radius / (dist * d.camera.tan_half_x())
+                    * f64::from(d.camera.width)
+                    * 0.5
+                    * 1.5
+                    + 2.0;
+                (f64::from(x) + 0.5 - u).hypot(f64::from(y) + 0.5 - v) < r_px
+            })
+        };
+        // Stratified estimate of a covered fraction: its standard deviation is below
+        // 0.5 / √spp times the largest albedo step.
+        let tol = 5.0 * 0.5 / f64::from(spp).sqrt();
+        let (mut sum, mut n) = (0.0, 0);
+        for y in 0..48 {
+            for x in 0..48 {
+                if near_light(x, y) {
+                    continue;
+                }
+                let (a, b) = (films[0].get(x, y), oracle.get(x, y));
+                for c in 0..3 {
+                    let diff = (f64::from(a[c]) - f64::from(b[c])).abs();
+                    assert!(
+                        diff < tol,
+                        "{file} pixel ({x}, {y}) channel {c}: bundle {} oracle {}",
+                        a[c],
+                        b[c]
+                    );
+                    sum += diff;
+                    n += 1;
+                }
+            }
+        }
+        assert!(n > 48 * 48 * 3 / 2);
+        assert!(
+            sum / f64::from(n) < 2e-3,
+            "{file}: mean difference {}",
+            sum / f64::from(n)
+        );
+    }
+}
+
+#[test]
+fn same_image_bit_for_bit_on_one_and_two_threads() {
+    let mut d = scene::default_scene::load().unwrap();
+    d.camera.width = 100;
+    d.camera.height = 70;
+    let p = PreparedScene::new(&d);
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                render_aovs(
+                    &p,
+                    &d.camera,
+                    &[Aov::Albedo, Aov::Normal, Aov::Depth, Aov::Bundles],
+                    &|_| {},
+                )
+                .0
+            })
+    };
+    assert_eq!(run(1), run(2));
+}
+
+#[test]
+fn degenerate_input_keeps_coverage_one_in_a_closed_room() {
+    let mut extra = Mesh {
+        name: "degenerate".into(),
+        ..Mesh::default()
+    };
+    let mut add = |tri: [DVec3; 3]| {
+        let b = extra.positions.len() as u32;
+        extra.positions.extend(tri);
+        extra.triangles.push([b, b + 1, b + 2]);
+    };
+    // Slivers.
+    add([
+        DVec3::new(-0.5, -0.5, 0.3),
+        DVec3::new(0.5, 0.5, 0.3),
+        DVec3::new(0.5, 0.5 + 1e-9, 0.3),
+    ]);
+    add([
+        DVec3::new(-0.9, 0.0, 0.0),
+        DVec3::new(0.9, 1e-12, 0.0),
+        DVec3::new(0.0, 1e-7, 0.5),
+    ]);
+    // Coplanar overlapping triangles on the back wall (z = 1, facing -z like the wall).
+    add([
+        DVec3::new(-0.5, -0.5, 1.0),
+        DVec3::new(0.0, 0.5, 1.0),
+        DVec3::new(0.5, -0.5, 1.0),
+    ]);
+    add([
+        DVec3::new(-0.3, -0.6, 1.0),
+        DVec3::new(0.2, 0.4, 1.0),
+        DVec3::new(0.6, -0.4, 1.0),
+    ]);
+    // A vertex exactly on another triangle's edge (a T-junction).
+    add([
+        DVec3::new(-0.6, 0.2, 0.6),
+        DVec3::new(0.6, 0.2, 0.6),
+        DVec3::new(0.0, 0.8, 0.6),
+    ]);
+    add([
+        DVec3::new(0.0, 0.2, 0.6),
+        DVec3::new(0.3, -0.4, 0.6),
+        DVec3::new(-0.3, -0.4, 0.6),
+    ]);
+    // A triangle whose plane contains the eye (the eye is at the origin).
+    add([
+        DVec3::new(0.2, -0.2, 0.4),
+        DVec3::new(0.4, -0.4, 0.8),
+        DVec3::new(0.2, -0.2, 0.9),
+    ]);
+    // A triangle through the eye's plane.
+    add([
+        DVec3::new(-0.7, 0.5, -0.5),
+        DVec3::new(-0.6, 0.6, 0.8),
+        DVec3::new(-0.8, 0.4, 0.7),
+    ]);
+    let cam = Camera::look_at(
+        DVec3::ZERO,
+        DVec3::new(0.0, 0.0, 1.0),
+        DVec3::Y,
+        110.0,
+        80,
+        80,
+    )
+    .unwrap();
+    let mut m = extra;
+    m.material = 0;
+    let d = desc(vec![room(), m], vec![material(0.5)], cam);
+    let (films, stats) = render(&d, &[Aov::Coverage, Aov::Albedo]);
+    for (i, p) in films[0].pixels.iter().enumerate() {
+        assert!(
+            (f64::from(p[0]) - 1.0).abs() < 1e-9,
+            "pixel {i}: coverage {}",
+            p[0]
+        );
+    }
+    assert!(films[1]
+        .pixels
+        .iter()
+        .all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)));
+    assert!((stats.confined_area - 6400.0).abs() < 1e-6);
+}
