@@ -57,7 +57,7 @@ impl Aov {
 }
 
 /// Tile side in pixels.
-pub const TILE: u32 = 32;
+pub const TILE: u32 = 16;
 
 /// Figures from one render of the camera bundles.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -22,7 +22,7 @@ use glam::DVec3;
 use pga::predicates::orient3d;
 use pga::{Plane, Sign};
 
-use crate::polygon::{split, EdgeLine, Polygon};
+use crate::polygon::{dominant_side, signs_are_convex, split, EdgeLine, Polygon};
 
 /// An axis-aligned bounding box.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,7 +104,8 @@ impl SplitPlane {
 
     /// Which side fragment `f` of `triangles[f.triangle]` is on: `(any vertex in front, any
     /// behind)`. A fragment whose original triangle lies in the plane is on it, `(false,
-    /// false)`, even though the vertices that splitting computed are not exactly coplanar.
+    /// false)`, even though the vertices that splitting computed are not exactly coplanar; so
+    /// is one that lies in it but for rounding.
     #[must_use]
     pub fn classify(&self, f: &Fragment, triangles: &[[DVec3; 3]]) -> (bool, bool) {
         if let SplitPlane::Triangle { triangle, .. } = *self {
@@ -124,7 +125,33 @@ impl SplitPlane {
                 Sign::Zero => {}
             }
         }
+        if pos && neg && self.nearly_contains(f, triangles) {
+            return (false, false);
+        }
         (pos, neg)
+    }
+
+    /// Whether a fragment that straddles the plane lies in it but for rounding: its triangle's
+    /// plane is within `NEAR_PARALLEL` of parallel to this one, or every vertex is within
+    /// `NEAR_PLANE` of its size from it. Splitting by such a plane is ill-conditioned — where
+    /// the two planes meet is mostly rounding — so the fragment is kept whole, on the plane.
+    fn nearly_contains(&self, f: &Fragment, triangles: &[[DVec3; 3]]) -> bool {
+        let pl = self.plane();
+        let n = pl.normal();
+        let [a, b, c] = triangles[f.triangle as usize];
+        let nt = (b - a).cross(c - a);
+        if nt.cross(n).length() <= NEAR_PARALLEL * nt.length() * n.length() {
+            return true;
+        }
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        let mut far = 0.0f64;
+        for &p in &f.polygon {
+            lo = lo.min(p);
+            hi = hi.max(p);
+            far = far.max(pl.eval_vec(p).abs());
+        }
+        far <= NEAR_PLANE * (hi - lo).length() * n.length()
     }
 
     /// The plane as coefficients (for distances; not for decisions).
@@ -216,6 +243,12 @@ pub struct Bsp {
     /// Build statistics.
     pub stats: BspStats,
 }
+
+/// Planes closer than this to parallel (the sine of their angle) do not split each other's
+/// triangles (see [`SplitPlane::classify`]).
+const NEAR_PARALLEL: f64 = 1e-6;
+/// A fragment within this fraction of its size from a plane lies in it.
+const NEAR_PLANE: f64 = 1e-9;
 
 /// Candidate triangle planes scored per node.
 const CANDIDATES: usize = 8;
@@ -315,11 +348,24 @@ impl Bsp {
                         let signs: Vec<Sign> = f.polygon.iter().map(|&p| plane.side(p)).collect();
                         let pl = plane.plane();
                         let values: Vec<f64> = f.polygon.iter().map(|&p| pl.eval_vec(p)).collect();
+                        if !signs_are_convex(&signs) {
+                            match dominant_side(&signs, &values) {
+                                Sign::Negative => back.push(f),
+                                _ => front.push(f),
+                            }
+                            continue;
+                        }
                         let poly = Polygon {
                             verts: f.polygon,
                             edges: f.edges,
                         };
-                        let parts = split(&poly, &signs, &values);
+                        // The new edge lies where the splitting plane meets the triangle's.
+                        let [a, b, c] = triangles[f.triangle as usize];
+                        let on_plane = Some(EdgeLine::Meet {
+                            triangle: Plane::from_points(a, b, c),
+                            split: pl,
+                        });
+                        let parts = split(&poly, &signs, &values, on_plane);
                         for (part, list) in [(parts.front, &mut front), (parts.back, &mut back)] {
                             if !part.is_empty() {
                                 list.push(Fragment {

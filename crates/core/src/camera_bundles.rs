@@ -17,8 +17,8 @@
 use std::cell::Cell;
 
 use glam::{DVec2, DVec3};
-use pga::predicates::{dot_sign, orient3d};
-use pga::{Line, Sign};
+use pga::predicates::orient3d;
+use pga::Sign;
 use scene::Camera;
 
 use crate::bsp::{Aabb, Item};
@@ -26,6 +26,10 @@ use crate::bundle::{CuttingEdge, GenericBundle, Source};
 use crate::polygon::EdgeLine;
 use crate::prepared::PreparedScene;
 use crate::window::{split, Line2, Window, BORDER};
+
+/// Fragments narrower than this (the sine of the angle they subtend across one of their edges,
+/// seen from the eye) are slivers that cover nothing and are skipped.
+const SLIVER_SINE: f64 = 1e-10;
 
 /// The camera's frame, with the map from planes through the eye to film-coordinate lines.
 #[derive(Clone, Copy, Debug)]
@@ -70,12 +74,11 @@ impl Frame {
         }
     }
 
-    /// The film line of cutting edge `e`, positive where rays pass on the side of
-    /// `(lo − eye) × (hi − eye)`.
+    /// The film line of cutting edge `e`, positive where rays pass on its positive side,
+    /// `(Λ ∨ eye) ∨ p > 0`.
     #[must_use]
     pub fn edge_line(&self, e: &EdgeLine) -> Line2 {
-        let [lo, hi] = e.0;
-        self.film_line((lo - self.eye).cross(hi - self.eye))
+        self.film_line(e.plane_normal_through(self.eye))
     }
 
     /// The direction (not normalised) of the ray through film point `p`.
@@ -179,10 +182,9 @@ impl TileResult {
                 .into_iter()
                 .map(|i| {
                     let cut = &self.cuts[i as usize];
-                    let [a, b] = cut.edge.0;
                     let centre = crate::window::centroid(&c.window.verts);
                     CuttingEdge {
-                        line: Line::through(a, b),
+                        line: cut.edge.line(),
                         positive: cut.film.eval(centre) > 0.0,
                     }
                 })
@@ -220,14 +222,15 @@ pub fn subdivide_tile(
     v1: f64,
 ) -> TileResult {
     let mut out = TileResult::default();
-    let mut pieces = vec![Window::rect(u0, v0, u1, v1)];
-    let bounds = Cell::new(window_bounds(&pieces));
+    let tile = Window::rect(u0, v0, u1, v1);
+    let mut pieces: Vec<(Window, [f64; 4])> =
+        vec![(tile.clone(), window_bounds(std::slice::from_ref(&tile)))];
+    let bounds = Cell::new([u0, v0, u1, v1]);
+    let overlaps =
+        |r: &[f64; 4], w: &[f64; 4]| r[0] <= w[2] && r[2] >= w[0] && r[1] <= w[3] && r[3] >= w[1];
     let keep = |b: &Aabb| match frame.film_bounds(b) {
         None => true,
-        Some(r) => {
-            let w = bounds.get();
-            r[0] <= w[2] && r[2] >= w[0] && r[1] <= w[3] && r[3] >= w[1]
-        }
+        Some(r) => overlaps(&r, &bounds.get()),
     };
     let mut lines: Vec<(Line2, u32)> = Vec::new();
     scene.bsp.front_to_back(frame.eye, keep, |item| {
@@ -236,6 +239,23 @@ pub fn subdivide_tile(
         };
         out.fragments_visited += 1;
         let frag = &scene.bsp.fragments[fi as usize];
+        // The fragment's film rectangle, when it lies wholly in front of the eye.
+        let film_rect = frag.polygon.iter().try_fold(
+            [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ],
+            |r, &p| {
+                frame
+                    .project(p)
+                    .map(|q| [r[0].min(q.x), r[1].min(q.y), r[2].max(q.x), r[3].max(q.y)])
+            },
+        );
+        if film_rect.is_some_and(|r| !overlaps(&r, &bounds.get())) {
+            return true;
+        }
         let [a, b, c] = scene.triangles[frag.triangle as usize].v;
         // Which way the triangle turns seen from the eye; edge-on covers nothing.
         let facing = orient3d(frame.eye, a, b, c);
@@ -243,26 +263,44 @@ pub fn subdivide_tile(
             return true;
         }
         lines.clear();
-        let n = frag.polygon.len();
-        for (i, e) in frag.edges.iter().enumerate() {
-            let along = frag.polygon[(i + 1) % n] - frag.polygon[i];
-            let with_canonical = dot_sign(along, e.0[1] - e.0[0]) != Sign::Negative;
-            // Inside the triangle's pyramid: the side of (p_i − eye) × (p_{i+1} − eye) that
-            // the triangle turns to.
-            let inside_positive = with_canonical == (facing == Sign::Positive);
-            let l = frame.edge_line(e);
-            lines.push((if inside_positive { l } else { l.flipped() }, u32::MAX));
-        }
-        let mut next = Vec::with_capacity(pieces.len() + 2);
-        for piece in pieces.drain(..) {
-            // Quick reject: wholly outside one edge.
-            if lines
+        for e in &frag.edges {
+            // The inside of the fragment's pyramid is the side of the plane `Λ ∨ eye` that
+            // holds the fragment: the side of its vertex farthest from that plane, measured
+            // as the sine of the angle seen from the eye. (Not the direction of the edge,
+            // which is noise for an edge that splitting made tiny.)
+            let n = e.plane_normal_through(frame.eye);
+            let nl = n.length();
+            let far = frag
+                .polygon
                 .iter()
-                .any(|(l, _)| piece.verts.iter().all(|&p| l.side(p) != Sign::Positive))
+                .map(|&v| {
+                    let d = v - frame.eye;
+                    n.dot(d) / (nl * d.length())
+                })
+                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                .unwrap_or(0.0);
+            // A sliver whose every vertex lies within rounding of this plane subtends no
+            // measurable angle (below 1e-10 rad, a billionth of a pixel at any sane field of
+            // view): it covers nothing, and its side is noise, so it is skipped.
+            if far.is_nan() || far.abs() <= SLIVER_SINE {
+                return true;
+            }
+            let l = frame.edge_line(e);
+            lines.push((if far > 0.0 { l } else { l.flipped() }, u32::MAX));
+        }
+        let mut changed = false;
+        let mut next = Vec::with_capacity(pieces.len() + 2);
+        for (piece, rect) in pieces.drain(..) {
+            // Quick rejects: apart on the film, or wholly outside one edge.
+            if film_rect.is_some_and(|r| !overlaps(&r, &rect))
+                || lines
+                    .iter()
+                    .any(|(l, _)| piece.verts.iter().all(|&p| l.side(p) != Sign::Positive))
             {
-                next.push(piece);
+                next.push((piece, rect));
                 continue;
             }
+            changed = true;
             let mut inside = piece;
             for ((l, id), edge) in lines.iter_mut().zip(&frag.edges) {
                 if *id == u32::MAX {
@@ -276,7 +314,8 @@ pub fn subdivide_tile(
                 if neg.is_empty() {
                     out.empty_dropped += 1;
                 } else {
-                    next.push(neg);
+                    let r = window_bounds(std::slice::from_ref(&neg));
+                    next.push((neg, r));
                 }
                 inside = pos;
                 if inside.is_empty() {
@@ -293,12 +332,28 @@ pub fn subdivide_tile(
             }
         }
         pieces = next;
-        bounds.set(window_bounds(&pieces));
+        if changed {
+            let mut u = [
+                f64::INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::NEG_INFINITY,
+            ];
+            for (_, r) in &pieces {
+                u = [
+                    u[0].min(r[0]),
+                    u[1].min(r[1]),
+                    u[2].max(r[2]),
+                    u[3].max(r[3]),
+                ];
+            }
+            bounds.set(u);
+        }
         !pieces.is_empty()
     });
     out.escaped_area = pieces
         .iter()
-        .map(|w| crate::window::signed_area(&w.verts).abs())
+        .map(|(w, _)| crate::window::signed_area(&w.verts).abs())
         .sum();
     out
 }

@@ -10,11 +10,24 @@
 
 use glam::DVec3;
 use pga::meet::segment_plane_crossing;
-use pga::Sign;
+use pga::{Line, Plane, Sign};
 
-/// The line an edge lies on, as two distinct points in canonical (lexicographic) order.
+/// The line an edge lies on.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EdgeLine(pub [DVec3; 2]);
+pub enum EdgeLine {
+    /// Through two distinct points, kept in canonical (lexicographic) order: an original
+    /// triangle edge, the same bits for both triangles that share it.
+    Segment([DVec3; 2]),
+    /// Where a BSP splitting plane meets the triangle's plane, kept as the two planes: the
+    /// same bits for the fragments on both sides of the split, and well defined even when
+    /// the planes are nearly parallel (their meet's direction is then mostly rounding).
+    Meet {
+        /// The plane of the original triangle.
+        triangle: Plane,
+        /// The splitting plane.
+        split: Plane,
+    },
+}
 
 impl EdgeLine {
     /// The line through `a` and `b`, whatever their order.
@@ -28,9 +41,43 @@ impl EdgeLine {
                 .then(ka.2.total_cmp(&kb.2))
                 .is_lt();
         if less {
-            Self([a, b])
+            Self::Segment([a, b])
         } else {
-            Self([b, a])
+            Self::Segment([b, a])
+        }
+    }
+
+    /// The line as a PGA bivector (directed from the first point to the second).
+    #[must_use]
+    pub fn line(&self) -> Line {
+        match *self {
+            EdgeLine::Segment([a, b]) => Line::through(a, b),
+            EdgeLine::Meet { triangle, split } => pga::meet::meet_planes(triangle, split),
+        }
+    }
+
+    /// The line's direction.
+    #[must_use]
+    pub fn direction(&self) -> DVec3 {
+        match *self {
+            EdgeLine::Segment([a, b]) => b - a,
+            EdgeLine::Meet { .. } => self.line().direction(),
+        }
+    }
+
+    /// The normal of the plane `Λ ∨ eye` through the line and the point `eye`: positive on
+    /// the side a ray from `eye` passes when `(Λ ∨ eye) ∨ p > 0`. For a segment `[lo, hi]`
+    /// it is `(lo − eye) × (hi − eye)`, computed relative to the eye for accuracy. For the
+    /// meet of planes `T` and `S` it is the member of their pencil through the eye,
+    /// `S(eye) T − T(eye) S`, whose sign on the triangle's plane is that of `S`: the same
+    /// side test the BSP split made, with no cross product of nearly parallel normals.
+    #[must_use]
+    pub fn plane_normal_through(&self, eye: DVec3) -> DVec3 {
+        match *self {
+            EdgeLine::Segment([lo, hi]) => (lo - eye).cross(hi - eye),
+            EdgeLine::Meet { triangle, split } => {
+                triangle.normal() * split.eval_vec(eye) - split.normal() * triangle.eval_vec(eye)
+            }
         }
     }
 }
@@ -77,19 +124,27 @@ pub struct Split {
 
 /// Splits convex polygon `poly` given each vertex's exact side `signs[i]` and the plane's
 /// floating-point values `values[i]` (used only to place crossing points). Vertices exactly
-/// on the plane go to both parts; a part with fewer than three vertices is empty.
+/// on the plane go to both parts; a part with fewer than three vertices is empty. The new
+/// edge along the plane gets line `on_plane` (the meet of the polygon's plane and the
+/// splitting plane), or, when that is `None`, the line through its two ends.
 #[must_use]
-pub fn split(poly: &Polygon, signs: &[Sign], values: &[f64]) -> Split {
+pub fn split(poly: &Polygon, signs: &[Sign], values: &[f64], on_plane: Option<EdgeLine>) -> Split {
     Split {
-        front: side(poly, signs, values, Sign::Positive),
-        back: side(poly, signs, values, Sign::Negative),
+        front: side(poly, signs, values, Sign::Positive, on_plane),
+        back: side(poly, signs, values, Sign::Negative, on_plane),
     }
 }
 
 /// The part of `poly` on side `keep` (with the vertices on the plane), with edge lines:
 /// pieces of input edges keep their line; the new edge along the plane gets the line through
 /// its two ends.
-fn side(poly: &Polygon, signs: &[Sign], values: &[f64], keep: Sign) -> Polygon {
+fn side(
+    poly: &Polygon,
+    signs: &[Sign],
+    values: &[f64],
+    keep: Sign,
+    on_plane: Option<EdgeLine>,
+) -> Polygon {
     let other = keep.flip();
     let n = poly.verts.len();
     // Emitted vertices, and for each whether its outgoing edge is an input edge's piece.
@@ -116,14 +171,71 @@ fn side(poly: &Polygon, signs: &[Sign], values: &[f64], keep: Sign) -> Polygon {
             out_label.push(if sa == other { Some(label) } else { None });
         }
     }
+    // Crossings that rounded onto a vertex repeat it: drop the zero-length edges.
+    let (verts, out_label) = dedup_ring(verts, out_label);
     if verts.len() < 3 {
         return Polygon::default();
     }
     let m = verts.len();
     let edges = (0..m)
-        .map(|k| out_label[k].unwrap_or_else(|| EdgeLine::new(verts[k], verts[(k + 1) % m])))
+        .map(|k| {
+            out_label[k]
+                .or(on_plane)
+                .unwrap_or_else(|| EdgeLine::new(verts[k], verts[(k + 1) % m]))
+        })
         .collect();
     Polygon { verts, edges }
+}
+
+/// Removes repeated consecutive vertices of a closed ring (and a last vertex equal to the
+/// first); the label of a removed zero-length edge's successor is kept.
+pub fn dedup_ring<P: PartialEq + Copy, L: Copy>(verts: Vec<P>, labels: Vec<L>) -> (Vec<P>, Vec<L>) {
+    let mut v: Vec<P> = Vec::with_capacity(verts.len());
+    let mut l: Vec<L> = Vec::with_capacity(labels.len());
+    for (p, lab) in verts.into_iter().zip(labels) {
+        if v.last() == Some(&p) {
+            *l.last_mut().expect("labels follow vertices") = lab;
+        } else {
+            v.push(p);
+            l.push(lab);
+        }
+    }
+    while v.len() > 1 && v.first() == v.last() {
+        v.pop();
+        l.pop();
+    }
+    (v, l)
+}
+
+/// Whether the exact signs of a convex polygon's vertices against a plane (or line) can be
+/// those of a real convex polygon: around the polygon the non-zero signs change at most
+/// twice, and no edge lies on the plane while both sides are occupied. Vertices that splits
+/// computed lie only nearly on their plane, so a plane nearly parallel to it can give an
+/// impossible pattern; splitting by it would make overlapping pieces.
+#[must_use]
+pub fn signs_are_convex(signs: &[Sign]) -> bool {
+    let nonzero: Vec<Sign> = signs.iter().copied().filter(|&s| s != Sign::Zero).collect();
+    let changes = (0..nonzero.len())
+        .filter(|&i| nonzero[i] != nonzero[(i + 1) % nonzero.len()])
+        .count();
+    if changes > 2 {
+        return false;
+    }
+    let both = changes > 0;
+    let n = signs.len();
+    !(both && (0..n).any(|i| signs[i] == Sign::Zero && signs[(i + 1) % n] == Sign::Zero))
+}
+
+/// For an impossible sign pattern (see [`signs_are_convex`]): the side the polygon lies on as
+/// a whole, the side of the vertex farthest from the plane.
+#[must_use]
+pub fn dominant_side(signs: &[Sign], values: &[f64]) -> Sign {
+    signs
+        .iter()
+        .zip(values)
+        .filter(|(s, _)| **s != Sign::Zero)
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .map_or(Sign::Zero, |(s, _)| *s)
 }
 
 /// The area of a planar convex polygon.

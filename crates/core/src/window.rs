@@ -106,6 +106,13 @@ pub fn split(w: &Window, line: &Line2, id: u32) -> (Window, Window) {
     if !has_pos {
         return (Window::default(), w.clone());
     }
+    if !crate::polygon::signs_are_convex(&signs) {
+        let values: Vec<f64> = w.verts.iter().map(|&p| line.eval(p)).collect();
+        return match crate::polygon::dominant_side(&signs, &values) {
+            Sign::Negative => (Window::default(), w.clone()),
+            _ => (w.clone(), Window::default()),
+        };
+    }
     (
         side(w, &signs, line, id, Sign::Positive),
         side(w, &signs, line, id, Sign::Negative),
@@ -140,7 +147,11 @@ fn side(w: &Window, signs: &[Sign], line: &Line2, id: u32, keep: Sign) -> Window
             out.edges.push(if sa == other { w.edges[i] } else { id });
         }
     }
-    out
+    let (verts, edges) = crate::polygon::dedup_ring(out.verts, out.edges);
+    if verts.len() < 3 {
+        return Window::default();
+    }
+    Window { verts, edges }
 }
 
 #[inline]

@@ -3,7 +3,7 @@
 //! splitting loses no area.
 
 use bt_core::bsp::{Bsp, Item};
-use bt_core::polygon::area;
+use bt_core::polygon::{area, EdgeLine};
 use glam::DVec3;
 use proptest::prelude::*;
 
@@ -120,8 +120,7 @@ proptest! {
             prop_assert_eq!(f.edges.len(), n);
             let t = tris[f.triangle as usize];
             for (i, e) in f.edges.iter().enumerate() {
-                let [a, b] = e.0;
-                let line = pga::Line::through(a, b);
+                let line = e.line();
                 for p in [f.polygon[i], f.polygon[(i + 1) % n]] {
                     prop_assert!(line.distance_to(p) < 1e-9, "edge {} of a fragment is off its line by {}", i, line.distance_to(p));
                 }
@@ -130,7 +129,8 @@ proptest! {
                     l.distance_to(f.polygon[i]) < 1e-12 && l.distance_to(f.polygon[(i + 1) % n]) < 1e-12
                 });
                 if on_original {
-                    prop_assert!(t.contains(&a) && t.contains(&b), "an edge on the triangle's boundary lost its original vertices");
+                    let keeps = matches!(e, EdgeLine::Segment([a, b]) if t.contains(a) && t.contains(b));
+                    prop_assert!(keeps, "an edge on the triangle's boundary lost its original vertices");
                 }
             }
         }

@@ -368,3 +368,61 @@ fn degenerate_input_keeps_coverage_one_in_a_closed_room() {
         .all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0)));
     assert!((stats.confined_area - 6400.0).abs() < 1e-6);
 }
+
+/// A gently curved height field: neighbouring triangles are nearly coplanar, so BSP planes
+/// cut them at grazing angles.
+fn terrain(n: usize) -> Mesh {
+    let mut m = Mesh {
+        name: "terrain".into(),
+        ..Mesh::default()
+    };
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, z) = (
+                -1.0 + 2.0 * i as f64 / n as f64,
+                -1.0 + 2.0 * j as f64 / n as f64,
+            );
+            let y = 0.08 * (5.0 * x).sin() * (4.0 * z).cos() + 0.03 * (17.0 * x + 3.0 * z).sin();
+            m.positions.push(DVec3::new(x, y, z));
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            let a = (j * (n + 1) + i) as u32;
+            let (b, c, d) = (a + 1, a + n as u32 + 2, a + n as u32 + 1);
+            m.triangles.push([a, d, c]);
+            m.triangles.push([a, c, b]);
+        }
+    }
+    m
+}
+
+#[test]
+fn regression_grazing_bsp_splits_of_a_height_field_leave_no_hole() {
+    // Split edges used to be the line through two crossing points that can round to almost
+    // the same point; a near-degenerate line then cut away part of the fragment's window.
+    let cam = Camera::look_at(
+        DVec3::new(0.05, 1.4, 0.3),
+        DVec3::new(0.0, 0.0, -0.05),
+        DVec3::new(0.0, 0.0, -1.0),
+        50.0,
+        96,
+        96,
+    )
+    .unwrap();
+    let d = desc(vec![terrain(40)], vec![material(0.6)], cam);
+    let p = PreparedScene::new(&d);
+    assert!(
+        p.bsp.stats.fragments > p.bsp.stats.triangles,
+        "the BSP should split this terrain"
+    );
+    let (films, stats) = render_aovs(&p, &d.camera, &[Aov::Coverage], &|_| {});
+    for (i, px) in films[0].pixels.iter().enumerate() {
+        assert!(
+            (f64::from(px[0]) - 1.0).abs() < 1e-9,
+            "pixel {i}: coverage {}",
+            px[0]
+        );
+    }
+    assert!(stats.escaped_area < 1e-6);
+}

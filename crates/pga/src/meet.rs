@@ -46,12 +46,16 @@ pub fn meet_three_planes(a: Plane, b: Plane, c: Plane) -> Point {
 }
 
 /// The point where the segment from `a` to `b` crosses plane `p`, given the plane's values
-/// `fa` and `fb` at the ends (of opposite sign). Interpolating the values is the meet
-/// `(a ∨ b) ∧ π` with the weight divided out, and it is exactly `a` or `b` at the ends.
+/// `fa` and `fb` at the ends (of opposite exact sign). Interpolating the values is the meet
+/// `(a ∨ b) ∧ π` with the weight divided out, and it is exactly `a` or `b` at the ends; the
+/// result always lies on the segment, even when rounding made the values agree in sign.
 #[inline]
 #[must_use]
 pub fn segment_plane_crossing(a: DVec3, b: DVec3, fa: f64, fb: f64) -> DVec3 {
-    let t = fa / (fa - fb);
+    // The caller knows the exact signs differ; the rounded values may not (both zero, or of
+    // the same sign), so keep the point on the segment whatever they are.
+    let (ma, mb) = (fa.abs(), fb.abs());
+    let t = if ma + mb > 0.0 { ma / (ma + mb) } else { 0.5 };
     a + (b - a) * t
 }
 
