@@ -56,8 +56,15 @@ impl Aov {
     }
 }
 
-/// Tile side in pixels.
-pub const TILE: u32 = 16;
+/// The tile side in pixels for an image of `pixels` pixels showing `triangles` triangles:
+/// about 96 triangles per tile, between 4 and 32 pixels a side. A tile's cost grows with the
+/// square of the triangles it sees (every fragment meets every unconfined piece left), so
+/// dense scenes get small tiles. It depends on the scene only, never on the threads.
+#[must_use]
+pub fn tile_size(pixels: u64, triangles: usize) -> u32 {
+    let side = (pixels as f64 * 96.0 / triangles.max(1) as f64).sqrt();
+    (side.round() as u32).clamp(4, 32)
+}
 
 /// Figures from one render of the camera bundles.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -133,8 +140,9 @@ pub fn render_aovs(
 ) -> (Vec<Film>, CameraStats) {
     let frame = Frame::new(camera);
     let (w, h) = (camera.width, camera.height);
-    let tiles_x = w.div_ceil(TILE);
-    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
+    let tile = tile_size(u64::from(w) * u64::from(h), scene.triangles.len());
+    let tiles_x = w.div_ceil(tile);
+    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(tile))
         .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
         .collect();
     struct TileOut {
@@ -150,8 +158,8 @@ pub fn render_aovs(
         .par_iter()
         .enumerate()
         .map(|(ti, &(tx, ty))| {
-            let (x0, y0) = (tx * TILE, ty * TILE);
-            let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+            let (x0, y0) = (tx * tile, ty * tile);
+            let (x1, y1) = ((x0 + tile).min(w), (y0 + tile).min(h));
             let t0 = Instant::now();
             let result = subdivide_tile(
                 scene,

@@ -426,3 +426,47 @@ fn regression_grazing_bsp_splits_of_a_height_field_leave_no_hole() {
     }
     assert!(stats.escaped_area < 1e-6);
 }
+
+#[test]
+fn height_field_albedo_agrees_with_the_reference_tracer() {
+    // Seen at an angle: silhouettes against the background, back faces behind ridges.
+    // 51,200 triangles: BSP splits by nearly coplanar neighbours are common at this density.
+    let cam = Camera::look_at(
+        DVec3::new(0.0, 1.2, 2.0),
+        DVec3::ZERO,
+        DVec3::Y,
+        60.0,
+        64,
+        64,
+    )
+    .unwrap();
+    let d = desc(vec![terrain(160)], vec![material(0.6)], cam);
+    let (films, _) = render(&d, &[Aov::Albedo]);
+    let spp = 1024;
+    let oracle = reference::render(
+        &d,
+        &reference::Settings {
+            spp,
+            max_bounces: 1,
+            seed: 3,
+            quantity: reference::Quantity::Albedo,
+        },
+        &|_| {},
+    );
+    let tol = 5.0 * 0.6 * 0.5 / f64::from(spp).sqrt();
+    let mut sq = 0.0;
+    for y in 0..64 {
+        for x in 0..64 {
+            let (a, b) = (
+                f64::from(films[0].get(x, y)[0]),
+                f64::from(oracle.get(x, y)[0]),
+            );
+            assert!(
+                (a - b).abs() < tol,
+                "pixel ({x}, {y}): bundle {a} oracle {b}"
+            );
+            sq += (a - b).powi(2);
+        }
+    }
+    assert!((sq / 4096.0).sqrt() < 0.01);
+}
