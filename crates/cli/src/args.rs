@@ -50,7 +50,8 @@ pub struct RenderArgs {
     /// bundle integrator renders all of them exactly; the reference tracer renders albedo.
     #[arg(long = "aov", value_name = "NAME")]
     pub aovs: Vec<String>,
-    /// Integrator [default: reference until the bundle integrator shades].
+    /// Integrator [default: bundle when every -o is an AOV, otherwise reference until the
+    /// bundle integrator shades].
     #[arg(long, value_enum)]
     pub integrator: Option<Integrator>,
     /// Samples per pixel for the reference tracer [default: the scene's, else 64].

@@ -103,7 +103,15 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         return Err(user("--spp 0: expected at least 1 sample per pixel"));
     }
     let targets = targets(&a)?;
-    let integrator = a.integrator.unwrap_or(Integrator::Reference);
+    // Until the bundle integrator shades, it is the default for AOV-only renders (which it
+    // renders exactly) and the reference tracer for everything else.
+    let integrator = a
+        .integrator
+        .unwrap_or(if targets.iter().all(|(_, aov)| aov.is_some()) {
+            Integrator::Bundle
+        } else {
+            Integrator::Reference
+        });
     match integrator {
         Integrator::Bundle if targets.iter().any(|(_, aov)| aov.is_none()) => {
             return Err(user(

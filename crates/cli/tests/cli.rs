@@ -104,7 +104,15 @@ fn bundle_integrator_says_it_shades_only_aovs_so_far() {
         &["--aov shiny", "albedo, normal, depth, coverage, bundles"],
     );
     let o = bin()
-        .args(["render", "--aov", "depth", "-o", "/tmp/never.png"])
+        .args([
+            "render",
+            "--integrator",
+            "reference",
+            "--aov",
+            "depth",
+            "-o",
+            "/tmp/never.png",
+        ])
         .output()
         .unwrap();
     assert_user_error(&o, &["reference renders only the albedo AOV"]);
@@ -117,18 +125,9 @@ fn bundle_aovs_are_written_to_their_outputs() {
     let o = bin()
         .arg("render")
         .arg(repo("scenes/cornell/scene.xml"))
+        // No --integrator: AOV-only renders default to the bundle integrator.
         .args([
-            "--integrator",
-            "bundle",
-            "--width",
-            "64",
-            "-q",
-            "--aov",
-            "albedo",
-            "--aov",
-            "bundles",
-            "--aov",
-            "coverage",
+            "--width", "64", "-q", "--aov", "albedo", "--aov", "bundles", "--aov", "coverage",
         ])
         .arg("-o")
         .arg(dir.join("a.exr"))

@@ -52,7 +52,8 @@ impl EdgeLine {
     pub fn line(&self) -> Line {
         match *self {
             EdgeLine::Segment([a, b]) => Line::through(a, b),
-            EdgeLine::Meet { triangle, split } => pga::meet::meet_planes(triangle, split),
+            // Oriented so that `(Λ ∨ eye)` has the normal `plane_normal_through(eye)`.
+            EdgeLine::Meet { triangle, split } => pga::meet::meet_planes(split, triangle),
         }
     }
 

@@ -470,3 +470,51 @@ fn height_field_albedo_agrees_with_the_reference_tracer() {
     }
     assert!((sq / 4096.0).sqrt() < 0.01);
 }
+
+#[test]
+fn confined_bundles_are_generic_bundles_whose_rays_pass_their_cutting_edges() {
+    let d = scene::load_scene(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/cornell/scene.xml"),
+    )
+    .unwrap();
+    let p = PreparedScene::new(&d);
+    let frame = bt_core::camera_bundles::Frame::new(&d.camera);
+    let tile = bt_core::camera_bundles::subdivide_tile(&p, &frame, 96.0, 96.0, 160.0, 160.0);
+    assert!(tile.confined.len() > 10);
+    let eye = d.camera.position;
+    let mut edges_seen = 0;
+    for k in 0..tile.confined.len() {
+        let b = tile.bundle(k, eye);
+        assert!(b.is_confined() && !b.is_empty());
+        assert_eq!(b.source, bt_core::bundle::Source::Point(eye));
+        // A ray through the middle of the window passes every cutting edge on the bundle's
+        // side: the thesis's test (Λ ∨ p1) ∨ p2 with p1 the eye, p2 a point on the ray.
+        // Slivers left by rounding (areas of 1e-20 px², which cover nothing) have no
+        // interior to test.
+        if bt_core::window::signed_area(&b.window).abs() < 1e-9 {
+            continue;
+        }
+        let c = bt_core::window::centroid(&b.window);
+        let p2 = pga::Point::from_vec(eye + frame.direction(c));
+        for e in &b.cutting_edges {
+            let s = pga::join::cutting_edge_side(e.line, pga::Point::from_vec(eye), p2);
+            assert_eq!(
+                s > 0.0,
+                e.positive,
+                "bundle {k}: ray on the wrong side of a cutting edge {e:?}, value {s}, window {:?}",
+                b.window
+            );
+            edges_seen += 1;
+        }
+        // And it hits the target triangle.
+        let t = &p.triangles[b.target.unwrap() as usize];
+        let dir = frame.direction(c);
+        let s = t.ng.dot(t.v[0] - eye) / t.ng.dot(dir);
+        let w = t.barycentric(eye + dir * s);
+        assert!(
+            s > 0.0 && w.iter().all(|&x| x > -1e-9),
+            "bundle {k} misses its target: {w:?}"
+        );
+    }
+    assert!(edges_seen > 0);
+}
