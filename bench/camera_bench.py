@@ -19,11 +19,12 @@ import array
 import json
 import math
 import os
-import platform
 import statistics
 import subprocess
 import sys
 import tempfile
+
+from benchlib import machine
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.path.join(ROOT, "target", "release", "bundletrace")
@@ -137,17 +138,6 @@ radiance = [50, 50, 50]
     return toml
 
 
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=3)
@@ -202,7 +192,7 @@ def write_table(rows, a):
         "<!-- camera-bundles: written by bench/camera_bench.py; do not edit by hand -->",
         "## Camera bundles: exact albedo against the path tracer (issue 3)",
         "",
-        f"{a.size}×{a.size}, `--aov albedo`, on {cpu_name()} ({os.cpu_count()} cores), all runs in one invocation; "
+        f"{a.size}×{a.size}, `--aov albedo`, on {machine()}, all runs in one invocation; "
         f"times are medians of {a.runs} runs (1 run above 64 spp) and include scene loading and, for the bundle "
         "integrator, the BSP build. The bundle image is exact (float32), so it is the reference: the path tracer's "
         "RMSE is measured against it, without the pixels that show a light.",

@@ -12,11 +12,12 @@ noise eightfold and leaves any bias.
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
 import time
+
+from benchlib import machine
 
 import mitsuba as mi
 import numpy as np
@@ -33,17 +34,6 @@ def load(p):
 def blocks(img, k):
     h, w, c = img.shape
     return img[: h // k * k, : w // k * k].reshape(h // k, k, w // k, k, c).mean(axis=(1, 3))
-
-
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def main():
@@ -78,7 +68,7 @@ def main():
         f.write("# The oracle against Mitsuba 3\n\n")
         f.write("Written by `bench/oracle_vs_mitsuba.py`; do not edit by hand.\n\n")
         f.write(f"Both renderers on the same Mitsuba XML files, {a.spp} samples per pixel, 256×256, "
-                f"`max_depth` 2 (direct light), in one run on {cpu_name()} ({os.cpu_count()} cores), "
+                f"`max_depth` 2 (direct light), in one run on {machine()}, "
                 f"Mitsuba {mi.__version__} `scalar_rgb` (its `llvm_ad_rgb` variant aborts in LLVM on this machine).\n\n")
         f.write("| scene | mean: relative difference | per-pixel relative RMSE | 8×8-block relative RMSE | oracle time (s) | Mitsuba time (s) |\n")
         f.write("|---|---|---|---|---|---|\n")

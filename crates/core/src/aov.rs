@@ -119,7 +119,7 @@ fn shade(
         Aov::Coverage => DVec3::ONE,
         Aov::Bundles => colour,
         Aov::Depth => DVec3::splat((x - frame.eye).length()),
-        Aov::Normal => tri.shading_normal(x),
+        Aov::Normal => tri.shading_normal(tri.barycentric(x)),
         Aov::Albedo => {
             let m = &scene.materials[tri.material];
             match m.oriented_normals(tri.ng, tri.ng, -d) {

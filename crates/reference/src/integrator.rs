@@ -157,7 +157,7 @@ pub fn trace(
         let tri = &s.tris[h.tri as usize];
         let material = &s.materials[tri.material];
         let wo = -d;
-        let ns = s.shading_normal(h.tri as usize, h.hit.bary);
+        let ns = tri.shading_normal(h.hit.bary);
         let Some((ng, ns)) = material.oriented_normals(tri.ng, ns, wo) else {
             return radiance;
         };

@@ -28,6 +28,7 @@ pub mod camera;
 pub mod default_scene;
 pub mod desc;
 pub mod error;
+pub mod flat;
 pub mod light;
 pub mod material;
 pub mod mesh;
