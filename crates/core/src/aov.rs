@@ -113,12 +113,12 @@ fn shade(
     let tri = &scene.triangles[triangle as usize];
     let d = frame.direction(p);
     // The point where the ray meets the triangle's plane.
-    let t = tri.ng.dot(tri.v[0] - frame.eye) / tri.ng.dot(d);
-    let x = frame.eye + d * t;
+    let t = tri.ng.dot(tri.v[0] - frame.lens.apex) / tri.ng.dot(d);
+    let x = frame.lens.apex + d * t;
     match aov {
         Aov::Coverage => DVec3::ONE,
         Aov::Bundles => colour,
-        Aov::Depth => DVec3::splat((x - frame.eye).length()),
+        Aov::Depth => DVec3::splat((x - frame.lens.apex).length()),
         Aov::Normal => tri.shading_normal(tri.barycentric(x)),
         Aov::Albedo => {
             let m = &scene.materials[tri.material];
@@ -139,7 +139,7 @@ pub fn render_aovs(
     progress: &(dyn Fn(u64) + Sync),
 ) -> (Vec<Film>, CameraStats) {
     let frame = Frame::new(camera);
-    let (w, h) = (camera.width, camera.height);
+    let (w, h) = (frame.sensor.width, frame.sensor.height);
     let tile = tile_size(u64::from(w) * u64::from(h), scene.triangles.len());
     let tiles_x = w.div_ceil(tile);
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(tile))

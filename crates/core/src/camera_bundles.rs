@@ -22,7 +22,7 @@ use pga::Sign;
 use scene::Camera;
 
 use crate::bsp::{Aabb, Item};
-use crate::bundle::{CuttingEdge, GenericBundle, Source};
+use crate::bundle::{CuttingEdge, GenericBundle, LensBundle, SensorBundle, Source};
 use crate::polygon::EdgeLine;
 use crate::prepared::PreparedScene;
 use crate::window::{split, Line2, Window, BORDER};
@@ -34,8 +34,10 @@ const SLIVER_SINE: f64 = 1e-10;
 /// The camera's frame, with the map from planes through the eye to film-coordinate lines.
 #[derive(Clone, Copy, Debug)]
 pub struct Frame {
-    /// The eye.
-    pub eye: DVec3,
+    /// The lens bundle: a pinhole, whose apex is the eye.
+    pub lens: LensBundle,
+    /// The sensor bundle: its cells are the pixels.
+    pub sensor: SensorBundle,
     forward: DVec3,
     right: DVec3,
     up: DVec3,
@@ -50,7 +52,13 @@ impl Frame {
     #[must_use]
     pub fn new(camera: &Camera) -> Self {
         Self {
-            eye: camera.position,
+            lens: LensBundle {
+                apex: camera.position,
+            },
+            sensor: SensorBundle {
+                width: camera.width,
+                height: camera.height,
+            },
             forward: camera.forward,
             right: camera.right,
             up: camera.up,
@@ -78,7 +86,7 @@ impl Frame {
     /// `(Λ ∨ eye) ∨ p > 0`.
     #[must_use]
     pub fn edge_line(&self, e: &EdgeLine) -> Line2 {
-        self.film_line(e.plane_normal_through(self.eye))
+        self.film_line(e.plane_normal_through(self.lens.apex))
     }
 
     /// The direction (not normalised) of the ray through film point `p`.
@@ -91,7 +99,7 @@ impl Frame {
 
     /// Film coordinates of `p`, `None` unless it lies strictly in front of the eye.
     fn project(&self, p: DVec3) -> Option<DVec2> {
-        let d = p - self.eye;
+        let d = p - self.lens.apex;
         let z = d.dot(self.forward);
         if z <= 0.0 {
             return None;
@@ -233,7 +241,7 @@ pub fn subdivide_tile(
         Some(r) => overlaps(&r, &bounds.get()),
     };
     let mut lines: Vec<(Line2, u32)> = Vec::new();
-    scene.bsp.front_to_back(frame.eye, keep, |item| {
+    scene.bsp.front_to_back(frame.lens.apex, keep, |item| {
         let Item::Fragment(fi) = item else {
             return true;
         };
@@ -258,7 +266,7 @@ pub fn subdivide_tile(
         }
         let [a, b, c] = scene.triangles[frag.triangle as usize].v;
         // Which way the triangle turns seen from the eye; edge-on covers nothing.
-        let facing = orient3d(frame.eye, a, b, c);
+        let facing = orient3d(frame.lens.apex, a, b, c);
         if facing == Sign::Zero {
             return true;
         }
@@ -268,13 +276,13 @@ pub fn subdivide_tile(
             // holds the fragment: the side of its vertex farthest from that plane, measured
             // as the sine of the angle seen from the eye. (Not the direction of the edge,
             // which is noise for an edge that splitting made tiny.)
-            let n = e.plane_normal_through(frame.eye);
+            let n = e.plane_normal_through(frame.lens.apex);
             let nl = n.length();
             let far = frag
                 .polygon
                 .iter()
                 .map(|&v| {
-                    let d = v - frame.eye;
+                    let d = v - frame.lens.apex;
                     n.dot(d) / (nl * d.length())
                 })
                 .max_by(|a, b| a.abs().total_cmp(&b.abs()))
