@@ -108,12 +108,11 @@ impl SplitPlane {
     /// is one that lies in it but for rounding.
     #[must_use]
     pub fn classify(&self, f: &Fragment, triangles: &[[DVec3; 3]]) -> (bool, bool) {
+        // A fragment of the plane's own triangle is on it. A fragment of another triangle in
+        // the same plane has vertices on it or, where splitting rounded them, on both sides
+        // of it by a hair, which `nearly_contains` catches.
         if let SplitPlane::Triangle { triangle, .. } = *self {
-            if triangle == f.triangle
-                || triangles[f.triangle as usize]
-                    .iter()
-                    .all(|&p| self.side(p) == Sign::Zero)
-            {
+            if triangle == f.triangle {
                 return (false, false);
             }
         }
@@ -253,7 +252,7 @@ const NEAR_PLANE: f64 = 1e-9;
 /// Candidate triangle planes scored per node.
 const CANDIDATES: usize = 8;
 /// Fragments sampled to score a candidate.
-const SCORE_SAMPLE: usize = 256;
+const SCORE_SAMPLE: usize = 64;
 /// Nodes at least this large fall back to an axis split when no triangle plane balances.
 const AXIS_SPLIT_MIN: usize = 32;
 
