@@ -20,7 +20,7 @@ use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use scene::Camera;
 
-use crate::camera_bundles::{subdivide_tile, Frame, TileResult};
+use crate::camera_bundles::{subdivide_tile, CameraView, Frame, TileResult};
 use crate::coverage::for_each_pixel;
 use crate::prepared::PreparedScene;
 
@@ -139,6 +139,7 @@ pub fn render_aovs(
     progress: &(dyn Fn(u64) + Sync),
 ) -> (Vec<Film>, CameraStats) {
     let frame = Frame::new(camera);
+    let view = CameraView::new(scene, &frame);
     let (w, h) = (frame.sensor.width, frame.sensor.height);
     let tile = tile_size(u64::from(w) * u64::from(h), scene.triangles.len());
     let tiles_x = w.div_ceil(tile);
@@ -164,6 +165,7 @@ pub fn render_aovs(
             let result = subdivide_tile(
                 scene,
                 &frame,
+                &view,
                 f64::from(x0),
                 f64::from(y0),
                 f64::from(x1),

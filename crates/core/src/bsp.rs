@@ -221,6 +221,13 @@ pub struct BspStats {
     pub build_seconds: f64,
 }
 
+/// The side of every split node's plane a point of view lies on (see [`Bsp::view`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct View {
+    /// Per node: the point lies strictly behind the node's plane.
+    behind: Vec<bool>,
+}
+
 /// What a front-to-back traversal meets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Item {
@@ -486,12 +493,49 @@ impl Bsp {
         plane
     }
 
+    /// Which way each split node faces a fixed point: computed once per view (it does not
+    /// change from tile to tile), then read by [`Bsp::front_to_back_in`].
+    #[must_use]
+    pub fn view(&self, eye: DVec3) -> View {
+        let behind = self
+            .nodes
+            .iter()
+            .map(|n| matches!(n, Node::Split { plane, .. } if plane.side(eye) == Sign::Negative))
+            .collect();
+        View { behind }
+    }
+
     /// Visits the tree's fragments and lights in front-to-back order seen from `eye`,
     /// skipping subtrees whose bounds `keep` rejects. `visit` returns `false` to stop.
     pub fn front_to_back(
         &self,
         eye: DVec3,
         mut keep: impl FnMut(&Aabb) -> bool,
+        visit: impl FnMut(Item) -> bool,
+    ) {
+        self.traverse(
+            |plane: &SplitPlane, _| plane.side(eye) == Sign::Negative,
+            |_, b| keep(b),
+            visit,
+        );
+    }
+
+    /// [`Bsp::front_to_back`] for a precomputed [`View`]; `keep` gets the node's index too, so
+    /// that callers can look up what they precomputed per node.
+    pub fn front_to_back_in(
+        &self,
+        view: &View,
+        keep: impl FnMut(u32, &Aabb) -> bool,
+        visit: impl FnMut(Item) -> bool,
+    ) {
+        self.traverse(|_, n| view.behind[n as usize], keep, visit);
+    }
+
+    /// The traversal: near side first where `behind(plane, node)` says which side is near.
+    fn traverse(
+        &self,
+        behind: impl Fn(&SplitPlane, u32) -> bool,
+        mut keep: impl FnMut(u32, &Aabb) -> bool,
         mut visit: impl FnMut(Item) -> bool,
     ) {
         enum Step {
@@ -513,7 +557,7 @@ impl Bsp {
                 }
                 Step::Node(n) => {
                     let node = &self.nodes[n as usize];
-                    if !keep(node.bounds()) {
+                    if !keep(n, node.bounds()) {
                         continue;
                     }
                     match node {
@@ -527,7 +571,7 @@ impl Bsp {
                         Node::Split {
                             plane, front, back, ..
                         } => {
-                            let (near, far) = if plane.side(eye) == Sign::Negative {
+                            let (near, far) = if behind(plane, n) {
                                 (back, front)
                             } else {
                                 (front, back)

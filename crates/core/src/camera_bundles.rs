@@ -134,6 +134,51 @@ impl Frame {
     }
 }
 
+/// What a camera's view of the scene fixes for every tile: the BSP's order from the eye, and
+/// the film rectangle of every BSP node and fragment (`None` where it reaches the eye's
+/// plane). Computed once per render.
+#[derive(Clone, Debug)]
+pub struct CameraView {
+    order: crate::bsp::View,
+    node_rects: Vec<Option<[f64; 4]>>,
+    fragment_rects: Vec<Option<[f64; 4]>>,
+}
+
+impl CameraView {
+    /// The view of `scene` through `frame`.
+    #[must_use]
+    pub fn new(scene: &PreparedScene, frame: &Frame) -> Self {
+        let bsp = &scene.bsp;
+        Self {
+            order: bsp.view(frame.lens.apex),
+            node_rects: bsp
+                .nodes
+                .iter()
+                .map(|n| frame.film_bounds(n.bounds()))
+                .collect(),
+            fragment_rects: bsp
+                .fragments
+                .iter()
+                .map(|f| {
+                    f.polygon.iter().try_fold(
+                        [
+                            f64::INFINITY,
+                            f64::INFINITY,
+                            f64::NEG_INFINITY,
+                            f64::NEG_INFINITY,
+                        ],
+                        |r, &p| {
+                            frame.project(p).map(|q| {
+                                [r[0].min(q.x), r[1].min(q.y), r[2].max(q.x), r[3].max(q.y)]
+                            })
+                        },
+                    )
+                })
+                .collect(),
+        }
+    }
+}
+
 /// A confined camera bundle: the window of rays from the eye that reach triangle `triangle`
 /// first.
 #[derive(Clone, Debug, PartialEq)]
@@ -224,6 +269,7 @@ fn window_bounds(pieces: &[Window]) -> [f64; 4] {
 pub fn subdivide_tile(
     scene: &PreparedScene,
     frame: &Frame,
+    view: &CameraView,
     u0: f64,
     v0: f64,
     u1: f64,
@@ -236,31 +282,20 @@ pub fn subdivide_tile(
     let bounds = Cell::new([u0, v0, u1, v1]);
     let overlaps =
         |r: &[f64; 4], w: &[f64; 4]| r[0] <= w[2] && r[2] >= w[0] && r[1] <= w[3] && r[3] >= w[1];
-    let keep = |b: &Aabb| match frame.film_bounds(b) {
+    let keep = |n: u32, _: &Aabb| match &view.node_rects[n as usize] {
         None => true,
-        Some(r) => overlaps(&r, &bounds.get()),
+        Some(r) => overlaps(r, &bounds.get()),
     };
     let mut lines: Vec<(Line2, u32)> = Vec::new();
-    scene.bsp.front_to_back(frame.lens.apex, keep, |item| {
+    let mut changed = 0u32;
+    scene.bsp.front_to_back_in(&view.order, keep, |item| {
         let Item::Fragment(fi) = item else {
             return true;
         };
         out.fragments_visited += 1;
         let frag = &scene.bsp.fragments[fi as usize];
         // The fragment's film rectangle, when it lies wholly in front of the eye.
-        let film_rect = frag.polygon.iter().try_fold(
-            [
-                f64::INFINITY,
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-                f64::NEG_INFINITY,
-            ],
-            |r, &p| {
-                frame
-                    .project(p)
-                    .map(|q| [r[0].min(q.x), r[1].min(q.y), r[2].max(q.x), r[3].max(q.y)])
-            },
-        );
+        let film_rect = view.fragment_rects[fi as usize];
         if film_rect.is_some_and(|r| !overlaps(&r, &bounds.get())) {
             return true;
         }
@@ -296,20 +331,19 @@ pub fn subdivide_tile(
             let l = frame.edge_line(e);
             lines.push((if far > 0.0 { l } else { l.flipped() }, u32::MAX));
         }
-        let mut changed = false;
-        let mut next = Vec::with_capacity(pieces.len() + 2);
-        for (piece, rect) in pieces.drain(..) {
+        let mut added = Vec::new();
+        // Downwards, so that `swap_remove` only moves pieces already looked at.
+        for k in (0..pieces.len()).rev() {
+            let (piece, rect) = &pieces[k];
             // Quick rejects: apart on the film, or wholly outside one edge.
-            if film_rect.is_some_and(|r| !overlaps(&r, &rect))
+            if film_rect.is_some_and(|r| !overlaps(&r, rect))
                 || lines
                     .iter()
                     .any(|(l, _)| piece.verts.iter().all(|&p| l.side(p) != Sign::Positive))
             {
-                next.push((piece, rect));
                 continue;
             }
-            changed = true;
-            let mut inside = piece;
+            let (mut inside, _) = pieces.swap_remove(k);
             for ((l, id), edge) in lines.iter_mut().zip(&frag.edges) {
                 if *id == u32::MAX {
                     *id = out.cuts.len() as u32;
@@ -323,7 +357,7 @@ pub fn subdivide_tile(
                     out.empty_dropped += 1;
                 } else {
                     let r = window_bounds(std::slice::from_ref(&neg));
-                    next.push((neg, r));
+                    added.push((neg, r));
                 }
                 inside = pos;
                 if inside.is_empty() {
@@ -338,9 +372,13 @@ pub fn subdivide_tile(
                     triangle: frag.triangle,
                 });
             }
+            changed += 1;
         }
-        pieces = next;
-        if changed {
+        pieces.append(&mut added);
+        // The union of the pieces' rectangles only culls, so a stale (larger) one is safe:
+        // refresh it now and then rather than after every fragment.
+        if changed >= 32 || pieces.len() <= 1 {
+            changed = 0;
             let mut u = [
                 f64::INFINITY,
                 f64::INFINITY,

@@ -479,7 +479,8 @@ fn confined_bundles_are_generic_bundles_whose_rays_pass_their_cutting_edges() {
     .unwrap();
     let p = PreparedScene::new(&d);
     let frame = bt_core::camera_bundles::Frame::new(&d.camera);
-    let tile = bt_core::camera_bundles::subdivide_tile(&p, &frame, 96.0, 96.0, 160.0, 160.0);
+    let view = bt_core::camera_bundles::CameraView::new(&p, &frame);
+    let tile = bt_core::camera_bundles::subdivide_tile(&p, &frame, &view, 96.0, 96.0, 160.0, 160.0);
     assert!(tile.confined.len() > 10);
     let eye = d.camera.position;
     let mut edges_seen = 0;
