@@ -9,8 +9,7 @@ Needs only the Python standard library and a Rust toolchain. For each scene:
   * the bundle integrator renders `--aov albedo` (median time over --runs runs); that image is
     exact up to float32 storage, and is taken as the reference;
   * the path tracer renders the same AOV at 1, 2, 4, ... spp (median over --runs runs each),
-    and its RMSE against the exact image is measured, leaving out the pixels that show a light
-    (the camera bundles do not see lights yet; the path tracer sees them black);
+    and its RMSE against the exact image is measured over every pixel (both see lights black);
   * the table gives the oracle's time to reach RMSE 1e-3 and 1e-2, beside the bundle time.
 All runs happen in this one invocation, one after another, on the same machine.
 """
@@ -51,34 +50,9 @@ def render(scene, out, args):
     return s["time_s"]["render"] + s["time_s"].get("load", 0.0), s
 
 
-def light_mask(scene, size, tmp):
-    """Pixels within 2 pixels of a directly visible light (radiance with max_bounces 0)."""
-    out = os.path.join(tmp, "lights.pfm")
-    render(scene, out, ["--integrator", "reference", "--max-bounces", "0", "--spp", "4", "--width", str(size), "--height", str(size)])
-    w, h, v = read_pfm(out)
-    lit = [v[3 * i] > 0 or v[3 * i + 1] > 0 or v[3 * i + 2] > 0 for i in range(w * h)]
-    mask = [False] * (w * h)
-    for i in range(w * h):
-        if lit[i]:
-            x, y = i % w, i // w
-            for dy in range(-2, 3):
-                for dx in range(-2, 3):
-                    xx, yy = x + dx, y + dy
-                    if 0 <= xx < w and 0 <= yy < h:
-                        mask[yy * w + xx] = True
-    return mask
-
-
-def rmse(a, b, mask):
-    s, n = 0.0, 0
-    for i, m in enumerate(mask):
-        if m:
-            continue
-        for c in range(3):
-            d = a[3 * i + c] - b[3 * i + c]
-            s += d * d
-        n += 3
-    return math.sqrt(s / max(n, 1))
+def rmse(a, b):
+    s = sum((x - y) * (x - y) for x, y in zip(a, b))
+    return math.sqrt(s / max(len(a), 1))
 
 
 def terrain_scene(tmp, n=220, boxes=6):
@@ -161,7 +135,6 @@ def main():
                 times.append(t)
             t_bundle = statistics.median(times)
             _, _, ex = read_pfm(exact)
-            mask = light_mask(scene, a.size, tmp)
             curve = []
             spp = 1
             while spp <= a.max_spp:
@@ -171,7 +144,7 @@ def main():
                     t, _ = render(scene, out, ["--integrator", "reference", "--aov", "albedo", "--spp", str(spp)] + size)
                     ts.append(t)
                 _, _, im = read_pfm(out)
-                curve.append((spp, statistics.median(ts), rmse(im, ex, mask)))
+                curve.append((spp, statistics.median(ts), rmse(im, ex)))
                 print(name, curve[-1], file=sys.stderr)
                 if curve[-1][2] < 1e-3:
                     break
@@ -194,8 +167,8 @@ def write_table(rows, a):
         "",
         f"{a.size}×{a.size}, `--aov albedo`, on {machine()}, all runs in one invocation; "
         f"times are medians of {a.runs} runs (1 run above 64 spp) and include scene loading and, for the bundle "
-        "integrator, the BSP build. The bundle image is exact (float32), so it is the reference: the path tracer's "
-        "RMSE is measured against it, without the pixels that show a light.",
+        "integrator, the BSP build. The bundle image is exact (float32; light silhouettes are 64-gons), so it is "
+        "the reference: the path tracer's RMSE is measured against it over every pixel.",
         "",
         "| scene | triangles | BSP fragments | confined bundles | bundle time (s) | of which BSP build (s) | oracle 1 spp (s) | oracle RMSE at 1 spp | oracle to RMSE 1e-2 | oracle to RMSE 1e-3 | speed-up at 1e-3 |",
         "|---|---|---|---|---|---|---|---|---|---|---|",

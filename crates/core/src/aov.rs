@@ -3,7 +3,7 @@
 //!
 //! | AOV | per confined bundle, at the centroid of each pixel piece |
 //! |---|---|
-//! | `albedo` | the material's reflectance colour; black for the back of a one-sided surface |
+//! | `albedo` | the material's reflectance colour; black for the back of a one-sided surface and for lights |
 //! | `normal` | the shading normal (front side), raw components in `[-1, 1]` |
 //! | `depth` | the distance from the eye to the surface |
 //! | `coverage` | 1: the pixel value is the covered area (1 in a closed scene) |
@@ -20,6 +20,7 @@ use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use scene::Camera;
 
+use crate::bundle::Target;
 use crate::camera_bundles::{subdivide_tile, CameraView, Frame, TileResult};
 use crate::coverage::for_each_pixel;
 use crate::prepared::PreparedScene;
@@ -105,26 +106,47 @@ fn bundle_colour(t: u64, k: u64) -> DVec3 {
 fn shade(
     scene: &PreparedScene,
     frame: &Frame,
-    triangle: u32,
+    target: Target,
     p: DVec2,
     aov: Aov,
     colour: DVec3,
 ) -> DVec3 {
-    let tri = &scene.triangles[triangle as usize];
+    let eye = frame.lens.apex;
     let d = frame.direction(p);
-    // The point where the ray meets the triangle's plane.
-    let t = tri.ng.dot(tri.v[0] - frame.lens.apex) / tri.ng.dot(d);
-    let x = frame.lens.apex + d * t;
-    match aov {
-        Aov::Coverage => DVec3::ONE,
-        Aov::Bundles => colour,
-        Aov::Depth => DVec3::splat((x - frame.lens.apex).length()),
-        Aov::Normal => tri.shading_normal(tri.barycentric(x)),
-        Aov::Albedo => {
-            let m = &scene.materials[tri.material];
-            match m.oriented_normals(tri.ng, tri.ng, -d) {
-                Some(_) => m.bsdf.albedo(),
-                None => DVec3::ZERO,
+    match (aov, target) {
+        (Aov::Coverage, _) => DVec3::ONE,
+        (Aov::Bundles, _) => colour,
+        // A light reflects nothing: its albedo is black, as for the reference tracer.
+        (Aov::Albedo, Target::Light(_)) => DVec3::ZERO,
+        (Aov::Depth | Aov::Normal, Target::Light(l)) => {
+            // The point where the ray enters the sphere (or, at the polygon's rim just
+            // outside the circle, the point of the sphere nearest the ray).
+            let light = &scene.lights[l as usize];
+            let u = d.normalize();
+            let oc = eye - light.center;
+            let b = oc.dot(u);
+            let disc = (b * b - oc.length_squared() + light.radius * light.radius).max(0.0);
+            let x = eye + u * (-b - disc.sqrt());
+            if aov == Aov::Depth {
+                DVec3::splat((x - eye).length())
+            } else {
+                (x - light.center).normalize_or_zero()
+            }
+        }
+        (_, Target::Triangle(t)) => {
+            let tri = &scene.triangles[t as usize];
+            // The point where the ray meets the triangle's plane.
+            let x = eye + d * (tri.ng.dot(tri.v[0] - eye) / tri.ng.dot(d));
+            match aov {
+                Aov::Depth => DVec3::splat((x - eye).length()),
+                Aov::Normal => tri.shading_normal(tri.barycentric(x)),
+                _ => {
+                    let m = &scene.materials[tri.material];
+                    match m.oriented_normals(tri.ng, tri.ng, -d) {
+                        Some(_) => m.bsdf.albedo(),
+                        None => DVec3::ZERO,
+                    }
+                }
             }
         }
     }
@@ -181,7 +203,7 @@ pub fn render_aovs(
                     let i = ((y - y0) * tw + (x - x0)) as usize;
                     for (a, aov) in aovs.iter().enumerate() {
                         values[a][i] +=
-                            shade(scene, &frame, c.triangle, centroid, *aov, colour) * area;
+                            shade(scene, &frame, c.target, centroid, *aov, colour) * area;
                     }
                 });
             }

@@ -25,6 +25,15 @@ pub enum Source {
     Triangle(u32),
 }
 
+/// What a confined bundle leads to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Target {
+    /// A scene triangle, by index.
+    Triangle(u32),
+    /// A sphere light, by index (thesis §2.3: a bundle "leading to a light source").
+    Light(u32),
+}
+
 /// A cutting edge (§2.5): a line, and the side of it the bundle's rays pass.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CuttingEdge {
@@ -44,8 +53,8 @@ pub struct GenericBundle {
     pub source: Source,
     /// The cutting edges every ray passes on the given side.
     pub cutting_edges: Vec<CuttingEdge>,
-    /// The target triangle of a confined bundle; `None` while unconfined.
-    pub target: Option<u32>,
+    /// The target of a confined bundle; `None` while unconfined.
+    pub target: Option<Target>,
     /// For a point source: the window (convex polygon, film coordinates) its rays cross.
     pub window: Vec<DVec2>,
     /// The bundle this one is a child of (§2.6), `None` at the camera.

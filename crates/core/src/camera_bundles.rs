@@ -22,7 +22,7 @@ use pga::Sign;
 use scene::Camera;
 
 use crate::bsp::{Aabb, Item};
-use crate::bundle::{CuttingEdge, GenericBundle, LensBundle, SensorBundle, Source};
+use crate::bundle::{CuttingEdge, GenericBundle, LensBundle, SensorBundle, Source, Target};
 use crate::polygon::EdgeLine;
 use crate::prepared::PreparedScene;
 use crate::window::{split, Line2, Window, BORDER};
@@ -179,14 +179,13 @@ impl CameraView {
     }
 }
 
-/// A confined camera bundle: the window of rays from the eye that reach triangle `triangle`
-/// first.
+/// A confined camera bundle: the window of rays from the eye whose first hit is `target`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Confined {
     /// The window, in film coordinates, with the cut of each edge.
     pub window: Window,
-    /// The original triangle hit.
-    pub triangle: u32,
+    /// What the rays hit first: an original triangle, or a light.
+    pub target: Target,
 }
 
 /// A cutting edge used in a tile: its line and its film line (positive where rays pass the
@@ -242,7 +241,7 @@ impl TileResult {
                     }
                 })
                 .collect(),
-            target: Some(c.triangle),
+            target: Some(c.target),
             window: c.window.verts.clone(),
             parent: None,
         }
@@ -264,60 +263,45 @@ fn window_bounds(pieces: &[Window]) -> [f64; 4] {
     r
 }
 
-/// Subdivides the camera bundle through the film rectangle `[u0, u1] × [v0, v1]`.
-#[must_use]
-pub fn subdivide_tile(
-    scene: &PreparedScene,
-    frame: &Frame,
-    view: &CameraView,
-    u0: f64,
-    v0: f64,
-    u1: f64,
-    v1: f64,
-) -> TileResult {
-    let mut out = TileResult::default();
-    let tile = Window::rect(u0, v0, u1, v1);
-    let mut pieces: Vec<(Window, [f64; 4])> =
-        vec![(tile.clone(), window_bounds(std::slice::from_ref(&tile)))];
-    let bounds = Cell::new([u0, v0, u1, v1]);
-    let overlaps =
-        |r: &[f64; 4], w: &[f64; 4]| r[0] <= w[2] && r[2] >= w[0] && r[1] <= w[3] && r[3] >= w[1];
-    let keep = |n: u32, _: &Aabb| match &view.node_rects[n as usize] {
-        None => true,
-        Some(r) => overlaps(r, &bounds.get()),
-    };
-    let mut lines: Vec<(Line2, u32)> = Vec::new();
-    let mut changed = 0u32;
-    scene.bsp.front_to_back_in(&view.order, keep, |item| {
-        let Item::Fragment(fi) = item else {
-            return true;
-        };
-        out.fragments_visited += 1;
-        let frag = &scene.bsp.fragments[fi as usize];
-        // The fragment's film rectangle, when it lies wholly in front of the eye.
-        let film_rect = view.fragment_rects[fi as usize];
-        if film_rect.is_some_and(|r| !overlaps(&r, &bounds.get())) {
-            return true;
-        }
-        let [a, b, c] = scene.triangles[frag.triangle as usize].v;
-        // Which way the triangle turns seen from the eye; edge-on covers nothing.
-        let facing = orient3d(frame.lens.apex, a, b, c);
-        if facing == Sign::Zero {
-            return true;
-        }
-        lines.clear();
-        for e in &frag.edges {
-            // The inside of the fragment's pyramid is the side of the plane `Λ ∨ eye` that
-            // holds the fragment: the side of its vertex farthest from that plane, measured
-            // as the sine of the angle seen from the eye. (Not the direction of the edge,
-            // which is noise for an edge that splitting made tiny.)
-            let n = e.plane_normal_through(frame.lens.apex);
+/// The state of one tile's subdivision: the unconfined pieces left, and what was found.
+struct Tile {
+    out: TileResult,
+    pieces: Vec<(Window, [f64; 4])>,
+    lines: Vec<(Line2, u32)>,
+    changed: u32,
+}
+
+fn overlaps(r: &[f64; 4], w: &[f64; 4]) -> bool {
+    r[0] <= w[2] && r[2] >= w[0] && r[1] <= w[3] && r[3] >= w[1]
+}
+
+impl Tile {
+    /// Splits every unconfined piece that the convex polygon `polygon` (with edge lines
+    /// `edges`, film rectangle `film_rect`) covers into the confined bundle on `target` and
+    /// the pieces around it (thesis Figure 5). Refreshes `bounds`, the union of the pieces'
+    /// rectangles, now and then.
+    fn cut(
+        &mut self,
+        frame: &Frame,
+        polygon: &[DVec3],
+        edges: &[EdgeLine],
+        film_rect: Option<[f64; 4]>,
+        target: Target,
+        bounds: &Cell<[f64; 4]>,
+    ) {
+        let eye = frame.lens.apex;
+        self.lines.clear();
+        for e in edges {
+            // The inside of the polygon's pyramid is the side of the plane `Λ ∨ eye` that
+            // holds the polygon: the side of its vertex farthest from that plane, measured as
+            // the sine of the angle seen from the eye. (Not the direction of the edge, which
+            // is noise for an edge that splitting made tiny.)
+            let n = e.plane_normal_through(eye);
             let nl = n.length();
-            let far = frag
-                .polygon
+            let far = polygon
                 .iter()
                 .map(|&v| {
-                    let d = v - frame.lens.apex;
+                    let d = v - eye;
                     n.dot(d) / (nl * d.length())
                 })
                 .max_by(|a, b| a.abs().total_cmp(&b.abs()))
@@ -326,35 +310,37 @@ pub fn subdivide_tile(
             // measurable angle (below 1e-10 rad, a billionth of a pixel at any sane field of
             // view): it covers nothing, and its side is noise, so it is skipped.
             if far.is_nan() || far.abs() <= SLIVER_SINE {
-                return true;
+                return;
             }
             let l = frame.edge_line(e);
-            lines.push((if far > 0.0 { l } else { l.flipped() }, u32::MAX));
+            self.lines
+                .push((if far > 0.0 { l } else { l.flipped() }, u32::MAX));
         }
         let mut added = Vec::new();
         // Downwards, so that `swap_remove` only moves pieces already looked at.
-        for k in (0..pieces.len()).rev() {
-            let (piece, rect) = &pieces[k];
+        for k in (0..self.pieces.len()).rev() {
+            let (piece, rect) = &self.pieces[k];
             // Quick rejects: apart on the film, or wholly outside one edge.
             if film_rect.is_some_and(|r| !overlaps(&r, rect))
-                || lines
+                || self
+                    .lines
                     .iter()
                     .any(|(l, _)| piece.verts.iter().all(|&p| l.side(p) != Sign::Positive))
             {
                 continue;
             }
-            let (mut inside, _) = pieces.swap_remove(k);
-            for ((l, id), edge) in lines.iter_mut().zip(&frag.edges) {
+            let (mut inside, _) = self.pieces.swap_remove(k);
+            for ((l, id), edge) in self.lines.iter_mut().zip(edges) {
                 if *id == u32::MAX {
-                    *id = out.cuts.len() as u32;
-                    out.cuts.push(Cut {
+                    *id = self.out.cuts.len() as u32;
+                    self.out.cuts.push(Cut {
                         edge: *edge,
                         film: frame.edge_line(edge),
                     });
                 }
                 let (pos, neg) = split(&inside, l, *id);
                 if neg.is_empty() {
-                    out.empty_dropped += 1;
+                    self.out.empty_dropped += 1;
                 } else {
                     let r = window_bounds(std::slice::from_ref(&neg));
                     added.push((neg, r));
@@ -365,27 +351,27 @@ pub fn subdivide_tile(
                 }
             }
             if inside.is_empty() {
-                out.empty_dropped += 1;
+                self.out.empty_dropped += 1;
             } else {
-                out.confined.push(Confined {
+                self.out.confined.push(Confined {
                     window: inside,
-                    triangle: frag.triangle,
+                    target,
                 });
             }
-            changed += 1;
+            self.changed += 1;
         }
-        pieces.append(&mut added);
+        self.pieces.append(&mut added);
         // The union of the pieces' rectangles only culls, so a stale (larger) one is safe:
-        // refresh it now and then rather than after every fragment.
-        if changed >= 32 || pieces.len() <= 1 {
-            changed = 0;
+        // refresh it now and then rather than after every polygon.
+        if self.changed >= 32 || self.pieces.len() <= 1 {
+            self.changed = 0;
             let mut u = [
                 f64::INFINITY,
                 f64::INFINITY,
                 f64::NEG_INFINITY,
                 f64::NEG_INFINITY,
             ];
-            for (_, r) in &pieces {
+            for (_, r) in &self.pieces {
                 u = [
                     u[0].min(r[0]),
                     u[1].min(r[1]),
@@ -395,8 +381,121 @@ pub fn subdivide_tile(
             }
             bounds.set(u);
         }
-        !pieces.is_empty()
+    }
+}
+
+/// The silhouette of sphere light `(c, r)` seen from `eye`, as an area-preserving polygon of
+/// `sides` vertices (DESIGN.md): the tangent-cone circle, centred at `eye + (c − eye)(1 − r²/d²)`
+/// with radius `r √(1 − r²/d²)` in the plane perpendicular to `c − eye`, replaced by the
+/// regular polygon of the same area (circumradius `ρ √(2π / (N sin(2π/N)))`). `None` when the
+/// eye is inside the sphere (a light emits outward only).
+#[must_use]
+pub fn light_silhouette(eye: DVec3, c: DVec3, r: f64, sides: usize) -> Option<Vec<DVec3>> {
+    let axis = c - eye;
+    let d2 = axis.length_squared();
+    if d2 <= r * r {
+        return None;
+    }
+    let k = 1.0 - r * r / d2;
+    let centre = eye + axis * k;
+    let rho = r * k.sqrt();
+    let n = sides as f64;
+    let big = rho * (std::f64::consts::TAU / (n * (std::f64::consts::TAU / n).sin())).sqrt();
+    let w = axis.normalize();
+    let u = w.any_orthonormal_vector();
+    let v = w.cross(u);
+    Some(
+        (0..sides)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / n;
+                centre + (u * t.cos() + v * t.sin()) * big
+            })
+            .collect(),
+    )
+}
+
+/// Vertices of the polygon that stands for a light's silhouette in the camera's view.
+pub const LIGHT_SIDES: usize = 64;
+
+/// Subdivides the camera bundle through the film rectangle `[u0, u1] × [v0, v1]`. Lights are
+/// not obstacles to light, but the camera sees them: a light met in the BSP order confines
+/// the rays that reach its silhouette (a [`LIGHT_SIDES`]-gon) like a triangle does.
+#[must_use]
+pub fn subdivide_tile(
+    scene: &PreparedScene,
+    frame: &Frame,
+    view: &CameraView,
+    u0: f64,
+    v0: f64,
+    u1: f64,
+    v1: f64,
+) -> TileResult {
+    let window = Window::rect(u0, v0, u1, v1);
+    let first = (window.clone(), window_bounds(std::slice::from_ref(&window)));
+    let mut tile = Tile {
+        out: TileResult::default(),
+        pieces: vec![first],
+        lines: Vec::new(),
+        changed: 0,
+    };
+    let bounds = Cell::new([u0, v0, u1, v1]);
+    let keep = |n: u32, _: &Aabb| match &view.node_rects[n as usize] {
+        None => true,
+        Some(r) => overlaps(r, &bounds.get()),
+    };
+    let eye = frame.lens.apex;
+    scene.bsp.front_to_back_in(&view.order, keep, |item| {
+        match item {
+            Item::Fragment(fi) => {
+                tile.out.fragments_visited += 1;
+                let frag = &scene.bsp.fragments[fi as usize];
+                // The fragment's film rectangle, when it lies wholly in front of the eye.
+                let film_rect = view.fragment_rects[fi as usize];
+                if film_rect.is_some_and(|r| !overlaps(&r, &bounds.get())) {
+                    return true;
+                }
+                let [a, b, c] = scene.triangles[frag.triangle as usize].v;
+                // Seen edge-on, a triangle covers nothing.
+                if orient3d(eye, a, b, c) == Sign::Zero {
+                    return true;
+                }
+                tile.cut(
+                    frame,
+                    &frag.polygon,
+                    &frag.edges,
+                    film_rect,
+                    Target::Triangle(frag.triangle),
+                    &bounds,
+                );
+            }
+            Item::Light(li) => {
+                let light = &scene.lights[li as usize];
+                let Some(poly) = light_silhouette(eye, light.center, light.radius, LIGHT_SIDES)
+                else {
+                    return true;
+                };
+                let edges: Vec<EdgeLine> = (0..poly.len())
+                    .map(|i| EdgeLine::new(poly[i], poly[(i + 1) % poly.len()]))
+                    .collect();
+                let film_rect = poly.iter().try_fold(
+                    [
+                        f64::INFINITY,
+                        f64::INFINITY,
+                        f64::NEG_INFINITY,
+                        f64::NEG_INFINITY,
+                    ],
+                    |r, &p| {
+                        frame
+                            .project(p)
+                            .map(|q| [r[0].min(q.x), r[1].min(q.y), r[2].max(q.x), r[3].max(q.y)])
+                    },
+                );
+                tile.cut(frame, &poly, &edges, film_rect, Target::Light(li), &bounds);
+            }
+        }
+        !tile.pieces.is_empty()
     });
+    let (mut out, pieces) = (tile.out, tile.pieces);
     out.escaped_area = pieces
         .iter()
         .map(|(w, _)| crate::window::signed_area(&w.verts).abs())

@@ -214,31 +214,14 @@ fn albedo_agrees_with_the_reference_tracer_on_the_public_scenes() {
             quantity: reference::Quantity::Albedo,
         };
         let oracle = reference::render(&d, &settings, &|_| {});
-        // Lights are not yet part of the camera bundles (they become disks with the light
-        // bundles); the oracle sees them black. Leave out the pixels near each light's disk.
-        let near_light = |x: u32, y: u32| {
-            d.lights.iter().any(|l| {
-                let Some((u, v)) = d.camera.project(l.center) else {
-                    return false;
-                };
-                let dist = (l.center - d.camera.position).length();
-                let r_px = l.radius / (dist * d.camera.tan_half_x())
-                    * f64::from(d.camera.width)
-                    * 0.5
-                    * 1.5
-                    + 2.0;
-                (f64::from(x) + 0.5 - u).hypot(f64::from(y) + 0.5 - v) < r_px
-            })
-        };
+        // Lights are seen by both (black in the albedo): the camera bundles cut their
+        // silhouettes as 64-gons, whose boundary error is far below the tolerance.
         // Stratified estimate of a covered fraction: its standard deviation is below
         // 0.5 / √spp times the largest albedo step.
         let tol = 5.0 * 0.5 / f64::from(spp).sqrt();
         let (mut sum, mut n) = (0.0, 0);
         for y in 0..48 {
             for x in 0..48 {
-                if near_light(x, y) {
-                    continue;
-                }
                 let (a, b) = (films[0].get(x, y), oracle.get(x, y));
                 for c in 0..3 {
                     let diff = (f64::from(a[c]) - f64::from(b[c])).abs();
@@ -253,7 +236,6 @@ fn albedo_agrees_with_the_reference_tracer_on_the_public_scenes() {
                 }
             }
         }
-        assert!(n > 48 * 48 * 3 / 2);
         assert!(
             sum / f64::from(n) < 2e-3,
             "{file}: mean difference {}",
@@ -508,7 +490,10 @@ fn confined_bundles_are_generic_bundles_whose_rays_pass_their_cutting_edges() {
             edges_seen += 1;
         }
         // And it hits the target triangle.
-        let t = &p.triangles[b.target.unwrap() as usize];
+        let Some(bt_core::bundle::Target::Triangle(ti)) = b.target else {
+            continue;
+        };
+        let t = &p.triangles[ti as usize];
         let dir = frame.direction(c);
         let s = t.ng.dot(t.v[0] - eye) / t.ng.dot(dir);
         let w = t.barycentric(eye + dir * s);
@@ -518,4 +503,41 @@ fn confined_bundles_are_generic_bundles_whose_rays_pass_their_cutting_edges() {
         );
     }
     assert!(edges_seen > 0);
+}
+
+#[test]
+fn a_light_seen_head_on_covers_its_projected_disk() {
+    // Silhouette half-angle α with sin α = r/d projects to a circle of radius
+    // tan α / tan(fov/2) · W/2 pixels on the image plane; the area-preserving polygon keeps
+    // its area exactly.
+    let (r, d) = (0.3, 5.0);
+    let cam = Camera::look_at(
+        DVec3::new(0.0, 0.0, d),
+        DVec3::ZERO,
+        DVec3::Y,
+        30.0,
+        101,
+        101,
+    )
+    .unwrap();
+    let mut s = desc(vec![], vec![material(0.5)], cam.clone());
+    s.lights.push(scene::SphereLight {
+        center: DVec3::ZERO,
+        radius: r,
+        radiance: Rgb::ONE,
+    });
+    let (films, stats) = render(&s, &[Aov::Coverage, Aov::Albedo]);
+    let covered: f64 = films[0].pixels.iter().map(|p| f64::from(p[0])).sum();
+    let alpha = (r / d).asin();
+    let radius_px = alpha.tan() / cam.tan_half_x() * 101.0 / 2.0;
+    let exact = std::f64::consts::PI * radius_px * radius_px;
+    assert!(
+        (covered - exact).abs() < 1e-6 * exact,
+        "covered {covered}, disk {exact}"
+    );
+    assert!(
+        films[1].pixels.iter().all(|p| *p == [0.0; 3]),
+        "a light has no albedo"
+    );
+    assert!(stats.confined > 0);
 }
