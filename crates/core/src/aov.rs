@@ -200,6 +200,12 @@ pub fn render_aovs(
             for (k, c) in result.confined.iter().enumerate() {
                 let colour = bundle_colour(ti as u64, k as u64);
                 for_each_pixel(&c.window.verts, w, h, |x, y, area, centroid| {
+                    // A window lies inside its tile; a pixel outside it would be a bug, and
+                    // must not land in another pixel's slot.
+                    debug_assert!((x0..x1).contains(&x) && (y0..y1).contains(&y));
+                    if !(x0..x1).contains(&x) || !(y0..y1).contains(&y) {
+                        return;
+                    }
                     let i = ((y - y0) * tw + (x - x0)) as usize;
                     for (a, aov) in aovs.iter().enumerate() {
                         values[a][i] +=

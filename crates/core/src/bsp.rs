@@ -271,10 +271,11 @@ struct Work {
 }
 
 impl Bsp {
-    /// Builds the tree over `triangles` (their original vertices) and sphere lights at
-    /// `lights` (their centres).
+    /// Builds the tree over `triangles` (their original vertices) and sphere lights
+    /// `lights` (centre, radius): a light is ordered by its centre, and the bounds hold the
+    /// whole sphere.
     #[must_use]
-    pub fn build(triangles: &[[DVec3; 3]], lights: &[DVec3]) -> Self {
+    pub fn build(triangles: &[[DVec3; 3]], lights: &[(DVec3, f64)]) -> Self {
         let start = Instant::now();
         let mut bsp = Bsp {
             nodes: Vec::new(),
@@ -314,7 +315,10 @@ impl Bsp {
                 }
                 Node::Leaf { lights: ls, .. } => {
                     for &l in ls {
-                        b.grow(lights[l as usize]);
+                        // The whole sphere: it is seen wherever its silhouette is.
+                        let (c, r) = lights[l as usize];
+                        b.grow(c - DVec3::splat(r));
+                        b.grow(c + DVec3::splat(r));
                     }
                 }
             }
@@ -337,7 +341,7 @@ impl Bsp {
         lights: Vec<u32>,
         depth: usize,
         triangles: &[[DVec3; 3]],
-        light_pos: &[DVec3],
+        spheres: &[(DVec3, f64)],
         stack: &mut Vec<Work>,
     ) -> Option<u32> {
         let root = self.alloc(frags, lights, depth, stack)?;
@@ -386,7 +390,7 @@ impl Bsp {
             }
             let (mut lf, mut lb) = (Vec::new(), Vec::new());
             for l in w.lights {
-                if plane.side(light_pos[l as usize]) == Sign::Negative {
+                if plane.side(spheres[l as usize].0) == Sign::Negative {
                     lb.push(l);
                 } else {
                     lf.push(l);

@@ -28,8 +28,8 @@ impl PreparedScene {
     pub fn new(desc: &SceneDesc) -> Self {
         let triangles = scene::flat::triangles(desc);
         let verts: Vec<[DVec3; 3]> = triangles.iter().map(|t| t.v).collect();
-        let centres: Vec<DVec3> = desc.lights.iter().map(|l| l.center).collect();
-        let bsp = Bsp::build(&verts, &centres);
+        let spheres: Vec<(DVec3, f64)> = desc.lights.iter().map(|l| (l.center, l.radius)).collect();
+        let bsp = Bsp::build(&verts, &spheres);
         Self {
             triangles,
             materials: desc.materials.clone(),

@@ -109,7 +109,8 @@ proptest! {
         eyes in prop::collection::vec(v3().prop_map(|e| e * 1.6), 1..4),
     ) {
         let tris: Vec<[DVec3; 3]> = tris.into_iter().filter(|t| (t[1] - t[0]).cross(t[2] - t[0]).length() > 1e-4).collect();
-        let bsp = Bsp::build(&tris, &lights);
+        let spheres: Vec<(DVec3, f64)> = lights.iter().map(|&c| (c, 0.0)).collect();
+        let bsp = Bsp::build(&tris, &spheres);
         for eye in eyes {
             prop_assert_eq!(check_order(&bsp, &lights, eye), Ok(()));
         }
@@ -150,7 +151,7 @@ proptest! {
 fn a_tessellated_sphere_builds_a_shallow_tree() {
     let s = scene::shapes::icosphere("s", 3);
     let tris: Vec<[DVec3; 3]> = (0..s.triangles.len()).map(|t| s.corners(t)).collect();
-    let bsp = Bsp::build(&tris, &[DVec3::ZERO]);
+    let bsp = Bsp::build(&tris, &[(DVec3::ZERO, 0.0)]);
     assert_eq!(bsp.stats.triangles, 1280);
     assert!(bsp.stats.depth < 80, "depth {}", bsp.stats.depth);
     assert!(bsp.stats.axis_splits > 0);
@@ -187,7 +188,8 @@ fn public_scenes_order_correctly_from_their_cameras() {
             .flat_map(|m| (0..m.triangles.len()).map(|t| m.corners(t)))
             .collect();
         let lights: Vec<DVec3> = d.lights.iter().map(|l| l.center).collect();
-        let bsp = Bsp::build(&tris, &lights);
+        let spheres: Vec<(DVec3, f64)> = lights.iter().map(|&c| (c, 0.0)).collect();
+        let bsp = Bsp::build(&tris, &spheres);
         assert_eq!(
             check_order(&bsp, &lights, d.camera.position),
             Ok(()),

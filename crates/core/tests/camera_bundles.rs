@@ -511,15 +511,10 @@ fn a_light_seen_head_on_covers_its_projected_disk() {
     // tan α / tan(fov/2) · W/2 pixels on the image plane; the area-preserving polygon keeps
     // its area exactly.
     let (r, d) = (0.3, 5.0);
-    let cam = Camera::look_at(
-        DVec3::new(0.0, 0.0, d),
-        DVec3::ZERO,
-        DVec3::Y,
-        30.0,
-        101,
-        101,
-    )
-    .unwrap();
+    // 70×70 pixels in 32-pixel tiles: the centre (35, 35) lies in one tile, the disk
+    // (radius 7.8) reaches three more, so the BSP leaf's bounds must hold the whole sphere.
+    let cam =
+        Camera::look_at(DVec3::new(0.0, 0.0, d), DVec3::ZERO, DVec3::Y, 30.0, 70, 70).unwrap();
     let mut s = desc(vec![], vec![material(0.5)], cam.clone());
     s.lights.push(scene::SphereLight {
         center: DVec3::ZERO,
@@ -529,7 +524,7 @@ fn a_light_seen_head_on_covers_its_projected_disk() {
     let (films, stats) = render(&s, &[Aov::Coverage, Aov::Albedo]);
     let covered: f64 = films[0].pixels.iter().map(|p| f64::from(p[0])).sum();
     let alpha = (r / d).asin();
-    let radius_px = alpha.tan() / cam.tan_half_x() * 101.0 / 2.0;
+    let radius_px = alpha.tan() / cam.tan_half_x() * 70.0 / 2.0;
     let exact = std::f64::consts::PI * radius_px * radius_px;
     assert!(
         (covered - exact).abs() < 1e-6 * exact,
