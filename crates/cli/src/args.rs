@@ -25,8 +25,9 @@ pub enum Command {
 /// Which integrator renders.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Integrator {
-    /// Bundle tracing (the thesis's method): exact, noise-free. So far it renders the unlit
-    /// AOVs (--aov); shaded images come with the light bundles.
+    /// Bundle tracing (the thesis's method): exact, noise-free direct light with soft
+    /// shadows, and every AOV. Reflected bundles (--max-bounces above 1, mirrors) are not
+    /// built yet.
     Bundle,
     /// The reference Monte Carlo path tracer (the oracle).
     Reference,
@@ -46,14 +47,19 @@ pub struct RenderArgs {
     )]
     pub outputs: Vec<PathBuf>,
     /// Write an AOV instead of the shaded image to the -o at the same position (the first
-    /// --aov goes to the first -o, ...): albedo, normal, depth, coverage or bundles. The
-    /// bundle integrator renders all of them exactly; the reference tracer renders albedo.
+    /// --aov goes to the first -o, ...): albedo, normal, depth, coverage, bundles, shadow or
+    /// lit. The bundle integrator renders all of them exactly; the reference tracer renders
+    /// albedo.
     #[arg(long = "aov", value_name = "NAME")]
     pub aovs: Vec<String>,
-    /// Integrator [default: bundle when every -o is an AOV, otherwise reference until the
-    /// bundle integrator shades].
-    #[arg(long, value_enum)]
-    pub integrator: Option<Integrator>,
+    /// Integrator.
+    #[arg(long, value_enum, default_value_t = Integrator::Bundle)]
+    pub integrator: Integrator,
+    /// Accuracy of the bundle integrator: low, default, high, or GRID,SIDES,GLOSSY — shading
+    /// points per pixel side, vertices of a light's silhouette polygon, finite-sum cells per
+    /// side over a light for glossy materials (default = 1,48,4; low = 1,16,2; high = 3,128,8).
+    #[arg(long, default_value = "default")]
+    pub quality: String,
     /// Samples per pixel for the reference tracer [default: the scene's, else 64].
     #[arg(long)]
     pub spp: Option<u32>,

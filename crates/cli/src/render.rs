@@ -10,6 +10,7 @@ use film::{write_image, OutputFormat, ToneMap};
 use scene::SceneDesc;
 
 use bt_core::aov::Aov;
+use bt_core::integrator::Output;
 
 use crate::args::{Integrator, RenderArgs};
 use crate::UserError;
@@ -103,21 +104,9 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         return Err(user("--spp 0: expected at least 1 sample per pixel"));
     }
     let targets = targets(&a)?;
-    // Until the bundle integrator shades, it is the default for AOV-only renders (which it
-    // renders exactly) and the reference tracer for everything else.
-    let integrator = a
-        .integrator
-        .unwrap_or(if targets.iter().all(|(_, aov)| aov.is_some()) {
-            Integrator::Bundle
-        } else {
-            Integrator::Reference
-        });
+    let integrator = a.integrator;
+    let quality = bt_core::shading::Quality::parse(&a.quality).map_err(user)?;
     match integrator {
-        Integrator::Bundle if targets.iter().any(|(_, aov)| aov.is_none()) => {
-            return Err(user(
-                "--integrator bundle renders only AOVs so far: shaded images need the light bundles, which are not implemented yet; give --aov NAME for each -o, or use --integrator reference",
-            ))
-        }
         Integrator::Reference if targets.iter().any(|(_, aov)| aov.is_some_and(|x| x != Aov::Albedo)) => {
             return Err(user("--integrator reference renders only the albedo AOV; use --integrator bundle for the others"))
         }
@@ -136,6 +125,14 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     }
     let spp = a.spp.or(desc.hints.spp).unwrap_or(64);
     let max_bounces = a.max_bounces.or(desc.hints.max_bounces).unwrap_or(1);
+    if integrator == Integrator::Bundle && !a.quiet {
+        if max_bounces > 1 {
+            eprintln!("warning: max_bounces {max_bounces}: the bundle integrator computes direct light only (max_bounces 1) until reflected bundles are built; use --integrator reference for interreflection");
+        }
+        if let Some(m) = desc.materials.iter().find(|m| m.bsdf.is_dirac()) {
+            eprintln!("warning: material \"{}\" is a mirror: the bundle integrator renders mirrors black until reflected bundles are built; use --integrator reference", m.name);
+        }
+    }
     let threads = a.threads.unwrap_or(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -191,14 +188,36 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             let t_bsp = Instant::now();
             let prepared = bt_core::prepared::PreparedScene::new(&desc);
             stages.insert("bsp".into(), t_bsp.elapsed().as_secs_f64().into());
-            let aovs: Vec<Aov> = kinds
+            let outputs: Vec<Output> = kinds
                 .iter()
-                .map(|k| k.expect("checked: bundle targets are AOVs"))
+                .map(|k| k.map_or(Output::Radiance, Output::Aov))
                 .collect();
-            let (films, cs) = pool
-                .install(|| bt_core::aov::render_aovs(&prepared, &desc.camera, &aovs, &progress));
-            stages.insert("bundles_cpu".into(), cs.bundle_seconds.into());
-            stages.insert("shading_cpu".into(), cs.shading_seconds.into());
+            let (films, rs) = pool.install(|| {
+                bt_core::integrator::render(&prepared, &desc.camera, &outputs, &quality, &progress)
+            });
+            let (cs, ls) = (&rs.camera, &rs.light);
+            stages.insert("camera_bundles_cpu".into(), cs.bundle_seconds.into());
+            stages.insert("area_bundles_cpu".into(), ls.area_seconds.into());
+            stages.insert(
+                "light_bundles_and_shading_cpu".into(),
+                (cs.shading_seconds - ls.area_seconds).into(),
+            );
+            let areas = ls.area_empty + ls.area_fully_lit + ls.area_penumbra;
+            let nonempty = (ls.area_fully_lit + ls.area_penumbra).max(1);
+            extra.insert(
+                "light_bundles".into(),
+                serde_json::json!({
+                    "quality": {"shading_grid": quality.shading_grid, "light_sides": quality.light_sides, "glossy_grid": quality.glossy_grid},
+                    "area_bundles": areas, "area_empty": ls.area_empty,
+                    "area_fully_lit": ls.area_fully_lit, "area_penumbra": ls.area_penumbra,
+                    "candidates_mean": ls.candidates_total as f64 / nonempty as f64,
+                    "candidates_max": ls.candidates_max,
+                    "shading_points": ls.shading_points,
+                    "edges_tested_mean": ls.edges_tested_total as f64 / ls.shading_points.max(1) as f64,
+                    "edges_tested_max": ls.edges_tested_max,
+                    "scene_triangle_edges": 3 * prepared.triangles.len(),
+                }),
+            );
             let b = &prepared.bsp.stats;
             extra.insert(
                 "bsp".into(),
@@ -269,9 +288,11 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         let detail = match integrator {
             Integrator::Reference => format!("{spp} spp, max_bounces {max_bounces}"),
             Integrator::Bundle => format!(
-                "{} confined bundles, {} empty pieces dropped, cutting edges per bundle {:.2} mean / {} max, BSP {} nodes depth {}",
-                stats["camera_bundles"]["confined"], stats["camera_bundles"]["empty_dropped"],
-                stats["camera_bundles"]["cutting_edges_mean"].as_f64().unwrap_or(0.0), stats["camera_bundles"]["cutting_edges_max"],
+                "{} confined bundles, area bundles {} fully lit / {} penumbra / {} empty, {} shading points testing {:.1} cutting edges each (max {}), BSP {} nodes depth {}",
+                stats["camera_bundles"]["confined"],
+                stats["light_bundles"]["area_fully_lit"], stats["light_bundles"]["area_penumbra"], stats["light_bundles"]["area_empty"],
+                stats["light_bundles"]["shading_points"],
+                stats["light_bundles"]["edges_tested_mean"].as_f64().unwrap_or(0.0), stats["light_bundles"]["edges_tested_max"],
                 stats["bsp"]["nodes"], stats["bsp"]["depth"]
             ),
         };

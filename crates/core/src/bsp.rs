@@ -535,6 +535,13 @@ impl Bsp {
         self.traverse(|_, n| view.behind[n as usize], keep, visit);
     }
 
+    /// Visits the fragments and lights of every subtree whose bounds `keep` accepts, in a
+    /// fixed order that depends on no viewpoint (for queries such as an area bundle's
+    /// candidates). `visit` returns `false` to stop.
+    pub fn query(&self, mut keep: impl FnMut(&Aabb) -> bool, visit: impl FnMut(Item) -> bool) {
+        self.traverse(|_, _| false, |_, b| keep(b), visit);
+    }
+
     /// The traversal: near side first where `behind(plane, node)` says which side is near.
     fn traverse(
         &self,

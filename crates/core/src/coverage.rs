@@ -54,6 +54,23 @@ pub fn for_each_pixel(
     height: u32,
     mut f: impl FnMut(u32, u32, f64, DVec2),
 ) {
+    for_each_cell(poly, width, height, |x, y, cell| {
+        let a = signed_area(cell).abs();
+        if a > 0.0 {
+            f(x, y, a, centroid(cell));
+        }
+    });
+}
+
+/// Calls `f(x, y, part)` with the part of the convex polygon `poly` inside each unit cell
+/// `[x, x+1] × [y, y+1]` of the `width × height` grid that it reaches (parts may have zero
+/// area).
+pub fn for_each_cell(
+    poly: &[DVec2],
+    width: u32,
+    height: u32,
+    mut f: impl FnMut(u32, u32, &[DVec2]),
+) {
     if poly.len() < 3 {
         return;
     }
@@ -80,12 +97,8 @@ pub fn for_each_pixel(
         for x in x0..x1 {
             let fx = f64::from(x);
             let cell = clip_axis(&clip_axis(&row, 0, fx, true), 0, fx + 1.0, false);
-            if cell.is_empty() {
-                continue;
-            }
-            let a = signed_area(&cell).abs();
-            if a > 0.0 {
-                f(x, y, a, centroid(&cell));
+            if !cell.is_empty() {
+                f(x, y, &cell);
             }
         }
     }

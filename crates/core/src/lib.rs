@@ -2,17 +2,31 @@
 //!
 //! The pipeline of the thesis (§4): the scene's triangles are ordered by a BSP tree
 //! ([`bsp`]), camera bundles are subdivided front to back along cutting edges, light is
-//! computed over the bundles, and the film receives exact pixel coverage. This crate grows
-//! one stage at a time: so far the BSP tree, the camera bundles and exact coverage, shaded
-//! with unlit AOVs ([`aov`]).
+//! computed over the bundles, and the film receives exact pixel coverage.
+//!
+//! | stage | module |
+//! |---|---|
+//! | BSP tree over the triangles, lights at its leaves | [`bsp`] |
+//! | camera bundles, subdivided front to back | [`camera_bundles`], [`window`], [`polygon`] |
+//! | area bundles to the lights: candidate occluders | [`area_bundle`] |
+//! | light bundles per shading point: the visible part of a light | [`light_bundle`] |
+//! | direct light from the visible parts | [`shading`] |
+//! | exact pixel coverage, the film, the AOVs | [`coverage`], [`aov`], [`integrator`] |
+//!
+//! Reflected bundles (mirrors, glossy and diffuse interreflection) are not built yet: the
+//! integrator computes direct light.
 
 #![warn(missing_docs)]
 
 pub mod aov;
+pub mod area_bundle;
 pub mod bsp;
 pub mod bundle;
 pub mod camera_bundles;
 pub mod coverage;
+pub mod integrator;
+pub mod light_bundle;
 pub mod polygon;
 pub mod prepared;
+pub mod shading;
 pub mod window;

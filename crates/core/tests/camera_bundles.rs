@@ -2,7 +2,8 @@
 //! with the reference tracer's albedo, the same bits on any number of threads, and no failure
 //! on degenerate input.
 
-use bt_core::aov::{render_aovs, Aov};
+use bt_core::aov::Aov;
+use bt_core::integrator::render_aovs;
 use bt_core::prepared::PreparedScene;
 use film::Film;
 use glam::{DVec2, DVec3};

@@ -1,0 +1,207 @@
+//! Area bundles to lights (thesis §2.2, bundles from a source triangle; §2.5, cutting edges;
+//! DESIGN.md, "Lights and soft shadows").
+//!
+//! A confined camera bundle sees a convex region `Q` of its triangle. The child bundle
+//! `Q → S` to a sphere light `S` holds every segment from a point of `Q` to a point of `S`,
+//! so it lies in the convex hull of `Q ∪ S`, and its cutting edges are the edges of the
+//! triangles that meet that hull. They are found through the BSP tree's subtree bounds with
+//! a conservative separating-axis test: a box or fragment is left out only when some axis
+//! separates it from the hull, whose extent along any axis `a` is known exactly,
+//! `[min(min q·a, c·a − r), max(max q·a, c·a + r)]`. The axes are the coordinate axes, the
+//! source triangle's normal, the direction from `Q` to the light, one per edge of `Q` (the
+//! normal of the plane through the edge and the light's centre) and, for a fragment, its own
+//! plane's normal.
+//!
+//! Then, exactly: a triangle none of whose corners lies strictly on the lit side of the
+//! source triangle's plane cannot block a ray that leaves `Q` towards that side (it is
+//! dropped, which also drops coplanar neighbours); the source triangle itself never blocks.
+//!
+//! No candidate: the area bundle is **fully lit** and its shading points do no shadow work.
+//! Candidates: it is a **penumbra** bundle, and each shading point subtracts their projections
+//! ([`crate::light_bundle`]). A light wholly below the lit side gives no bundle (**empty**).
+
+use glam::DVec3;
+use pga::predicates::orient3d;
+use pga::Sign;
+
+use crate::bsp::{Aabb, Item};
+use crate::prepared::PreparedScene;
+
+/// The kinds of area bundle, as counted by the statistics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AreaClass {
+    /// The light is wholly behind the source surface: no bundle.
+    Empty,
+    /// No triangle meets the hull of `Q ∪ S`: every point of `Q` sees the whole light (up to
+    /// its horizon).
+    FullyLit,
+    /// Some triangles may hide part of the light from some points of `Q`.
+    Penumbra,
+}
+
+/// The area bundle from a region of one triangle to one light.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AreaBundle {
+    /// The light, by index.
+    pub light: u32,
+    /// Its class.
+    pub class: AreaClass,
+    /// The candidate occluders' corners (empty unless [`AreaClass::Penumbra`]).
+    pub candidates: Vec<[DVec3; 3]>,
+}
+
+/// The hull of a region and a sphere, by its exact extent along a set of axes.
+struct Hull<'a> {
+    region: &'a [DVec3],
+    centre: DVec3,
+    radius: f64,
+    axes: Vec<(DVec3, f64, f64)>,
+    margin: f64,
+}
+
+impl<'a> Hull<'a> {
+    fn new(region: &'a [DVec3], centre: DVec3, radius: f64, normal: DVec3) -> Self {
+        let mut h = Self {
+            region,
+            centre,
+            radius,
+            axes: Vec::with_capacity(6 + region.len()),
+            margin: 0.0,
+        };
+        let qc = region.iter().copied().sum::<DVec3>() / region.len() as f64;
+        let mut axes = vec![DVec3::X, DVec3::Y, DVec3::Z, normal];
+        if let Some(w) = (centre - qc).try_normalize() {
+            axes.push(w);
+        }
+        for i in 0..region.len() {
+            let (a, b) = (region[i], region[(i + 1) % region.len()]);
+            if let Some(n) = (b - a).cross(centre - (a + b) * 0.5).try_normalize() {
+                axes.push(if n.dot(qc - a) > 0.0 { -n } else { n });
+            }
+        }
+        let scale = region
+            .iter()
+            .map(|q| q.abs().max_element())
+            .fold(centre.abs().max_element() + radius, f64::max);
+        h.margin = 1e-9 * scale;
+        h.axes = axes
+            .into_iter()
+            .map(|a| {
+                let (lo, hi) = h.extent(a);
+                (a, lo, hi)
+            })
+            .collect();
+        h
+    }
+
+    /// The hull's exact extent along `a` (unit).
+    fn extent(&self, a: DVec3) -> (f64, f64) {
+        let c = self.centre.dot(a);
+        self.region
+            .iter()
+            .fold((c - self.radius, c + self.radius), |(lo, hi), q| {
+                let d = q.dot(a);
+                (lo.min(d), hi.max(d))
+            })
+    }
+
+    fn separates(&self, lo: f64, hi: f64, h_lo: f64, h_hi: f64) -> bool {
+        hi < h_lo - self.margin || lo > h_hi + self.margin
+    }
+
+    fn misses_box(&self, b: &Aabb) -> bool {
+        if b.lo.x > b.hi.x {
+            return true;
+        }
+        let (c, e) = ((b.lo + b.hi) * 0.5, (b.hi - b.lo) * 0.5);
+        self.axes.iter().any(|&(a, h_lo, h_hi)| {
+            let (m, r) = (c.dot(a), e.dot(a.abs()));
+            self.separates(m - r, m + r, h_lo, h_hi)
+        })
+    }
+
+    fn misses_polygon(&self, poly: &[DVec3], normal: Option<DVec3>) -> bool {
+        let range = |a: DVec3| {
+            poly.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    let d = p.dot(a);
+                    (lo.min(d), hi.max(d))
+                })
+        };
+        if self.axes.iter().any(|&(a, h_lo, h_hi)| {
+            let (lo, hi) = range(a);
+            self.separates(lo, hi, h_lo, h_hi)
+        }) {
+            return true;
+        }
+        normal.is_some_and(|n| {
+            let (lo, hi) = range(n);
+            let (h_lo, h_hi) = self.extent(n);
+            self.separates(lo, hi, h_lo, h_hi)
+        })
+    }
+}
+
+/// The area bundle from region `region` (a convex polygon on triangle `source`, in 3D) to
+/// light `light`, where the lit side of the source's plane is the side of point `viewer`
+/// (the eye that sees the region). `viewer` must not lie in the source's plane.
+#[must_use]
+pub fn area_bundle(
+    scene: &PreparedScene,
+    source: u32,
+    region: &[DVec3],
+    viewer: DVec3,
+    light: u32,
+) -> AreaBundle {
+    let tri = &scene.triangles[source as usize];
+    let [a, b, c] = tri.v;
+    let lit = orient3d(a, b, c, viewer);
+    let l = &scene.lights[light as usize];
+    // orient3d(a, b, c, p) > 0 on the side the counter-clockwise normal points to.
+    let normal = if lit == Sign::Positive {
+        tri.ng
+    } else {
+        -tri.ng
+    };
+    let empty = AreaBundle {
+        light,
+        class: AreaClass::Empty,
+        candidates: Vec::new(),
+    };
+    if lit == Sign::Zero || normal.dot(l.center - a) <= -l.radius {
+        return empty;
+    }
+    let hull = Hull::new(region, l.center, l.radius, normal);
+    let mut ids: Vec<u32> = Vec::new();
+    scene.bsp.query(
+        |bounds| !hull.misses_box(bounds),
+        |item| {
+            if let Item::Fragment(f) = item {
+                let frag = &scene.bsp.fragments[f as usize];
+                if frag.triangle != source {
+                    let t = &scene.triangles[frag.triangle as usize];
+                    if !hull.misses_polygon(&frag.polygon, Some(t.ng)) {
+                        ids.push(frag.triangle);
+                    }
+                }
+            }
+            true
+        },
+    );
+    ids.sort_unstable();
+    ids.dedup();
+    let candidates: Vec<[DVec3; 3]> = ids
+        .into_iter()
+        .map(|i| scene.triangles[i as usize].v)
+        .filter(|v| v.iter().any(|&p| orient3d(a, b, c, p) == lit))
+        .collect();
+    AreaBundle {
+        light,
+        class: if candidates.is_empty() {
+            AreaClass::FullyLit
+        } else {
+            AreaClass::Penumbra
+        },
+        candidates,
+    }
+}

@@ -1,0 +1,369 @@
+//! The bundle integrator: camera bundles, area bundles, light bundles and the film, tile by
+//! tile in parallel (thesis §4.1, Algorithm 1's first loop, and §4.2, Algorithm 2 for direct
+//! light; §4.3, the image).
+//!
+//! Per tile: the camera bundle through the tile is subdivided into confined bundles
+//! ([`crate::camera_bundles`]). Each confined bundle on a triangle gets, per light, its area
+//! bundle ([`crate::area_bundle`]); it is cut along the pixel grid (and, at higher quality,
+//! a finer grid) and each part is shaded at its centroid ([`crate::shading`]). A confined
+//! bundle on a light is the light's radiance. A pixel's value is `Σ area · value` over the
+//! parts inside it: the exact box filter.
+//!
+//! Tiles cover whole pixels, so each pixel is summed by one tile in a fixed order: the image
+//! is the same on any number of threads.
+
+use std::time::Instant;
+
+use film::Film;
+use glam::{DVec2, DVec3};
+use rayon::prelude::*;
+use scene::Camera;
+
+use crate::aov::{bundle_colour, lit_colour, shadow_colour, tile_size, unlit, Aov, CameraStats};
+use crate::area_bundle::{area_bundle, AreaBundle, AreaClass};
+use crate::bundle::Target;
+use crate::camera_bundles::{subdivide_tile, CameraView, Confined, Frame, TileResult};
+use crate::coverage::for_each_pixel;
+use crate::prepared::PreparedScene;
+use crate::shading::{shade_point, PointShade, Quality};
+
+/// One image the integrator writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Output {
+    /// The shaded image: linear radiance.
+    Radiance,
+    /// An arbitrary output variable.
+    Aov(Aov),
+}
+
+impl Output {
+    fn needs_light(self) -> bool {
+        match self {
+            Output::Radiance => true,
+            Output::Aov(a) => a.needs_light(),
+        }
+    }
+}
+
+/// Figures from the area and light bundles of one render.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LightStats {
+    /// Area bundles whose light lies wholly behind the surface.
+    pub area_empty: u64,
+    /// Area bundles with no candidate occluder.
+    pub area_fully_lit: u64,
+    /// Area bundles with candidate occluders.
+    pub area_penumbra: u64,
+    /// Candidate occluders summed over the non-empty area bundles.
+    pub candidates_total: u64,
+    /// The most candidates of one area bundle.
+    pub candidates_max: u64,
+    /// Shading points.
+    pub shading_points: u64,
+    /// Cutting-edge lines tested by light bundles, over all shading points.
+    pub edges_tested_total: u64,
+    /// The most cutting-edge lines tested at one shading point.
+    pub edges_tested_max: u64,
+    /// Seconds spent finding area bundles' candidates.
+    pub area_seconds: f64,
+}
+
+impl LightStats {
+    fn add(&mut self, o: &LightStats) {
+        self.area_empty += o.area_empty;
+        self.area_fully_lit += o.area_fully_lit;
+        self.area_penumbra += o.area_penumbra;
+        self.candidates_total += o.candidates_total;
+        self.candidates_max = self.candidates_max.max(o.candidates_max);
+        self.shading_points += o.shading_points;
+        self.edges_tested_total += o.edges_tested_total;
+        self.edges_tested_max = self.edges_tested_max.max(o.edges_tested_max);
+        self.area_seconds += o.area_seconds;
+    }
+
+    fn count(&mut self, b: &AreaBundle) {
+        match b.class {
+            AreaClass::Empty => self.area_empty += 1,
+            AreaClass::FullyLit => self.area_fully_lit += 1,
+            AreaClass::Penumbra => self.area_penumbra += 1,
+        }
+        self.candidates_total += b.candidates.len() as u64;
+        self.candidates_max = self.candidates_max.max(b.candidates.len() as u64);
+    }
+}
+
+/// Figures from one render.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RenderStats {
+    /// The camera bundles.
+    pub camera: CameraStats,
+    /// The area and light bundles.
+    pub light: LightStats,
+}
+
+/// Where a film point's ray meets the plane of `tri` (`None` when parallel or behind).
+fn on_plane(frame: &Frame, ng: DVec3, v0: DVec3, p: DVec2) -> Option<DVec3> {
+    let eye = frame.lens.apex;
+    let d = frame.direction(p);
+    let t = ng.dot(v0 - eye) / ng.dot(d);
+    (t.is_finite() && t > 0.0).then(|| eye + d * t)
+}
+
+/// The per-tile shading context.
+struct Shader<'a> {
+    scene: &'a PreparedScene,
+    frame: &'a Frame,
+    quality: &'a Quality,
+    outputs: &'a [Output],
+    lighting: bool,
+}
+
+impl Shader<'_> {
+    /// Adds the bundle's contribution to the tile's `values` (one vector per output).
+    fn confined(
+        &self,
+        c: &Confined,
+        colour: DVec3,
+        rect: (u32, u32, u32, u32),
+        values: &mut [Vec<DVec3>],
+        stats: &mut LightStats,
+    ) {
+        let (x0, y0, x1, y1) = rect;
+        let (w, h) = (self.frame.sensor.width, self.frame.sensor.height);
+        let tw = x1 - x0;
+        let mut add = |x: u32, y: u32, k: usize, v: DVec3| {
+            // A window lies inside its tile; a pixel outside it would be a bug, and must not
+            // land in another pixel's slot.
+            debug_assert!((x0..x1).contains(&x) && (y0..y1).contains(&y));
+            if (x0..x1).contains(&x) && (y0..y1).contains(&y) {
+                values[k][((y - y0) * tw + (x - x0)) as usize] += v;
+            }
+        };
+        let unlit_value = |o: Output, p: DVec2| match o {
+            Output::Aov(a) => unlit(self.scene, self.frame, c.target, p, a, colour),
+            Output::Radiance => DVec3::ZERO,
+        };
+        let tri_id = match c.target {
+            Target::Triangle(t) if self.lighting => t,
+            Target::Light(l) => {
+                let radiance = self.scene.lights[l as usize].radiance;
+                for_each_pixel(&c.window.verts, w, h, |x, y, area, p| {
+                    for (k, &o) in self.outputs.iter().enumerate() {
+                        let v = if o == Output::Radiance {
+                            radiance
+                        } else {
+                            unlit_value(o, p)
+                        };
+                        add(x, y, k, v * area);
+                    }
+                });
+                return;
+            }
+            Target::Triangle(_) => {
+                for_each_pixel(&c.window.verts, w, h, |x, y, area, p| {
+                    for (k, &o) in self.outputs.iter().enumerate() {
+                        add(x, y, k, unlit_value(o, p) * area);
+                    }
+                });
+                return;
+            }
+        };
+        let scene = self.scene;
+        let tri = &scene.triangles[tri_id as usize];
+        let material = &scene.materials[tri.material];
+        let eye = self.frame.lens.apex;
+        let mid = crate::window::centroid(&c.window.verts);
+        // The side the camera sees; a one-sided surface seen from behind reflects nothing.
+        let facing = material.oriented_normals(tri.ng, tri.ng, -self.frame.direction(mid));
+        let bundles: Vec<AreaBundle> = match facing {
+            None => Vec::new(),
+            Some(_) => {
+                let t0 = Instant::now();
+                // The region Q seen through the window; the whole triangle if rounding puts a
+                // corner's ray parallel to the plane.
+                let region: Option<Vec<DVec3>> = c
+                    .window
+                    .verts
+                    .iter()
+                    .map(|&p| on_plane(self.frame, tri.ng, tri.v[0], p))
+                    .collect();
+                let region = region.unwrap_or_else(|| tri.v.to_vec());
+                let b: Vec<AreaBundle> = (0..scene.lights.len() as u32)
+                    .map(|l| area_bundle(scene, tri_id, &region, eye, l))
+                    .collect();
+                for x in &b {
+                    stats.count(x);
+                }
+                stats.area_seconds += t0.elapsed().as_secs_f64();
+                b
+            }
+        };
+        let n = self.quality.shading_grid;
+        let scaled: Vec<DVec2> = c.window.verts.iter().map(|&p| p * f64::from(n)).collect();
+        let inv = 1.0 / f64::from(n);
+        for_each_pixel(&scaled, w * n, h * n, |sx, sy, area, p| {
+            let (x, y, area, p) = (sx / n, sy / n, area * inv * inv, p * inv);
+            let shade = facing.and_then(|(ng, _)| {
+                let xp = on_plane(self.frame, tri.ng, tri.v[0], p)?;
+                let ns = tri.shading_normal(tri.barycentric(xp));
+                let ns = if ng == tri.ng { ns } else { -ns };
+                let wo = (eye - xp).normalize();
+                let s = shade_point(
+                    scene,
+                    self.quality,
+                    xp,
+                    ng,
+                    ns,
+                    wo,
+                    &material.bsdf,
+                    &bundles,
+                );
+                stats.shading_points += 1;
+                stats.edges_tested_total += s.edges_tested;
+                stats.edges_tested_max = stats.edges_tested_max.max(s.edges_tested);
+                Some(s)
+            });
+            for (k, &o) in self.outputs.iter().enumerate() {
+                let v = match (o, &shade) {
+                    (Output::Radiance, Some(s)) => s.radiance,
+                    (Output::Aov(Aov::Shadow), Some(s)) => {
+                        shadow_colour(s.fractions, scene.lights.len())
+                    }
+                    (Output::Aov(Aov::Lit), Some(PointShade { class, .. })) => lit_colour(*class),
+                    (Output::Radiance | Output::Aov(Aov::Shadow | Aov::Lit), None) => DVec3::ZERO,
+                    (Output::Aov(_), _) => unlit_value(o, p),
+                };
+                add(x, y, k, v * area);
+            }
+        });
+    }
+}
+
+/// Renders `outputs` of `scene` seen by `camera` at `quality`, one film each. `progress` is
+/// called with the number of pixels finished after each tile.
+pub fn render(
+    scene: &PreparedScene,
+    camera: &Camera,
+    outputs: &[Output],
+    quality: &Quality,
+    progress: &(dyn Fn(u64) + Sync),
+) -> (Vec<Film>, RenderStats) {
+    let frame = Frame::new(camera);
+    let view = CameraView::new(scene, &frame);
+    let (w, h) = (frame.sensor.width, frame.sensor.height);
+    let tile = tile_size(u64::from(w) * u64::from(h), scene.triangles.len());
+    let tiles_x = w.div_ceil(tile);
+    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(tile))
+        .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
+        .collect();
+    let shader = Shader {
+        scene,
+        frame: &frame,
+        quality,
+        outputs,
+        lighting: outputs.iter().any(|o| o.needs_light()),
+    };
+    struct TileOut {
+        x0: u32,
+        y0: u32,
+        tw: u32,
+        values: Vec<Vec<DVec3>>,
+        result: TileResult,
+        light: LightStats,
+        bundle_s: f64,
+        shade_s: f64,
+    }
+    let outs: Vec<TileOut> = tiles
+        .par_iter()
+        .enumerate()
+        .map(|(ti, &(tx, ty))| {
+            let (x0, y0) = (tx * tile, ty * tile);
+            let (x1, y1) = ((x0 + tile).min(w), (y0 + tile).min(h));
+            let t0 = Instant::now();
+            let result = subdivide_tile(
+                scene,
+                &frame,
+                &view,
+                f64::from(x0),
+                f64::from(y0),
+                f64::from(x1),
+                f64::from(y1),
+            );
+            let bundle_s = t0.elapsed().as_secs_f64();
+            let t1 = Instant::now();
+            let tw = x1 - x0;
+            let mut values = vec![vec![DVec3::ZERO; (tw * (y1 - y0)) as usize]; outputs.len()];
+            let mut light = LightStats::default();
+            for (k, c) in result.confined.iter().enumerate() {
+                let colour = bundle_colour(ti as u64, k as u64);
+                shader.confined(c, colour, (x0, y0, x1, y1), &mut values, &mut light);
+            }
+            let shade_s = t1.elapsed().as_secs_f64();
+            progress(u64::from(tw * (y1 - y0)));
+            TileOut {
+                x0,
+                y0,
+                tw,
+                values,
+                result,
+                light,
+                bundle_s,
+                shade_s,
+            }
+        })
+        .collect();
+    let mut films: Vec<Film> = outputs.iter().map(|_| Film::new(w, h)).collect();
+    let mut stats = RenderStats::default();
+    stats.camera.tiles = outs.len() as u64;
+    let mut edges_total = 0u64;
+    for o in &outs {
+        for (a, vals) in o.values.iter().enumerate() {
+            for (i, v) in vals.iter().enumerate() {
+                let (x, y) = (o.x0 + i as u32 % o.tw, o.y0 + i as u32 / o.tw);
+                films[a].set(x, y, [v.x as f32, v.y as f32, v.z as f32]);
+            }
+        }
+        let r = &o.result;
+        let cs = &mut stats.camera;
+        cs.confined += r.confined.len() as u64;
+        cs.empty_dropped += r.empty_dropped;
+        cs.fragments_visited += r.fragments_visited;
+        cs.escaped_area += r.escaped_area;
+        for c in &r.confined {
+            let mut ids: Vec<u32> = c
+                .window
+                .edges
+                .iter()
+                .copied()
+                .filter(|&e| e != crate::window::BORDER)
+                .collect();
+            ids.sort_unstable();
+            ids.dedup();
+            edges_total += ids.len() as u64;
+            cs.cutting_edges_max = cs.cutting_edges_max.max(ids.len() as u64);
+            cs.confined_area += crate::window::signed_area(&c.window.verts).abs();
+        }
+        cs.bundle_seconds += o.bundle_s;
+        cs.shading_seconds += o.shade_s;
+        stats.light.add(&o.light);
+    }
+    stats.camera.cutting_edges_mean = if stats.camera.confined > 0 {
+        edges_total as f64 / stats.camera.confined as f64
+    } else {
+        0.0
+    };
+    (films, stats)
+}
+
+/// Renders unlit `aovs` only (no light bundles unless `shadow` or `lit` is asked for), at
+/// the default quality.
+pub fn render_aovs(
+    scene: &PreparedScene,
+    camera: &Camera,
+    aovs: &[Aov],
+    progress: &(dyn Fn(u64) + Sync),
+) -> (Vec<Film>, CameraStats) {
+    let outputs: Vec<Output> = aovs.iter().map(|&a| Output::Aov(a)).collect();
+    let (films, stats) = render(scene, camera, &outputs, &Quality::DEFAULT, progress);
+    (films, stats.camera)
+}

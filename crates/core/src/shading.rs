@@ -1,0 +1,241 @@
+//! Direct light at a shading point (thesis §3, reflection; §4.2, Algorithm 2's finite sums;
+//! DESIGN.md, "Shading").
+//!
+//! For each light whose area bundle is not empty, the light bundle ([`crate::light_bundle`])
+//! leaves the exactly visible part of the light's silhouette polygon, and the reflected
+//! radiance is `L_light · ∫_visible f(ωi, ωo) cos θi dωi`:
+//!
+//! * `diffuse`: `f = ρ/π` is constant, so the integral is `ρ/π` times Lambert's closed form
+//!   over the visible polygons — exact for the polygon;
+//! * `beckmann`, `facet`: the thesis's finite sum (§3.2). The silhouette's bounding square is
+//!   divided into `g × g` cells ([`Quality::glossy_grid`]); each visible polygon is cut along
+//!   the cells, and each part contributes `f(ω_c) · ∫_part cos θ dω`, with `ω_c` through the
+//!   part's centroid and the cosine integral exact. The error is of second order in the cell
+//!   size, and the sum is exact where `f` is constant over a cell;
+//! * `mirror`: a Dirac delta, which sees a light only through reflected bundles (not built
+//!   yet): black in direct light.
+//!
+//! Normals: the horizon is the geometric tangent plane (light from below it is blocked by the
+//! surface itself) and, with smooth shading, the shading normal's tangent plane too (the
+//! cosine is clamped at zero there), as a path tracer evaluates them.
+
+use glam::{DVec2, DVec3};
+use scene::{Bsdf, Rgb};
+
+use crate::area_bundle::{AreaBundle, AreaClass};
+use crate::coverage::for_each_cell;
+use crate::light_bundle::{cosine_integral, trace, LightFrame};
+use crate::prepared::PreparedScene;
+use crate::window::centroid;
+
+/// The accuracy settings of the bundle integrator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Quality {
+    /// Each pixel piece of a confined bundle is shaded at the centroids of its parts in an
+    /// `n × n` grid over the pixel (1: one shading point per pixel piece).
+    pub shading_grid: u32,
+    /// Vertices of the polygon that stands for a light's silhouette seen from a shading point.
+    pub light_sides: usize,
+    /// Cells per side of the finite-sum grid over a light for glossy materials.
+    pub glossy_grid: u32,
+}
+
+impl Quality {
+    /// `low`: one shading point per pixel piece, 16-gon lights, 2 × 2 glossy cells.
+    pub const LOW: Quality = Quality {
+        shading_grid: 1,
+        light_sides: 16,
+        glossy_grid: 2,
+    };
+    /// `default`: one shading point per pixel piece, 48-gon lights, 4 × 4 glossy cells.
+    pub const DEFAULT: Quality = Quality {
+        shading_grid: 1,
+        light_sides: 48,
+        glossy_grid: 4,
+    };
+    /// `high`: 3 × 3 shading points per pixel, 128-gon lights, 8 × 8 glossy cells.
+    pub const HIGH: Quality = Quality {
+        shading_grid: 3,
+        light_sides: 128,
+        glossy_grid: 8,
+    };
+
+    /// Parses `low`, `default`, `high`, or three numbers `GRID,SIDES,GLOSSY` (for example
+    /// `2,64,6`): shading grid 1–16, light sides 3–4096, glossy grid 1–64.
+    ///
+    /// # Errors
+    /// A message saying what was expected.
+    pub fn parse(s: &str) -> Result<Quality, String> {
+        match s {
+            "low" => return Ok(Self::LOW),
+            "default" => return Ok(Self::DEFAULT),
+            "high" => return Ok(Self::HIGH),
+            _ => {}
+        }
+        let bad = || {
+            format!("--quality {s}: expected low, default, high, or GRID,SIDES,GLOSSY (for example 2,64,6) with GRID 1–16, SIDES 3–4096, GLOSSY 1–64")
+        };
+        let parts: Vec<u64> = s
+            .split(',')
+            .map(|p| p.trim().parse::<u64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad())?;
+        match parts[..] {
+            [g, n, k]
+                if (1..=16).contains(&g) && (3..=4096).contains(&n) && (1..=64).contains(&k) =>
+            {
+                Ok(Quality {
+                    shading_grid: g as u32,
+                    light_sides: n as usize,
+                    glossy_grid: k as u32,
+                })
+            }
+            _ => Err(bad()),
+        }
+    }
+}
+
+impl Default for Quality {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// How much of the light a shading point sees, for the `lit` AOV.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LitClass {
+    /// Every light above the horizon is wholly visible.
+    Lit,
+    /// Some light is partly hidden.
+    Penumbra,
+    /// No light is visible at all.
+    Umbra,
+}
+
+/// Visible fractions within this of 0 or 1 count as umbra or fully lit in [`LitClass`].
+pub const CLASS_TOLERANCE: f64 = 1e-9;
+
+/// What a shading point receives.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointShade {
+    /// Reflected radiance towards the viewer.
+    pub radiance: Rgb,
+    /// Per light (the first three): the visible fraction of the light's unoccluded
+    /// cosine-weighted solid angle (0 where none of it is above the horizon).
+    pub fractions: [f64; 3],
+    /// The classification of the point.
+    pub class: LitClass,
+    /// Cutting-edge lines tested by the light bundles.
+    pub edges_tested: u64,
+}
+
+/// The direct light reflected at `x` towards `wo` (unit), for a surface with geometric normal
+/// `ng` and shading normal `ns` (unit, both on the viewer's side) and reflectance `bsdf`,
+/// from the lights of `bundles` (the area bundles of the point's region).
+#[must_use]
+pub fn shade_point(
+    scene: &PreparedScene,
+    quality: &Quality,
+    x: DVec3,
+    ng: DVec3,
+    ns: DVec3,
+    wo: DVec3,
+    bsdf: &Bsdf,
+    bundles: &[AreaBundle],
+) -> PointShade {
+    let mut out = PointShade {
+        radiance: Rgb::ZERO,
+        fractions: [0.0; 3],
+        class: LitClass::Umbra,
+        edges_tested: 0,
+    };
+    let horizons_both = [ng, ns];
+    let horizons: &[DVec3] = if ns == ng {
+        &horizons_both[..1]
+    } else {
+        &horizons_both
+    };
+    let (mut any_visible, mut all_whole) = (false, true);
+    for b in bundles {
+        if b.class == AreaClass::Empty {
+            continue;
+        }
+        let light = &scene.lights[b.light as usize];
+        let to = light.center - x;
+        let dist = to.length();
+        let frame = LightFrame::new(x, to / dist);
+        let Some(vis) = trace(
+            &frame,
+            dist,
+            light.radius,
+            quality.light_sides,
+            horizons,
+            &b.candidates,
+        ) else {
+            continue;
+        };
+        out.edges_tested += vis.edges_tested;
+        let unoccluded: f64 = vis
+            .unoccluded
+            .iter()
+            .map(|w| cosine_integral(&frame, &w.verts, ns))
+            .sum();
+        if unoccluded <= 0.0 {
+            continue;
+        }
+        let mut visible = 0.0;
+        let mut reflected = Rgb::ZERO;
+        let grid = match bsdf {
+            Bsdf::Diffuse { .. } => 1,
+            Bsdf::Mirror { .. } => 0,
+            Bsdf::Beckmann { .. } | Bsdf::Facet { .. } => quality.glossy_grid,
+        };
+        // The finite-sum grid over the silhouette's bounding square.
+        let radius = vis.unoccluded[0]
+            .verts
+            .iter()
+            .map(|p| p.abs().max_element())
+            .fold(0.0, f64::max);
+        for w in &vis.visible {
+            let e = cosine_integral(&frame, &w.verts, ns);
+            visible += e;
+            if grid == 1 {
+                let wi = frame.direction(centroid(&w.verts)).normalize();
+                reflected += bsdf.eval_local(ns, wi, wo) * e;
+            } else if grid > 1 {
+                let h = 2.0 * radius / f64::from(grid);
+                let local: Vec<DVec2> = w
+                    .verts
+                    .iter()
+                    .map(|&p| (p + DVec2::splat(radius)) / h)
+                    .collect();
+                for_each_cell(&local, grid, grid, |_, _, part| {
+                    let part: Vec<DVec2> =
+                        part.iter().map(|&q| q * h - DVec2::splat(radius)).collect();
+                    let e = cosine_integral(&frame, &part, ns);
+                    if e > 0.0 {
+                        let wi = frame.direction(centroid(&part)).normalize();
+                        reflected += bsdf.eval_local(ns, wi, wo) * e;
+                    }
+                });
+            }
+        }
+        out.radiance += light.radiance * reflected;
+        let fraction = (visible / unoccluded).min(1.0);
+        if let Some(f) = out.fractions.get_mut(b.light as usize) {
+            *f = fraction;
+        }
+        // Occluders may cut the window into pieces without hiding any of it, so the class
+        // follows the fraction, up to rounding.
+        any_visible |= fraction > CLASS_TOLERANCE;
+        all_whole &= fraction >= 1.0 - CLASS_TOLERANCE;
+    }
+    out.class = if !any_visible {
+        LitClass::Umbra
+    } else if all_whole {
+        LitClass::Lit
+    } else {
+        LitClass::Penumbra
+    };
+    out
+}
