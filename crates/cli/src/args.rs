@@ -55,9 +55,9 @@ pub struct RenderArgs {
     /// Integrator.
     #[arg(long, value_enum, default_value_t = Integrator::Bundle)]
     pub integrator: Integrator,
-    /// Accuracy of the bundle integrator: low, default, high, or GRID,SIDES,GLOSSY — shading
+    /// Accuracy of the bundle integrator: low, default, high, or GRID,SIDES,GLOSSY,REFINE — shading
     /// points per pixel side, vertices of a light's silhouette polygon, finite-sum cells per
-    /// side over a light for glossy materials (default = 1,48,4; low = 1,16,2; high = 3,128,8).
+    /// side over a light for glossy materials, levels of adaptive refinement of a pixel piece (default = 1,32,4,2; low = 1,16,2,0; high = 2,96,8,4).
     #[arg(long, default_value = "default")]
     pub quality: String,
     /// Samples per pixel for the reference tracer [default: the scene's, else 64].

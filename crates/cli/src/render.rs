@@ -126,6 +126,9 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let spp = a.spp.or(desc.hints.spp).unwrap_or(64);
     let max_bounces = a.max_bounces.or(desc.hints.max_bounces).unwrap_or(1);
     if integrator == Integrator::Bundle && !a.quiet {
+        if a.spp.is_some() {
+            eprintln!("warning: --spp is for the reference tracer: the bundle integrator takes no samples (its accuracy is --quality)");
+        }
         if max_bounces > 1 {
             eprintln!("warning: max_bounces {max_bounces}: the bundle integrator computes direct light only (max_bounces 1) until reflected bundles are built; use --integrator reference for interreflection");
         }
@@ -213,6 +216,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                     "candidates_mean": ls.candidates_total as f64 / nonempty as f64,
                     "candidates_max": ls.candidates_max,
                     "shading_points": ls.shading_points,
+                    "pieces_refined": ls.refined,
                     "edges_tested_mean": ls.edges_tested_total as f64 / ls.shading_points.max(1) as f64,
                     "edges_tested_max": ls.edges_tested_max,
                     "scene_triangle_edges": 3 * prepared.triangles.len(),

@@ -39,8 +39,11 @@ fn render_without_a_scene_writes_the_default_scene_as_png() {
     let dir = scratch("default");
     let out = dir.join("render.png");
     let stats = dir.join("stats.json");
+    let lit = dir.join("lit.png");
     let o = bin()
-        .args(["render", "--spp", "4", "--width", "64", "-q", "-o"])
+        .args(["render", "--width", "64", "-q", "--aov", "lit", "-o"])
+        .arg(&lit)
+        .arg("-o")
         .arg(&out)
         .arg("--stats")
         .arg(&stats)
@@ -54,6 +57,55 @@ fn render_without_a_scene_writes_the_default_scene_as_png() {
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
     assert_eq!(s["triangles"], 22);
+    // The bundle integrator is the default, and the default scene has soft shadows: fully
+    // lit, penumbra and umbra bundles all occur.
+    assert_eq!(s["integrator"], "bundle");
+    let l = &s["light_bundles"];
+    assert!(l["area_fully_lit"].as_u64().unwrap() > 0, "{l}");
+    assert!(l["area_penumbra"].as_u64().unwrap() > 0, "{l}");
+    assert!(l["shading_points"].as_u64().unwrap() >= 64 * 64 / 2, "{l}");
+    let lit = image::open(&lit).unwrap().to_rgb8();
+    // Gamma-encoded class colours: gold (lit), red (penumbra), dark blue (umbra).
+    let count = |f: &dyn Fn(&image::Rgb<u8>) -> bool| lit.pixels().filter(|p| f(p)).count();
+    assert!(
+        count(&|p| p[0] > 240 && p[1] > 200 && p[2] < 150) > 100,
+        "lit pixels"
+    );
+    assert!(
+        count(&|p| p[0] > 200 && p[1] < 130 && p[2] < 130) > 10,
+        "penumbra pixels"
+    );
+    assert!(
+        count(&|p| p[0] < 100 && p[1] < 100 && p[2] > 110) > 10,
+        "umbra pixels"
+    );
+}
+
+#[test]
+fn reference_integrator_reports_its_samples() {
+    let dir = scratch("reference");
+    let stats = dir.join("stats.json");
+    let o = bin()
+        .args([
+            "render",
+            "--integrator",
+            "reference",
+            "--spp",
+            "4",
+            "--width",
+            "32",
+            "-q",
+        ])
+        .arg("-o")
+        .arg(dir.join("r.png"))
+        .arg("--stats")
+        .arg(&stats)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+    assert_eq!(s["integrator"], "reference");
     assert_eq!(s["spp"], 4);
 }
 
@@ -81,12 +133,17 @@ fn render_writes_every_requested_format() {
 }
 
 #[test]
-fn bundle_integrator_says_it_shades_only_aovs_so_far() {
+fn bad_render_options_are_named() {
     let o = bin()
-        .args(["render", "--integrator", "bundle", "-o", "/tmp/never.png"])
+        .args(["render", "--quality", "best", "-o", "/tmp/never.png"])
         .output()
         .unwrap();
-    assert_user_error(&o, &["renders only AOVs so far", "not implemented yet"]);
+    assert_user_error(&o, &["--quality best", "low, default, high"]);
+    let o = bin()
+        .args(["render", "--quality", "1,2,3,4", "-o", "/tmp/never.png"])
+        .output()
+        .unwrap();
+    assert_user_error(&o, &["--quality 1,2,3,4", "SIDES 3–4096"]);
     let o = bin()
         .args([
             "render",
@@ -101,7 +158,10 @@ fn bundle_integrator_says_it_shades_only_aovs_so_far() {
         .unwrap();
     assert_user_error(
         &o,
-        &["--aov shiny", "albedo, normal, depth, coverage, bundles"],
+        &[
+            "--aov shiny",
+            "albedo, normal, depth, coverage, bundles, shadow, lit",
+        ],
     );
     let o = bin()
         .args([
@@ -125,7 +185,6 @@ fn bundle_aovs_are_written_to_their_outputs() {
     let o = bin()
         .arg("render")
         .arg(repo("scenes/cornell/scene.xml"))
-        // No --integrator: AOV-only renders default to the bundle integrator.
         .args([
             "--width", "64", "-q", "--aov", "albedo", "--aov", "bundles", "--aov", "coverage",
         ])

@@ -48,6 +48,40 @@ pub struct AreaBundle {
     pub class: AreaClass,
     /// The candidate occluders' corners (empty unless [`AreaClass::Penumbra`]).
     pub candidates: Vec<[DVec3; 3]>,
+    /// The unit normal of the source triangle on its lit side.
+    pub normal: DVec3,
+}
+
+impl AreaBundle {
+    /// The area bundle from `part`, a convex part of this bundle's region, to the same light:
+    /// the candidates that meet the hull of `part` and the light (a subset of these).
+    #[must_use]
+    pub fn restrict(&self, scene: &PreparedScene, part: &[DVec3]) -> AreaBundle {
+        if self.class != AreaClass::Penumbra {
+            return self.clone();
+        }
+        let l = &scene.lights[self.light as usize];
+        let hull = Hull::new(part, l.center, l.radius, self.normal);
+        let candidates: Vec<[DVec3; 3]> = self
+            .candidates
+            .iter()
+            .filter(|t| {
+                let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
+                !hull.misses_polygon(&t[..], Some(n))
+            })
+            .copied()
+            .collect();
+        AreaBundle {
+            light: self.light,
+            class: if candidates.is_empty() {
+                AreaClass::FullyLit
+            } else {
+                AreaClass::Penumbra
+            },
+            candidates,
+            normal: self.normal,
+        }
+    }
 }
 
 /// The hull of a region and a sphere, by its exact extent along a set of axes.
@@ -167,6 +201,7 @@ pub fn area_bundle(
         light,
         class: AreaClass::Empty,
         candidates: Vec::new(),
+        normal,
     };
     if lit == Sign::Zero || normal.dot(l.center - a) <= -l.radius {
         return empty;
@@ -203,5 +238,6 @@ pub fn area_bundle(
             AreaClass::Penumbra
         },
         candidates,
+        normal,
     }
 }

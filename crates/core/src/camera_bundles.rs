@@ -142,6 +142,57 @@ pub struct CameraView {
     order: crate::bsp::View,
     node_rects: Vec<Option<[f64; 4]>>,
     fragment_rects: Vec<Option<[f64; 4]>>,
+    lights: Vec<Option<LightView>>,
+}
+
+/// A light's silhouette as the camera sees it: the polygon, its edges, its film rectangle.
+#[derive(Clone, Debug)]
+struct LightView {
+    polygon: Vec<DVec3>,
+    edges: Vec<EdgeLine>,
+    film_rect: Option<[f64; 4]>,
+}
+
+/// The film rectangle of `points`, `None` unless all lie in front of the eye.
+fn film_rect(frame: &Frame, points: &[DVec3]) -> Option<[f64; 4]> {
+    points.iter().try_fold(
+        [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ],
+        |r, &p| {
+            frame
+                .project(p)
+                .map(|q| [r[0].min(q.x), r[1].min(q.y), r[2].max(q.x), r[3].max(q.y)])
+        },
+    )
+}
+
+/// The camera's silhouette polygon of sphere light `(c, r)`: enough vertices that the
+/// polygon strays from the circle by at most [`LIGHT_RIM_PIXELS`] on the film (a regular
+/// `N`-gon of circumradius `R` pixels strays by about `R π² / 2N²`), at least
+/// [`LIGHT_SIDES`], at most 8192.
+fn light_view(frame: &Frame, c: DVec3, r: f64) -> Option<LightView> {
+    let coarse = light_silhouette(frame.lens.apex, c, r, LIGHT_SIDES)?;
+    let sides = match (frame.project(c), film_rect(frame, &coarse)) {
+        (Some(_), Some(rect)) => {
+            let radius_px = 0.5 * (rect[2] - rect[0]).max(rect[3] - rect[1]);
+            let n = std::f64::consts::PI * (radius_px / (2.0 * LIGHT_RIM_PIXELS)).sqrt();
+            (n.ceil() as usize).clamp(LIGHT_SIDES, 8192)
+        }
+        _ => LIGHT_SIDES,
+    };
+    let polygon = light_silhouette(frame.lens.apex, c, r, sides)?;
+    let edges = (0..polygon.len())
+        .map(|i| EdgeLine::new(polygon[i], polygon[(i + 1) % polygon.len()]))
+        .collect();
+    Some(LightView {
+        film_rect: film_rect(frame, &polygon),
+        polygon,
+        edges,
+    })
 }
 
 impl CameraView {
@@ -159,21 +210,12 @@ impl CameraView {
             fragment_rects: bsp
                 .fragments
                 .iter()
-                .map(|f| {
-                    f.polygon.iter().try_fold(
-                        [
-                            f64::INFINITY,
-                            f64::INFINITY,
-                            f64::NEG_INFINITY,
-                            f64::NEG_INFINITY,
-                        ],
-                        |r, &p| {
-                            frame.project(p).map(|q| {
-                                [r[0].min(q.x), r[1].min(q.y), r[2].max(q.x), r[3].max(q.y)]
-                            })
-                        },
-                    )
-                })
+                .map(|f| film_rect(frame, &f.polygon))
+                .collect(),
+            lights: scene
+                .lights
+                .iter()
+                .map(|l| light_view(frame, l.center, l.radius))
                 .collect(),
         }
     }
@@ -263,6 +305,15 @@ fn window_bounds(pieces: &[Window]) -> [f64; 4] {
     r
 }
 
+/// Pieces smaller than this (in pixels²) are slivers left by rounding, for example along an
+/// edge two triangles share: dropped, so that no ray leaks through a closed mesh. A real
+/// piece this small would change a pixel by less than single-precision output can show.
+pub const SLIVER_PIXELS: f64 = 1e-12;
+
+fn is_sliver(w: &Window) -> bool {
+    crate::window::signed_area(&w.verts).abs() < SLIVER_PIXELS
+}
+
 /// The state of one tile's subdivision: the unconfined pieces left, and what was found.
 struct Tile {
     out: TileResult,
@@ -339,7 +390,7 @@ impl Tile {
                     });
                 }
                 let (pos, neg) = split(&inside, l, *id);
-                if neg.is_empty() {
+                if neg.is_empty() || is_sliver(&neg) {
                     self.out.empty_dropped += 1;
                 } else {
                     let r = window_bounds(std::slice::from_ref(&neg));
@@ -350,7 +401,7 @@ impl Tile {
                     break;
                 }
             }
-            if inside.is_empty() {
+            if inside.is_empty() || is_sliver(&inside) {
                 self.out.empty_dropped += 1;
             } else {
                 self.out.confined.push(Confined {
@@ -414,12 +465,18 @@ pub fn light_silhouette(eye: DVec3, c: DVec3, r: f64, sides: usize) -> Option<Ve
     )
 }
 
-/// Vertices of the polygon that stands for a light's silhouette in the camera's view.
+/// The fewest vertices of the polygon that stands for a light's silhouette in the camera's
+/// view.
 pub const LIGHT_SIDES: usize = 64;
+
+/// The most (in pixels) by which the camera's silhouette polygon of a light may stray from
+/// the light's circle.
+pub const LIGHT_RIM_PIXELS: f64 = 1e-3;
 
 /// Subdivides the camera bundle through the film rectangle `[u0, u1] × [v0, v1]`. Lights are
 /// not obstacles to light, but the camera sees them: a light met in the BSP order confines
-/// the rays that reach its silhouette (a [`LIGHT_SIDES`]-gon) like a triangle does.
+/// the rays that reach its silhouette (a polygon within [`LIGHT_RIM_PIXELS`] of its circle)
+/// like a triangle does.
 #[must_use]
 pub fn subdivide_tile(
     scene: &PreparedScene,
@@ -469,28 +526,16 @@ pub fn subdivide_tile(
                 );
             }
             Item::Light(li) => {
-                let light = &scene.lights[li as usize];
-                let Some(poly) = light_silhouette(eye, light.center, light.radius, LIGHT_SIDES)
-                else {
-                    return true;
-                };
-                let edges: Vec<EdgeLine> = (0..poly.len())
-                    .map(|i| EdgeLine::new(poly[i], poly[(i + 1) % poly.len()]))
-                    .collect();
-                let film_rect = poly.iter().try_fold(
-                    [
-                        f64::INFINITY,
-                        f64::INFINITY,
-                        f64::NEG_INFINITY,
-                        f64::NEG_INFINITY,
-                    ],
-                    |r, &p| {
-                        frame
-                            .project(p)
-                            .map(|q| [r[0].min(q.x), r[1].min(q.y), r[2].max(q.x), r[3].max(q.y)])
-                    },
-                );
-                tile.cut(frame, &poly, &edges, film_rect, Target::Light(li), &bounds);
+                if let Some(lv) = &view.lights[li as usize] {
+                    tile.cut(
+                        frame,
+                        &lv.polygon,
+                        &lv.edges,
+                        lv.film_rect,
+                        Target::Light(li),
+                        &bounds,
+                    );
+                }
             }
         }
         !tile.pieces.is_empty()

@@ -46,6 +46,16 @@ fn clip_axis(poly: &[DVec2], axis: usize, value: f64, upper: bool) -> Vec<DVec2>
     out
 }
 
+/// The parts of convex polygon `poly` on either side of the axis-aligned line
+/// `p[axis] = value`: `(below, above)`, each empty (no vertices) when nothing lies there.
+#[must_use]
+pub fn split_axis(poly: &[DVec2], axis: usize, value: f64) -> (Vec<DVec2>, Vec<DVec2>) {
+    (
+        clip_axis(poly, axis, value, false),
+        clip_axis(poly, axis, value, true),
+    )
+}
+
 /// Calls `f(x, y, area, centroid)` for every pixel `(x, y)` of the `width × height` grid that
 /// `poly` (a convex polygon in film coordinates) covers with non-zero area.
 pub fn for_each_pixel(

@@ -22,10 +22,13 @@ use scene::Camera;
 use crate::aov::{bundle_colour, lit_colour, shadow_colour, tile_size, unlit, Aov, CameraStats};
 use crate::area_bundle::{area_bundle, AreaBundle, AreaClass};
 use crate::bundle::Target;
-use crate::camera_bundles::{subdivide_tile, CameraView, Confined, Frame, TileResult};
-use crate::coverage::for_each_pixel;
+use crate::camera_bundles::{
+    subdivide_tile, CameraView, Confined, Frame, TileResult, SLIVER_PIXELS,
+};
+use crate::coverage::{for_each_cell, for_each_pixel, split_axis};
 use crate::prepared::PreparedScene;
-use crate::shading::{shade_point, PointShade, Quality};
+use crate::shading::{Quality, Shading};
+use crate::window::{centroid, signed_area};
 
 /// One image the integrator writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -66,6 +69,8 @@ pub struct LightStats {
     pub edges_tested_max: u64,
     /// Seconds spent finding area bundles' candidates.
     pub area_seconds: f64,
+    /// Pixel pieces quartered by adaptive refinement.
+    pub refined: u64,
 }
 
 impl LightStats {
@@ -79,6 +84,7 @@ impl LightStats {
         self.edges_tested_total += o.edges_tested_total;
         self.edges_tested_max = self.edges_tested_max.max(o.edges_tested_max);
         self.area_seconds += o.area_seconds;
+        self.refined += o.refined;
     }
 
     fn count(&mut self, b: &AreaBundle) {
@@ -113,7 +119,7 @@ fn on_plane(frame: &Frame, ng: DVec3, v0: DVec3, p: DVec2) -> Option<DVec3> {
 struct Shader<'a> {
     scene: &'a PreparedScene,
     frame: &'a Frame,
-    quality: &'a Quality,
+    shading: Shading<'a>,
     outputs: &'a [Output],
     lighting: bool,
 }
@@ -198,44 +204,265 @@ impl Shader<'_> {
                 b
             }
         };
-        let n = self.quality.shading_grid;
-        let scaled: Vec<DVec2> = c.window.verts.iter().map(|&p| p * f64::from(n)).collect();
-        let inv = 1.0 / f64::from(n);
-        for_each_pixel(&scaled, w * n, h * n, |sx, sy, area, p| {
-            let (x, y, area, p) = (sx / n, sy / n, area * inv * inv, p * inv);
-            let shade = facing.and_then(|(ng, _)| {
-                let xp = on_plane(self.frame, tri.ng, tri.v[0], p)?;
-                let ns = tri.shading_normal(tri.barycentric(xp));
-                let ns = if ng == tri.ng { ns } else { -ns };
-                let wo = (eye - xp).normalize();
-                let s = shade_point(
-                    scene,
-                    self.quality,
-                    xp,
-                    ng,
-                    ns,
-                    wo,
-                    &material.bsdf,
-                    &bundles,
-                );
-                stats.shading_points += 1;
-                stats.edges_tested_total += s.edges_tested;
-                stats.edges_tested_max = stats.edges_tested_max.max(s.edges_tested);
-                Some(s)
+        let Some((ng, _)) = facing else {
+            for_each_pixel(&c.window.verts, w, h, |x, y, area, p| {
+                for (k, &o) in self.outputs.iter().enumerate() {
+                    let v = if o.needs_light() {
+                        DVec3::ZERO
+                    } else {
+                        unlit_value(o, p)
+                    };
+                    add(x, y, k, v * area);
+                }
             });
+            return;
+        };
+        let surface = Surface {
+            tri,
+            ng,
+            bsdf: &material.bsdf,
+        };
+        let n = self.shading.quality.shading_grid;
+        let scale = f64::from(n);
+        let scaled: Vec<DVec2> = c.window.verts.iter().map(|&p| p * scale).collect();
+        for_each_cell(&scaled, w * n, h * n, |sx, sy, part| {
+            let part: Vec<DVec2> = part.iter().map(|&q| q / scale).collect();
+            let area = signed_area(&part).abs();
+            // Slivers (rounding along an edge) are not shaded: their centroid may round to the
+            // far side of the edge, and they cover nothing visible.
+            if area < SLIVER_PIXELS {
+                return;
+            }
+            let (x, y) = (sx / n, sy / n);
+            let centre = centroid(&part);
+            let b = self.restrict(&surface, &bundles, &part);
+            let v0 = self.eval(&surface, centre, &b, stats);
+            let lit = self.refine(&surface, &part, area, v0, &b, 0, stats) * (1.0 / area);
             for (k, &o) in self.outputs.iter().enumerate() {
-                let v = match (o, &shade) {
-                    (Output::Radiance, Some(s)) => s.radiance,
-                    (Output::Aov(Aov::Shadow), Some(s)) => {
-                        shadow_colour(s.fractions, scene.lights.len())
-                    }
-                    (Output::Aov(Aov::Lit), Some(PointShade { class, .. })) => lit_colour(*class),
-                    (Output::Radiance | Output::Aov(Aov::Shadow | Aov::Lit), None) => DVec3::ZERO,
-                    (Output::Aov(_), _) => unlit_value(o, p),
+                let v = match o {
+                    Output::Radiance => lit.radiance,
+                    Output::Aov(Aov::Shadow) => lit.shadow,
+                    Output::Aov(Aov::Lit) => lit.class,
+                    Output::Aov(_) => unlit_value(o, centre),
                 };
                 add(x, y, k, v * area);
             }
         });
+    }
+
+    /// The points of the surface's plane seen through film polygon `poly`.
+    fn on_surface(&self, s: &Surface, poly: &[DVec2]) -> Option<Vec<DVec3>> {
+        poly.iter()
+            .map(|&p| on_plane(self.frame, s.tri.ng, s.tri.v[0], p))
+            .collect()
+    }
+
+    /// The area bundles of the part of the surface seen through `poly`.
+    fn restrict(&self, s: &Surface, bundles: &[AreaBundle], poly: &[DVec2]) -> Vec<AreaBundle> {
+        match self.on_surface(s, poly) {
+            Some(region) => bundles
+                .iter()
+                .map(|b| b.restrict(self.scene, &region))
+                .collect(),
+            None => bundles.to_vec(),
+        }
+    }
+
+    /// The lit outputs at the shading point seen through film point `p`.
+    fn eval(&self, s: &Surface, p: DVec2, bundles: &[AreaBundle], stats: &mut LightStats) -> Lit {
+        let Some(x) = on_plane(self.frame, s.tri.ng, s.tri.v[0], p) else {
+            return Lit::default();
+        };
+        let ns = s.tri.shading_normal(s.tri.barycentric(x));
+        let ns = if s.ng == s.tri.ng { ns } else { -ns };
+        let wo = (self.frame.lens.apex - x).normalize();
+        let r = self.shading.shade_point(x, s.ng, ns, wo, s.bsdf, bundles);
+        stats.shading_points += 1;
+        stats.edges_tested_total += r.edges_tested;
+        stats.edges_tested_max = stats.edges_tested_max.max(r.edges_tested);
+        Lit {
+            radiance: r.radiance,
+            shadow: shadow_colour(r.fractions, self.scene.lights.len()),
+            class: lit_colour(r.class),
+            stable: r.stable,
+        }
+    }
+
+    /// How the light received over film polygon `poly`, whose centroid's value is `v0`, may
+    /// vary within it.
+    fn variation(
+        &self,
+        s: &Surface,
+        bundles: &[AreaBundle],
+        poly: &[DVec2],
+        v0: &Lit,
+    ) -> Variation {
+        let Some(region) = self.on_surface(s, poly) else {
+            return Variation::Smooth;
+        };
+        let mut size: f64 = 0.0;
+        for (i, a) in region.iter().enumerate() {
+            for b in &region[i + 1..] {
+                size = size.max((*a - *b).length());
+            }
+        }
+        if bundles.iter().any(|b| b.class == AreaClass::Penumbra) {
+            if v0.stable > 0.0 && size >= v0.stable {
+                // Wholly lit (or hidden) at the centroid, but an occluder may begin to hide
+                // (or show) a light within the piece: values at a few points cannot tell.
+                return Variation::Edge;
+            }
+            if v0.stable == 0.0 {
+                return Variation::Curved;
+            }
+        }
+        let near = bundles
+            .iter()
+            .filter(|b| b.class != AreaClass::Empty)
+            .any(|b| {
+                let l = &self.scene.lights[b.light as usize];
+                let gap = (l.center - region[0]).length() - l.radius - size;
+                gap <= 0.0 || size > NEAR_LIGHT * gap
+            });
+        if near {
+            Variation::Curved
+        } else {
+            Variation::Smooth
+        }
+    }
+
+    /// The integral (area-weighted sum) of the lit outputs over film polygon `poly` of area
+    /// `area`, whose centroid's value is `v0`: adaptive quadrature, up to the quality's
+    /// `max_refine` levels. A piece is quartered along its bounding box's midlines where its
+    /// light may vary ([`Variation`]). The quarters' sum is taken where none of them may hold
+    /// a shadow's edge and, if the light is curved, where they agree with `v0` (to
+    /// [`REFINE_TOLERANCE`]); otherwise each quarter is refined in turn.
+    #[allow(clippy::too_many_arguments)]
+    fn refine(
+        &self,
+        s: &Surface,
+        poly: &[DVec2],
+        area: f64,
+        v0: Lit,
+        bundles: &[AreaBundle],
+        depth: u32,
+        stats: &mut LightStats,
+    ) -> Lit {
+        if depth >= self.shading.quality.max_refine {
+            return v0 * area;
+        }
+        let variation = self.variation(s, bundles, poly, &v0);
+        if variation == Variation::Smooth {
+            return v0 * area;
+        }
+        let (mut lo, mut hi) = (poly[0], poly[0]);
+        for &p in poly {
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        let mid = (lo + hi) * 0.5;
+        let (left, right) = split_axis(poly, 0, mid.x);
+        let mut parts = Vec::with_capacity(4);
+        for half in [left, right] {
+            let (a, b) = split_axis(&half, 1, mid.y);
+            for q in [a, b] {
+                let a = signed_area(&q).abs();
+                if a >= SLIVER_PIXELS {
+                    let b = self.restrict(s, bundles, &q);
+                    let v = self.eval(s, centroid(&q), &b, stats);
+                    parts.push((q, a, v, b));
+                }
+            }
+        }
+        stats.refined += 1;
+        let sum = parts
+            .iter()
+            .fold(Lit::default(), |acc, (_, a, v, _)| acc + *v * *a);
+        let settled = variation == Variation::Curved
+            && (sum * (1.0 / area)).close_to(&v0)
+            && parts
+                .iter()
+                .all(|(q, _, v, b)| self.variation(s, b, q, v) != Variation::Edge);
+        if settled {
+            return sum;
+        }
+        parts.iter().fold(Lit::default(), |acc, (q, a, v, b)| {
+            acc + self.refine(s, q, *a, *v, b, depth + 1, stats)
+        })
+    }
+}
+
+/// How the light may vary over a pixel piece.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Variation {
+    /// Slowly: one shading point is enough.
+    Smooth,
+    /// Smoothly but not slowly (inside a penumbra, or near a light): refine until the
+    /// estimates agree.
+    Curved,
+    /// An occluder may start or stop hiding a light inside the piece: refine.
+    Edge,
+}
+
+/// Refinement is considered where a piece's size exceeds this fraction of its distance to a
+/// light's surface.
+pub const NEAR_LIGHT: f64 = 0.05;
+
+/// Adaptive refinement stops where the parts agree with the whole to this fraction of the
+/// larger radiance (and of a light's full visibility, for the `shadow` AOV).
+pub const REFINE_TOLERANCE: f64 = 1e-3;
+
+/// A surface seen by one confined bundle.
+struct Surface<'a> {
+    tri: &'a scene::flat::Triangle,
+    /// The geometric normal on the side the camera sees.
+    ng: DVec3,
+    bsdf: &'a scene::Bsdf,
+}
+
+/// The lit outputs at a point (or their integral over an area), and how far the point may
+/// move before an occluder starts or stops hiding part of a light.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Lit {
+    radiance: DVec3,
+    shadow: DVec3,
+    class: DVec3,
+    stable: f64,
+}
+
+impl std::ops::Add for Lit {
+    type Output = Lit;
+    fn add(self, o: Lit) -> Lit {
+        Lit {
+            radiance: self.radiance + o.radiance,
+            shadow: self.shadow + o.shadow,
+            class: self.class + o.class,
+            stable: self.stable.min(o.stable),
+        }
+    }
+}
+
+impl std::ops::Mul<f64> for Lit {
+    type Output = Lit;
+    fn mul(self, k: f64) -> Lit {
+        Lit {
+            radiance: self.radiance * k,
+            shadow: self.shadow * k,
+            class: self.class * k,
+            stable: self.stable,
+        }
+    }
+}
+
+impl Lit {
+    /// Whether the quartered estimate `self` may replace the one-point estimate `o`: for a
+    /// smooth integrand the midpoint rule's error shrinks four times per quartering, so the
+    /// error left in `self` is about a third of the difference.
+    fn close_to(&self, o: &Lit) -> bool {
+        let scale = self.radiance.max_element().max(o.radiance.max_element());
+        let tol = 3.0 * REFINE_TOLERANCE;
+        (self.radiance - o.radiance).abs().max_element() <= tol * scale
+            && (self.shadow - o.shadow).abs().max_element() <= tol
     }
 }
 
@@ -259,7 +486,7 @@ pub fn render(
     let shader = Shader {
         scene,
         frame: &frame,
-        quality,
+        shading: Shading::new(scene, *quality),
         outputs,
         lighting: outputs.iter().any(|o| o.needs_light()),
     };

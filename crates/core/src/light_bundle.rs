@@ -102,17 +102,24 @@ pub struct VisibleLight {
     pub visible: Vec<Window>,
     /// Cutting-edge lines tested (three or four per occluder that was not skipped).
     pub edges_tested: u64,
+    /// Whether any occluder cut the window (otherwise `visible` is `unoccluded`).
+    pub cut: bool,
+    /// How far the apex may move (in scene units, conservatively) without any occluder
+    /// starting or stopping to hide part of the light: 0 in a penumbra, infinite with no
+    /// occluder. Horizons are not counted (the light they cut varies smoothly).
+    pub stable: f64,
 }
 
 /// The light bundle from `frame.apex` to a sphere light of radius `radius` whose centre lies
-/// at distance `dist` along `frame.w`: the silhouette (`sides` vertices), clipped by the
-/// planes through the apex with normals `horizons` (kept where `n · d > 0`), minus the
-/// pyramids of `occluders`. `None` when the apex is inside the light.
+/// at distance `dist` along `frame.w`: the silhouette (`unit`, the area-preserving polygon of
+/// the unit circle, scaled to the light), clipped by the planes through the apex with normals
+/// `horizons` (kept where `n · d > 0`), minus the pyramids of `occluders`. `None` when the
+/// apex is inside the light.
 pub fn trace<'a>(
     frame: &LightFrame,
     dist: f64,
     radius: f64,
-    sides: usize,
+    unit: &[DVec2],
     horizons: &[DVec3],
     occluders: impl IntoIterator<Item = &'a [DVec3; 3]>,
 ) -> Option<VisibleLight> {
@@ -120,7 +127,9 @@ pub fn trace<'a>(
         return None;
     }
     let tan_alpha = radius / (dist * dist - radius * radius).sqrt();
-    let verts = area_preserving_polygon(tan_alpha, sides);
+    let verts: Vec<DVec2> = unit.iter().map(|&p| p * tan_alpha).collect();
+    // Every window lies in the polygon's circumcircle.
+    let bound = verts[0].length();
     let mut window = Window {
         edges: vec![BORDER; verts.len()],
         verts,
@@ -129,99 +138,218 @@ pub fn trace<'a>(
         let (pos, _) = split(&window, &frame.line(n), u32::MAX - 1 - k as u32);
         window = pos;
         if window.is_empty() {
-            return Some(VisibleLight::default());
+            return Some(VisibleLight {
+                stable: f64::INFINITY,
+                ..VisibleLight::default()
+            });
         }
     }
+    let sliver = SLIVER_AREA * crate::window::signed_area(&window.verts).abs();
     let mut out = VisibleLight {
         unoccluded: vec![window.clone()],
         visible: vec![window],
         edges_tested: 0,
+        cut: false,
+        stable: f64::INFINITY,
     };
     // The silhouette's plane: the tangent circle lies at depth (d² − r²)/d along w.
     let depth = (dist * dist - radius * radius) / dist;
     let mut lines: Vec<Line2> = Vec::with_capacity(4);
+    // Gnomonic coordinates move by at most `(1 + bound²)` times the angle a direction turns.
+    let stretch = 2.0 * (1.0 + bound * bound);
     for (id, tri) in occluders.into_iter().enumerate() {
         if out.visible.is_empty() {
+            // Hidden by several occluders together: no margin is known.
+            out.stable = 0.0;
             break;
         }
-        if !occluder_lines(frame, depth, tri, &mut lines) {
-            continue;
+        match occluder_lines(frame, depth, tri, &mut lines) {
+            Occluder::EdgeOn => {
+                out.stable = 0.0;
+                continue;
+            }
+            Occluder::Behind(gap) => {
+                out.stable = out.stable.min(gap);
+                continue;
+            }
+            Occluder::Lines => {}
         }
         out.edges_tested += lines.len() as u64;
-        subtract(&mut out.visible, &lines, id as u32);
+        // How far the apex may move before this occluder's projection moves by one unit: its
+        // directions turn by at most 1/(distance to its plane) per unit, the frame by 1/dist.
+        let per_unit = stretch * (1.0 / distance_to_triangle(frame.apex, tri) + 1.0 / dist);
+        // Against the circumcircle first (floating point, with a margin for rounding): an
+        // occluder wholly outside one of its lines misses the light; one whose lines all hold
+        // the whole circle hides all of it. The clearances give the stable margin.
+        let (mut outside, mut inside) = (f64::NEG_INFINITY, f64::INFINITY);
+        for l in &lines {
+            let norm = (l.a * l.a + l.b * l.b).sqrt();
+            let reach = bound * norm;
+            let margin = 1e-9 * (l.c.abs() + reach);
+            outside = outside.max((-l.c - reach - margin) / norm);
+            inside = inside.min((l.c - reach - margin) / norm);
+        }
+        if outside > 0.0 {
+            out.stable = out.stable.min(outside / per_unit);
+            continue;
+        }
+        out.cut = true;
+        if inside > 0.0 {
+            out.visible.clear();
+            out.stable = inside / per_unit;
+            break;
+        }
+        out.stable = 0.0;
+        subtract(&mut out.visible, &lines, id as u32, sliver);
+    }
+    if out.visible.is_empty() && out.cut && out.stable.is_infinite() {
+        out.stable = 0.0;
     }
     Some(out)
 }
 
+/// The distance from `p` to the nearest point of triangle `t` (Ericson, *Real-Time Collision
+/// Detection*, §5.1.5).
+#[must_use]
+pub fn distance_to_triangle(p: DVec3, t: &[DVec3; 3]) -> f64 {
+    let [a, b, c] = *t;
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length();
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return (p - (a + ab * (d1 / (d1 - d3)))).length();
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return (p - (a + ac * (d2 / (d2 - d6)))).length();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (p - (b + (c - b) * w)).length();
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let (v, w) = (vb * denom, vc * denom);
+    (p - (a + ab * v + ac * w)).length()
+}
+
+/// What an occluder is to a light bundle.
+enum Occluder {
+    /// The apex lies in its plane.
+    EdgeOn,
+    /// It lies wholly behind the silhouette's plane, this far (a lower bound on how far the
+    /// apex must move for that to change).
+    Behind(f64),
+    /// Its pyramid is bounded by the lines written.
+    Lines,
+}
+
 /// The gnomonic lines bounding the pyramid from the apex through the part of `tri` in front
-/// of depth `depth`, each positive inside; `false` when that part is empty or seen edge-on.
+/// of depth `depth`, each positive inside.
 fn occluder_lines(
     frame: &LightFrame,
     depth: f64,
     tri: &[DVec3; 3],
     lines: &mut Vec<Line2>,
-) -> bool {
+) -> Occluder {
     lines.clear();
     let x = frame.apex;
     if orient3d(x, tri[0], tri[1], tri[2]) == Sign::Zero {
-        return false;
+        return Occluder::EdgeOn;
     }
     let z: [f64; 3] = tri.map(|p| (p - x).dot(frame.w) - depth);
     if z.iter().all(|&d| d >= 0.0) {
-        return false;
+        // Moving the apex by δ moves each z by at most δ plus the frame's turn, δ|p − x|/depth.
+        let far = tri.iter().map(|&p| (p - x).length()).fold(0.0, f64::max);
+        let min_z = z.iter().copied().fold(f64::INFINITY, f64::min);
+        return Occluder::Behind(min_z / (2.0 * (1.0 + far / depth)));
     }
-    // The polygon in front of the silhouette's plane, relative to the apex (Sutherland–Hodgman).
+    // The polygon in front of the silhouette's plane, relative to the apex (Sutherland–Hodgman),
+    // with, for each of its edges, the original edge it lies on (`CLIP` for the cut).
+    const CLIP: usize = usize::MAX;
     let mut poly: [DVec3; 4] = [DVec3::ZERO; 4];
+    let mut on: [usize; 4] = [CLIP; 4];
     let mut n = 0;
     for i in 0..3 {
         let j = (i + 1) % 3;
         let (a, b) = (tri[i] - x, tri[j] - x);
         if z[i] < 0.0 {
             poly[n] = a;
+            on[n] = i;
             n += 1;
         }
         if (z[i] < 0.0) != (z[j] < 0.0) {
             let t = z[i] / (z[i] - z[j]);
             poly[n] = a + (b - a) * t;
+            on[n] = if z[i] < 0.0 { CLIP } else { i };
             n += 1;
         }
     }
     if n < 3 {
-        return false;
+        return Occluder::EdgeOn;
     }
     // Every edge plane holds the apex; the inside is the side of the vertex farthest from it.
-    for i in 0..n {
-        let (a, b) = (poly[i], poly[(i + 1) % n]);
-        let m = a.cross(b);
+    // An edge on an original edge takes that edge's plane from the original corners, so that
+    // two occluders sharing an edge cut along exactly opposite lines (no crack between them).
+    for k in 0..n {
+        let m = if on[k] == CLIP {
+            poly[k].cross(poly[(k + 1) % n])
+        } else {
+            let i = on[k];
+            (tri[i] - x).cross(tri[(i + 1) % 3] - x)
+        };
         let far = (0..n)
-            .map(|k| m.dot(poly[k]))
+            .map(|q| m.dot(poly[q]))
             .max_by(|p, q| p.abs().total_cmp(&q.abs()))
             .unwrap_or(0.0);
         if far == 0.0 || !far.is_finite() {
             lines.clear();
-            return false;
+            return Occluder::EdgeOn;
         }
         let l = frame.line(m);
         lines.push(if far > 0.0 { l } else { l.flipped() });
     }
-    true
+    Occluder::Lines
 }
 
-/// Removes from `pieces` the convex region where every line of `lines` is positive.
-fn subtract(pieces: &mut Vec<Window>, lines: &[Line2], id: u32) {
+/// Pieces left by an occluder whose area is below this fraction of the unoccluded window are
+/// slivers made by rounding (for example along the edge two occluders share, whose lines are
+/// exact twins but whose crossing points are rounded) and are dropped: no light leaks
+/// through a closed mesh. A real gap of this size would change the result by less than the
+/// rounding of the integral itself.
+pub const SLIVER_AREA: f64 = 1e-12;
+
+/// Removes from `pieces` the convex region where every line of `lines` is positive; pieces
+/// cut off with less than `sliver` area are dropped.
+fn subtract(pieces: &mut Vec<Window>, lines: &[Line2], id: u32, sliver: f64) {
     let mut kept = Vec::with_capacity(pieces.len() + lines.len());
     for piece in pieces.drain(..) {
-        if lines
-            .iter()
-            .any(|l| piece.verts.iter().all(|&p| l.side(p) != Sign::Positive))
-        {
+        // Wholly outside one line, certainly (floating point with a margin): kept whole. The
+        // exact split below gives the same answer; this only saves it.
+        if lines.iter().any(|l| {
+            let scale = l.a.abs() + l.b.abs() + l.c.abs();
+            piece.verts.iter().all(|&p| l.eval(p) < -1e-12 * scale)
+        }) {
             kept.push(piece);
             continue;
         }
         let mut inside = piece;
         for l in lines {
             let (pos, neg) = split(&inside, l, id);
-            if !neg.is_empty() {
+            if !neg.is_empty() && crate::window::signed_area(&neg.verts).abs() >= sliver {
                 kept.push(neg);
             }
             inside = pos;

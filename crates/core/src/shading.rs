@@ -38,30 +38,40 @@ pub struct Quality {
     pub light_sides: usize,
     /// Cells per side of the finite-sum grid over a light for glossy materials.
     pub glossy_grid: u32,
+    /// How many times a pixel piece may be quartered where the light it receives varies
+    /// (adaptive refinement, see [`crate::integrator`]).
+    pub max_refine: u32,
 }
 
 impl Quality {
-    /// `low`: one shading point per pixel piece, 16-gon lights, 2 × 2 glossy cells.
+    /// `low` = `1,16,2,0`: one shading point per pixel piece, not refined; 16-gon lights;
+    /// 2 × 2 glossy cells.
     pub const LOW: Quality = Quality {
         shading_grid: 1,
         light_sides: 16,
         glossy_grid: 2,
+        max_refine: 0,
     };
-    /// `default`: one shading point per pixel piece, 48-gon lights, 4 × 4 glossy cells.
+    /// `default` = `1,32,4,2`: one shading point per pixel piece, refined up to twice;
+    /// 32-gon lights; 4 × 4 glossy cells.
     pub const DEFAULT: Quality = Quality {
         shading_grid: 1,
-        light_sides: 48,
+        light_sides: 32,
         glossy_grid: 4,
+        max_refine: 2,
     };
-    /// `high`: 3 × 3 shading points per pixel, 128-gon lights, 8 × 8 glossy cells.
+    /// `high` = `2,96,8,4`: 2 × 2 shading points per pixel, refined up to 4 times; 96-gon
+    /// lights; 8 × 8 glossy cells.
     pub const HIGH: Quality = Quality {
-        shading_grid: 3,
-        light_sides: 128,
+        shading_grid: 2,
+        light_sides: 96,
         glossy_grid: 8,
+        max_refine: 4,
     };
 
-    /// Parses `low`, `default`, `high`, or three numbers `GRID,SIDES,GLOSSY` (for example
-    /// `2,64,6`): shading grid 1–16, light sides 3–4096, glossy grid 1–64.
+    /// Parses `low`, `default`, `high`, or four numbers `GRID,SIDES,GLOSSY,REFINE` (for
+    /// example `2,64,6,3`): shading grid 1–16, light sides 3–4096, glossy grid 1–64,
+    /// refinement 0–8.
     ///
     /// # Errors
     /// A message saying what was expected.
@@ -73,7 +83,7 @@ impl Quality {
             _ => {}
         }
         let bad = || {
-            format!("--quality {s}: expected low, default, high, or GRID,SIDES,GLOSSY (for example 2,64,6) with GRID 1–16, SIDES 3–4096, GLOSSY 1–64")
+            format!("--quality {s}: expected low, default, high, or GRID,SIDES,GLOSSY,REFINE (for example 2,64,6,3) with GRID 1–16, SIDES 3–4096, GLOSSY 1–64, REFINE 0–8")
         };
         let parts: Vec<u64> = s
             .split(',')
@@ -81,13 +91,17 @@ impl Quality {
             .collect::<Result<_, _>>()
             .map_err(|_| bad())?;
         match parts[..] {
-            [g, n, k]
-                if (1..=16).contains(&g) && (3..=4096).contains(&n) && (1..=64).contains(&k) =>
+            [g, n, k, r]
+                if (1..=16).contains(&g)
+                    && (3..=4096).contains(&n)
+                    && (1..=64).contains(&k)
+                    && r <= 8 =>
             {
                 Ok(Quality {
                     shading_grid: g as u32,
                     light_sides: n as usize,
                     glossy_grid: k as u32,
+                    max_refine: r as u32,
                 })
             }
             _ => Err(bad()),
@@ -127,15 +141,52 @@ pub struct PointShade {
     pub class: LitClass,
     /// Cutting-edge lines tested by the light bundles.
     pub edges_tested: u64,
+    /// How far the point may move, conservatively, before an occluder starts or stops hiding
+    /// part of a light ([`crate::light_bundle::VisibleLight::stable`], the least over lights).
+    pub stable: f64,
 }
 
-/// The direct light reflected at `x` towards `wo` (unit), for a surface with geometric normal
-/// `ng` and shading normal `ns` (unit, both on the viewer's side) and reflectance `bsdf`,
-/// from the lights of `bundles` (the area bundles of the point's region).
-#[must_use]
-pub fn shade_point(
-    scene: &PreparedScene,
-    quality: &Quality,
+/// What shading needs for a render: the scene, the quality, and the light polygon.
+#[derive(Clone, Debug)]
+pub struct Shading<'a> {
+    /// The scene.
+    pub scene: &'a PreparedScene,
+    /// The accuracy settings.
+    pub quality: Quality,
+    /// The area-preserving polygon of the unit circle with the quality's vertex count.
+    unit: Vec<DVec2>,
+}
+
+impl<'a> Shading<'a> {
+    /// Shading of `scene` at `quality`.
+    #[must_use]
+    pub fn new(scene: &'a PreparedScene, quality: Quality) -> Self {
+        Self {
+            scene,
+            quality,
+            unit: crate::light_bundle::area_preserving_polygon(1.0, quality.light_sides),
+        }
+    }
+
+    /// The direct light reflected at `x` towards `wo` (unit), for a surface with geometric
+    /// normal `ng` and shading normal `ns` (unit, both on the viewer's side) and reflectance
+    /// `bsdf`, from the lights of `bundles` (the area bundles of the point's region).
+    #[must_use]
+    pub fn shade_point(
+        &self,
+        x: DVec3,
+        ng: DVec3,
+        ns: DVec3,
+        wo: DVec3,
+        bsdf: &Bsdf,
+        bundles: &[AreaBundle],
+    ) -> PointShade {
+        shade_point(self, x, ng, ns, wo, bsdf, bundles)
+    }
+}
+
+fn shade_point(
+    shading: &Shading,
     x: DVec3,
     ng: DVec3,
     ns: DVec3,
@@ -143,11 +194,13 @@ pub fn shade_point(
     bsdf: &Bsdf,
     bundles: &[AreaBundle],
 ) -> PointShade {
+    let (scene, quality) = (shading.scene, &shading.quality);
     let mut out = PointShade {
         radiance: Rgb::ZERO,
         fractions: [0.0; 3],
         class: LitClass::Umbra,
         edges_tested: 0,
+        stable: f64::INFINITY,
     };
     let horizons_both = [ng, ns];
     let horizons: &[DVec3] = if ns == ng {
@@ -168,18 +221,18 @@ pub fn shade_point(
             &frame,
             dist,
             light.radius,
-            quality.light_sides,
+            &shading.unit,
             horizons,
             &b.candidates,
         ) else {
             continue;
         };
         out.edges_tested += vis.edges_tested;
-        let unoccluded: f64 = vis
-            .unoccluded
-            .iter()
-            .map(|w| cosine_integral(&frame, &w.verts, ns))
-            .sum();
+        out.stable = out.stable.min(vis.stable);
+        let Some(window) = vis.unoccluded.first() else {
+            continue;
+        };
+        let unoccluded = cosine_integral(&frame, &window.verts, ns);
         if unoccluded <= 0.0 {
             continue;
         }
@@ -197,7 +250,11 @@ pub fn shade_point(
             .map(|p| p.abs().max_element())
             .fold(0.0, f64::max);
         for w in &vis.visible {
-            let e = cosine_integral(&frame, &w.verts, ns);
+            let e = if vis.cut {
+                cosine_integral(&frame, &w.verts, ns)
+            } else {
+                unoccluded
+            };
             visible += e;
             if grid == 1 {
                 let wi = frame.direction(centroid(&w.verts)).normalize();

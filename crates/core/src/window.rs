@@ -9,8 +9,8 @@
 //! inside is empty, exactly (DESIGN.md: "pieces of zero area are empty and dropped").
 
 use glam::DVec2;
-use pga::predicates::plane_side;
-use pga::{Plane, Sign};
+use pga::predicates::line_side;
+use pga::Sign;
 
 /// The line `a u + b v + c = 0` in film coordinates; positive side `a u + b v + c > 0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,10 +35,7 @@ impl Line2 {
     #[inline]
     #[must_use]
     pub fn side(&self, p: DVec2) -> Sign {
-        plane_side(
-            Plane::new(self.a, self.b, 0.0, self.c),
-            glam::DVec3::new(p.x, p.y, 0.0),
-        )
+        line_side(self.a, self.b, self.c, p.x, p.y)
     }
 
     /// The same line with the other side positive (exact: negation does not round).

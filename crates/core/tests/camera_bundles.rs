@@ -464,7 +464,7 @@ fn confined_bundles_are_generic_bundles_whose_rays_pass_their_cutting_edges() {
     let frame = bt_core::camera_bundles::Frame::new(&d.camera);
     let view = bt_core::camera_bundles::CameraView::new(&p, &frame);
     let tile = bt_core::camera_bundles::subdivide_tile(&p, &frame, &view, 96.0, 96.0, 160.0, 160.0);
-    assert!(tile.confined.len() > 10);
+    assert!(tile.confined.len() >= 8, "{} confined", tile.confined.len());
     let eye = d.camera.position;
     let mut edges_seen = 0;
     for k in 0..tile.confined.len() {

@@ -156,6 +156,22 @@ pub fn plane_side(plane: Plane, p: DVec3) -> Sign {
     exact_sum_sign(&[x1, y1, z1, x0, y0, z0, plane.e0])
 }
 
+/// The exact sign of `a x + b y + c` for the stored coefficients: on which side of the line
+/// `(a, b, c)` of the plane the point `(x, y)` lies.
+#[inline]
+#[must_use]
+pub fn line_side(a: f64, b: f64, c: f64, x: f64, y: f64) -> Sign {
+    let v = a * x + b * y + c;
+    let magnitude = (a * x).abs() + (b * y).abs() + c.abs();
+    // Three terms summed in order: error below 3 ulps of the magnitude (Higham, γ₃).
+    if v.abs() > magnitude * (8.0 * f64::EPSILON) || !v.is_finite() {
+        return Sign::of(v);
+    }
+    let (x0, x1) = two_product(a, x);
+    let (y0, y1) = two_product(b, y);
+    exact_sum_sign(&[x1, y1, x0, y0, c])
+}
+
 /// The exact sign of the dot product `u · v` of two vectors.
 #[must_use]
 pub fn dot_sign(u: DVec3, v: DVec3) -> Sign {

@@ -85,9 +85,24 @@ fn plane_side_is_exact_where_floating_point_rounds() {
         plane_side(Plane::new(2.0, 0.0, 0.0, -1.0), DVec3::new(0.5, 7.0, 9.0)),
         Sign::Zero
     );
+    // The 2D form gives the same exact signs.
+    assert_eq!(predicates::line_side(1.0, 1.0, -0.3, 0.1, 0.2), Sign::Positive);
+    assert_eq!(predicates::line_side(3.0, 0.0, -1.0, t, 0.0), Sign::Negative);
+    assert_eq!(predicates::line_side(2.0, 0.0, -1.0, 0.5, 7.0), Sign::Zero);
 }
 
 proptest! {
+    #[test]
+    fn line_side_agrees_with_plane_side(a in -10.0..10.0f64, b in -10.0..10.0f64, x in -10.0..10.0f64, k in -1.0..1.0f64) {
+        // Lines through or near the point, where the fast path cannot decide.
+        let y = 0.37;
+        let c = -(a * x + b * y) + k * 1e-15;
+        prop_assert_eq!(
+            predicates::line_side(a, b, c, x, y),
+            plane_side(Plane::new(a, b, 0.0, c), DVec3::new(x, y, 0.0))
+        );
+    }
+
     #[test]
     fn join_then_meet_recovers_the_points(a in vec3(), b in vec3(), p in plane()) {
         prop_assume!((a - b).length() > 1e-3);
