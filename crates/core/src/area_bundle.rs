@@ -39,6 +39,27 @@ pub enum AreaClass {
     Penumbra,
 }
 
+/// A candidate occluder of an area bundle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Candidate {
+    /// Its corners, counter-clockwise seen from its front.
+    pub v: [DVec3; 3],
+    /// Whether it belongs to a closed mesh, so that a light bundle whose apex lies behind it
+    /// may skip it ([`PreparedScene::closed`]).
+    pub cull_back: bool,
+}
+
+impl Candidate {
+    /// A candidate that is never skipped.
+    #[must_use]
+    pub fn new(v: [DVec3; 3]) -> Self {
+        Self {
+            v,
+            cull_back: false,
+        }
+    }
+}
+
 /// The area bundle from a region of one triangle to one light.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AreaBundle {
@@ -46,8 +67,8 @@ pub struct AreaBundle {
     pub light: u32,
     /// Its class.
     pub class: AreaClass,
-    /// The candidate occluders' corners (empty unless [`AreaClass::Penumbra`]).
-    pub candidates: Vec<[DVec3; 3]>,
+    /// The candidate occluders (empty unless [`AreaClass::Penumbra`]), nearest first.
+    pub candidates: Vec<Candidate>,
     /// The unit normal of the source triangle on its lit side.
     pub normal: DVec3,
 }
@@ -62,10 +83,11 @@ impl AreaBundle {
         }
         let l = &scene.lights[self.light as usize];
         let hull = Hull::new(part, l.center, l.radius, self.normal);
-        let candidates: Vec<[DVec3; 3]> = self
+        let candidates: Vec<Candidate> = self
             .candidates
             .iter()
-            .filter(|t| {
+            .filter(|c| {
+                let t = &c.v;
                 let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
                 !hull.misses_polygon(&t[..], Some(n))
             })
@@ -225,11 +247,22 @@ pub fn area_bundle(
     );
     ids.sort_unstable();
     ids.dedup();
-    let candidates: Vec<[DVec3; 3]> = ids
+    let mut candidates: Vec<Candidate> = ids
         .into_iter()
-        .map(|i| scene.triangles[i as usize].v)
-        .filter(|v| v.iter().any(|&p| orient3d(a, b, c, p) == lit))
+        .filter(|&i| {
+            let v = &scene.triangles[i as usize].v;
+            v.iter().any(|&p| orient3d(a, b, c, p) == lit)
+        })
+        .map(|i| Candidate {
+            v: scene.triangles[i as usize].v,
+            cull_back: scene.closed[i as usize],
+        })
         .collect();
+    // Nearest first, so that a light bundle meets the occluders that hide most (and can end
+    // it) early.
+    let qc = region.iter().copied().sum::<DVec3>() / region.len() as f64;
+    let dist = |c: &Candidate| (c.v[0] + c.v[1] + c.v[2] - qc * 3.0).length_squared();
+    candidates.sort_by(|p, q| dist(p).total_cmp(&dist(q)));
     AreaBundle {
         light,
         class: if candidates.is_empty() {

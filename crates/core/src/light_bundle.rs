@@ -30,6 +30,7 @@ use glam::{DVec2, DVec3};
 use pga::predicates::orient3d;
 use pga::Sign;
 
+use crate::area_bundle::Candidate;
 use crate::window::{split, Line2, Window, BORDER};
 
 /// The frame of a light bundle: apex `x`, and the orthonormal `u, v, w` with `w` towards the
@@ -121,7 +122,7 @@ pub fn trace<'a>(
     radius: f64,
     unit: &[DVec2],
     horizons: &[DVec3],
-    occluders: impl IntoIterator<Item = &'a [DVec3; 3]>,
+    occluders: impl IntoIterator<Item = &'a Candidate>,
 ) -> Option<VisibleLight> {
     if dist <= radius {
         return None;
@@ -157,13 +158,15 @@ pub fn trace<'a>(
     let mut lines: Vec<Line2> = Vec::with_capacity(4);
     // Gnomonic coordinates move by at most `(1 + bound²)` times the angle a direction turns.
     let stretch = 2.0 * (1.0 + bound * bound);
-    for (id, tri) in occluders.into_iter().enumerate() {
+    for (id, candidate) in occluders.into_iter().enumerate() {
+        let tri = &candidate.v;
         if out.visible.is_empty() {
             // Hidden by several occluders together: no margin is known.
             out.stable = 0.0;
             break;
         }
-        match occluder_lines(frame, depth, tri, &mut lines) {
+        match occluder_lines(frame, depth, tri, candidate.cull_back, &mut lines) {
+            Occluder::Away => continue,
             Occluder::EdgeOn => {
                 out.stable = 0.0;
                 continue;
@@ -248,6 +251,9 @@ pub fn distance_to_triangle(p: DVec3, t: &[DVec3; 3]) -> f64 {
 
 /// What an occluder is to a light bundle.
 enum Occluder {
+    /// A face of a closed mesh turned away from the apex: its mesh's faces turned towards
+    /// the apex hide all it could.
+    Away,
     /// The apex lies in its plane.
     EdgeOn,
     /// It lies wholly behind the silhouette's plane, this far (a lower bound on how far the
@@ -263,12 +269,16 @@ fn occluder_lines(
     frame: &LightFrame,
     depth: f64,
     tri: &[DVec3; 3],
+    cull_back: bool,
     lines: &mut Vec<Line2>,
 ) -> Occluder {
     lines.clear();
     let x = frame.apex;
-    if orient3d(x, tri[0], tri[1], tri[2]) == Sign::Zero {
-        return Occluder::EdgeOn;
+    // orient3d(x, a, b, c) = −orient3d(a, b, c, x): positive when x lies behind the face.
+    match orient3d(x, tri[0], tri[1], tri[2]) {
+        Sign::Zero => return Occluder::EdgeOn,
+        Sign::Positive if cull_back => return Occluder::Away,
+        _ => {}
     }
     let z: [f64; 3] = tri.map(|p| (p - x).dot(frame.w) - depth);
     if z.iter().all(|&d| d >= 0.0) {

@@ -5,7 +5,7 @@
 
 use std::f64::consts::PI;
 
-use bt_core::area_bundle::{area_bundle, AreaBundle, AreaClass};
+use bt_core::area_bundle::{area_bundle, AreaBundle, AreaClass, Candidate};
 use bt_core::integrator::{render, Output};
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::{LitClass, Quality, Shading};
@@ -341,27 +341,76 @@ fn scene_path(file: &str) -> std::path::PathBuf {
         .join(file)
 }
 
+/// Whether the open segment from `a` to `b` crosses triangle `t` (Möller–Trumbore).
+fn segment_hits(a: DVec3, b: DVec3, t: &[DVec3; 3]) -> bool {
+    let d = b - a;
+    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-14 {
+        return false;
+    }
+    let s = a - t[0];
+    let u = s.dot(p) / det;
+    let q = s.cross(e1);
+    let v = d.dot(q) / det;
+    let w = e2.dot(q) / det;
+    u >= 0.0 && v >= 0.0 && u + v <= 1.0 && w > 1e-9 && w < 1.0 - 1e-9
+}
+
 #[test]
 fn area_bundle_candidates_hide_exactly_what_every_triangle_hides() {
     let d = scene::load_scene(&scene_path("pillars/scene.xml")).unwrap();
     let p = PreparedScene::new(&d);
     let eye = d.camera.position;
-    let all: Vec<[DVec3; 3]> = p.triangles.iter().map(|t| t.v).collect();
+    let all: Vec<Candidate> = p.triangles.iter().map(|t| Candidate::new(t.v)).collect();
     let mut rng = Lcg(7);
-    let (mut penumbra, mut lit) = (0, 0);
-    for _ in 0..300 {
-        let x = DVec3::new(rng.next() * 8.0 - 4.0, 0.0, rng.next() * 8.0 - 4.0);
-        // The floor's triangle holding x (the floor lies at y = 0 up to rounding).
-        let Some(src) = (0..p.triangles.len() as u32).find(|&t| {
-            let tri = &p.triangles[t as usize];
-            tri.ng.y > 0.99
-                && tri.v[0].y.abs() < 1e-9
-                && tri.barycentric(x).iter().all(|&w| w > 1e-6)
-        }) else {
-            continue;
+    let (mut penumbra, mut lit, mut on_pillars) = (0, 0, 0);
+    for k in 0..600 {
+        // Half the points on the floor, half on the pillars (closed meshes).
+        let (src, x) = if k % 2 == 0 {
+            let x = DVec3::new(rng.next() * 8.0 - 4.0, 0.0, rng.next() * 8.0 - 4.0);
+            // The floor's triangle holding x (the floor lies at y = 0 up to rounding).
+            let Some(src) = (0..p.triangles.len() as u32).find(|&t| {
+                let tri = &p.triangles[t as usize];
+                tri.ng.y > 0.99
+                    && tri.v[0].y.abs() < 1e-9
+                    && tri.barycentric(x).iter().all(|&w| w > 1e-6)
+            }) else {
+                continue;
+            };
+            (src, DVec3::new(x.x, p.triangles[src as usize].v[0].y, x.z))
+        } else {
+            let src = 2 + (rng.next() * (p.triangles.len() - 2) as f64) as u32;
+            let v = p.triangles[src as usize].v;
+            let (u, w) = (rng.next(), rng.next());
+            let (u, w) = if u + w > 1.0 {
+                (1.0 - u, 1.0 - w)
+            } else {
+                (u, w)
+            };
+            (src, v[0] + (v[1] - v[0]) * u + (v[2] - v[0]) * w)
         };
-        let x = DVec3::new(x.x, p.triangles[src as usize].v[0].y, x.z);
-        let b = bundles_at(&p, src, x, eye);
+        let tri = &p.triangles[src as usize];
+        if tri.ng.dot(eye - x) <= 0.0 {
+            continue;
+        }
+        // Only points the camera can see: not the floor under a pillar, which lies inside a
+        // closed mesh (its faces turned away from such a point are skipped, as they may be
+        // only for points outside).
+        if p.triangles
+            .iter()
+            .enumerate()
+            .any(|(i, t)| i as u32 != src && segment_hits(eye, x, &t.v))
+        {
+            continue;
+        }
+        on_pillars += k % 2;
+        // A small region around x on its triangle.
+        let region: Vec<DVec3> = tri.v.iter().map(|&c| x + (c - x) * 1e-3).collect();
+        let b: Vec<AreaBundle> = (0..p.lights.len() as u32)
+            .map(|l| area_bundle(&p, src, &region, eye, l))
+            .collect();
         let everything: Vec<AreaBundle> = b
             .iter()
             .map(|a| AreaBundle {
@@ -377,10 +426,11 @@ fn area_bundle_candidates_hide_exactly_what_every_triangle_hides() {
             })
             .collect();
         let wo = (eye - x).normalize();
-        let bsdf = &p.materials[p.triangles[src as usize].material].bsdf;
+        let bsdf = &p.materials[tri.material].bsdf;
         let q = Quality::DEFAULT;
-        let s = Shading::new(&p, q).shade_point(x, DVec3::Y, DVec3::Y, wo, bsdf, &b);
-        let t = Shading::new(&p, q).shade_point(x, DVec3::Y, DVec3::Y, wo, bsdf, &everything);
+        let n = tri.ng;
+        let s = Shading::new(&p, q).shade_point(x, n, n, wo, bsdf, &b);
+        let t = Shading::new(&p, q).shade_point(x, n, n, wo, bsdf, &everything);
         for (l, bundle) in b.iter().enumerate() {
             assert!(
                 (s.fractions[l] - t.fractions[l]).abs() < 1e-12,
@@ -397,8 +447,8 @@ fn area_bundle_candidates_hide_exactly_what_every_triangle_hides() {
         assert!(b.iter().all(|a| a.candidates.len() < all.len() / 4));
     }
     assert!(
-        lit > 20 && penumbra > 20,
-        "{lit} fully lit, {penumbra} penumbra"
+        lit > 20 && penumbra > 20 && on_pillars > 20,
+        "{lit} fully lit, {penumbra} penumbra, {on_pillars} points on pillars"
     );
 }
 
@@ -588,4 +638,111 @@ fn raising_the_quality_moves_the_mean_by_less_than_the_stated_accuracy() {
             assert!(rel < acc, "{file}: {q:?} moves the mean by {rel}");
         }
     }
+}
+
+/// A glossy test scene: a floor of Beckmann (left) and facet (right) microfacets, a smooth
+/// (per-vertex normals) diffuse icosphere, a diffuse box, one light placed so that the camera
+/// sees its highlight on both halves.
+fn glossy_scene(w: u32, h: u32) -> SceneDesc {
+    let materials = vec![
+        Material {
+            name: "beckmann".into(),
+            bsdf: Bsdf::Beckmann {
+                specular: Rgb::new(0.9, 0.8, 0.7),
+                alpha: 0.2,
+            },
+            two_sided: false,
+        },
+        Material {
+            name: "facet".into(),
+            bsdf: Bsdf::Facet {
+                reflectance: Rgb::new(0.5, 0.6, 0.7),
+                sigma: 0.25,
+            },
+            two_sided: false,
+        },
+        diffuse("ball", 0.7, false),
+        diffuse("box", 0.5, false),
+    ];
+    let half = |x0: f64, x1: f64, m: usize| {
+        mesh(
+            "floor",
+            vec![
+                DVec3::new(x0, 0.0, -3.0),
+                DVec3::new(x0, 0.0, 3.0),
+                DVec3::new(x1, 0.0, 3.0),
+                DVec3::new(x1, 0.0, -3.0),
+            ],
+            vec![[0, 1, 2], [0, 2, 3]],
+            m,
+        )
+    };
+    let mut ball = scene::shapes::icosphere("ball", 1);
+    ball.transform(&glam::DMat4::from_scale_rotation_translation(
+        DVec3::splat(0.5),
+        glam::DQuat::IDENTITY,
+        DVec3::new(-0.6, 0.5, -0.3),
+    ));
+    ball.material = 2;
+    let mut cube = scene::shapes::cube("box");
+    cube.transform(&glam::DMat4::from_scale_rotation_translation(
+        DVec3::new(0.3, 0.4, 0.3),
+        glam::DQuat::from_rotation_y(0.5),
+        DVec3::new(0.7, 0.4, -0.6),
+    ));
+    cube.material = 3;
+    desc(
+        vec![half(-3.0, 0.0, 0), half(0.0, 3.0, 1), ball, cube],
+        materials,
+        vec![light(DVec3::new(0.2, 1.6, -2.2), 0.3, Rgb::splat(40.0))],
+        Camera::look_at(
+            DVec3::new(0.0, 1.3, 3.0),
+            DVec3::new(0.0, 0.2, -0.5),
+            DVec3::Y,
+            60.0,
+            w,
+            h,
+        )
+        .unwrap(),
+    )
+}
+
+#[test]
+fn glossy_and_smooth_surfaces_agree_with_the_reference_tracer() {
+    let d = glossy_scene(48, 36);
+    let b = image(&d, &Quality::HIGH);
+    let default_mean = mean(&image(&d, &Quality::DEFAULT));
+    let oracle = |seed| {
+        let s = reference::Settings {
+            spp: 1024,
+            max_bounces: 1,
+            seed,
+            quantity: reference::Quantity::Radiance,
+        };
+        reference::render(&d, &s, &|_| {})
+    };
+    let (o1, o2) = (oracle(21), oracle(22));
+    let near = near_lights(&d);
+    let (mut bias, mut noise, mut n) = (0.0, 0.0, 0.0);
+    for i in (0..b.pixels.len()).filter(|&i| !near[i]) {
+        for ch in 0..3 {
+            let (x, y1, y2) = (
+                f64::from(b.pixels[i][ch]),
+                f64::from(o1.pixels[i][ch]),
+                f64::from(o2.pixels[i][ch]),
+            );
+            bias += (x - (y1 + y2) / 2.0).powi(2);
+            noise += ((y1 - y2) / 2.0).powi(2);
+            n += 1.0;
+        }
+    }
+    let (rms, oracle_rms) = ((bias / n).sqrt(), (noise / n).sqrt());
+    let mo = (mean(&o1) + mean(&o2)) / 2.0;
+    let rel = (default_mean - mo).abs() / mo;
+    eprintln!("glossy: mean {default_mean:.6} vs {mo:.6} ({rel:.2e}); rms {rms:.4e} vs oracle noise {oracle_rms:.4e}");
+    assert!(rel < 5e-3, "mean relative error {rel}");
+    assert!(
+        rms < 1.3 * oracle_rms,
+        "rms {rms} vs oracle noise {oracle_rms}"
+    );
 }

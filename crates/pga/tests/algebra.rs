@@ -86,8 +86,14 @@ fn plane_side_is_exact_where_floating_point_rounds() {
         Sign::Zero
     );
     // The 2D form gives the same exact signs.
-    assert_eq!(predicates::line_side(1.0, 1.0, -0.3, 0.1, 0.2), Sign::Positive);
-    assert_eq!(predicates::line_side(3.0, 0.0, -1.0, t, 0.0), Sign::Negative);
+    assert_eq!(
+        predicates::line_side(1.0, 1.0, -0.3, 0.1, 0.2),
+        Sign::Positive
+    );
+    assert_eq!(
+        predicates::line_side(3.0, 0.0, -1.0, t, 0.0),
+        Sign::Negative
+    );
     assert_eq!(predicates::line_side(2.0, 0.0, -1.0, 0.5, 7.0), Sign::Zero);
 }
 
