@@ -20,6 +20,35 @@ pub enum Command {
     Render(RenderArgs),
     /// Print what a scene contains: triangles, lights, materials, bounds, camera.
     Info(InfoArgs),
+    /// Compare an image with a reference: RMSE, relative MSE, largest error, means, and
+    /// optionally a false-colour difference image.
+    Compare(CompareArgs),
+}
+
+/// `bundletrace compare`.
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// The image to measure (.exr, .pfm linear; .png as stored 8-bit values / 255).
+    pub image: PathBuf,
+    /// The reference, of the same size.
+    pub reference: PathBuf,
+    /// Write a false-colour difference image (black = equal, white = `--scale` or more;
+    /// masked pixels grey).
+    #[arg(short, long = "output", value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Difference shown as white in the difference image [default: the largest difference].
+    #[arg(long)]
+    pub scale: Option<f64>,
+    /// Leave out pixels where the reference exceeds this value in some channel (lights seen
+    /// directly), and those within --mask-grow pixels of them.
+    #[arg(long, value_name = "VALUE")]
+    pub mask_above: Option<f32>,
+    /// How many pixels around a masked pixel are masked too.
+    #[arg(long, default_value_t = 2, value_name = "PIXELS")]
+    pub mask_grow: u32,
+    /// Print the figures as JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Which integrator renders.

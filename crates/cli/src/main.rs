@@ -2,11 +2,13 @@
 //!
 //! `bundletrace render [SCENE] -o OUT...` renders a scene file (TOML, Mitsuba 3 XML or OBJ), or
 //! the built-in default scene (the thesis's Figure 10) when none is given;
-//! `bundletrace info SCENE` describes one. Arguments are parsed raw ([`args`]), then checked
+//! `bundletrace info SCENE` describes one; `bundletrace compare A B` measures one image
+//! against another. Arguments are parsed raw ([`args`]), then checked
 //! and resolved against the scene ([`render`]). Every user error is printed as one line on
 //! stderr and exits with code 2; no user error panics.
 
 mod args;
+mod compare;
 mod info;
 mod render;
 
@@ -31,6 +33,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         args::Command::Render(r) => render::run(r),
         args::Command::Info(i) => info::run(&i),
+        args::Command::Compare(c) => compare::run(&c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -259,3 +259,83 @@ fn info_describes_a_scene() {
     assert!(s.contains("triangles: 30"), "{s}");
     assert!(s.contains("lights:    1"), "{s}");
 }
+
+#[test]
+fn compare_gives_known_figures_and_a_difference_image() {
+    let dir = scratch("compare");
+    let pfm = |name: &str, px: &[[f32; 3]]| {
+        let p = dir.join(name);
+        let mut bytes = b"PF\n2 1\n-1.0\n".to_vec();
+        for v in px.iter().flatten() {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        std::fs::write(&p, bytes).unwrap();
+        p
+    };
+    let a = pfm("a.pfm", &[[0.5, 0.5, 0.5], [1.0, 1.0, 1.0]]);
+    let b = pfm("b.pfm", &[[0.5, 0.5, 0.5], [0.0, 0.0, 0.0]]);
+    let diff = dir.join("d.png");
+    let o = bin()
+        .arg("compare")
+        .arg(&a)
+        .arg(&b)
+        .arg("--json")
+        .arg("-o")
+        .arg(&diff)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // One of two pixels differs by 1 in every channel: RMSE √(1/2), max 1.
+    assert!(
+        (s["rmse"].as_f64().unwrap() - 0.5f64.sqrt()).abs() < 1e-9,
+        "{s}"
+    );
+    assert_eq!(s["max_abs"], 1.0);
+    assert_eq!(s["pixels"], 2);
+    let d = image::open(&diff).unwrap().to_rgb8();
+    assert_eq!(d.get_pixel(0, 0).0, [0, 0, 0]);
+    assert_eq!(d.get_pixel(1, 0).0, [255, 255, 255]);
+    // Masking the bright reference pixel (grown by 0) leaves only the equal one.
+    let o = bin()
+        .arg("compare")
+        .arg(&b)
+        .arg(&a)
+        .args(["--json", "--mask-above", "0.9", "--mask-grow", "0"])
+        .output()
+        .unwrap();
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(s["rmse"], 0.0);
+    assert_eq!(s["pixels"], 1);
+    // Bad input: sizes, formats, files.
+    let short = dir.join("short.pfm");
+    std::fs::write(&short, b"PF\n4 4\n-1.0\n\0\0").unwrap();
+    let c1 = dir.join("c1.pfm");
+    std::fs::write(&c1, b"PF\n1 1\n-1.0\n\0\0\0\0\0\0\0\0\0\0\0\0").unwrap();
+    assert_user_error(
+        &bin().arg("compare").arg(&a).arg(&c1).output().unwrap(),
+        &["expected the same size"],
+    );
+    assert_user_error(
+        &bin().arg("compare").arg(&short).arg(&a).output().unwrap(),
+        &["short.pfm", "expected 192"],
+    );
+    assert_user_error(
+        &bin()
+            .arg("compare")
+            .arg(&a)
+            .arg(dir.join("none.exr"))
+            .output()
+            .unwrap(),
+        &["none.exr", "OpenEXR"],
+    );
+    assert_user_error(
+        &bin()
+            .arg("compare")
+            .arg(&a)
+            .arg(dir.join("x.jpg"))
+            .output()
+            .unwrap(),
+        &["x.jpg", "expected a file ending"],
+    );
+}

@@ -7,11 +7,16 @@
 //! * PNG: 8-bit, exposure `2^e`, then the thesis's gamma curve (or the exact sRGB curve);
 //! * OpenEXR: linear 32-bit float RGB, for comparisons and compositing;
 //! * PFM: linear 32-bit float RGB, the simplest format other tools read.
+//!
+//! [`input`] reads them back and [`compare`] measures one against another.
 
 #![warn(missing_docs)]
 
+pub mod compare;
+pub mod input;
 pub mod output;
 
+pub use input::{read_image, ReadError};
 pub use output::{write_image, OutputFormat, ToneMap, WriteError};
 
 /// A linear RGB image, row 0 at the top.
