@@ -127,6 +127,7 @@ def main():
     ap.add_argument("--max-subdivide", type=int, default=6)
     ap.add_argument("--scaling-quality", default="low")
     ap.add_argument("--scaling-size", type=int, default=256)
+    ap.add_argument("--scaling-limit", type=float, default=600.0, help="seconds one scaling render may take")
     a = ap.parse_args()
     subprocess.run(["cargo", "build", "--release", "-q"], cwd=ROOT, check=True)
     size = ["--width", str(a.size), "--height", str(a.size)]
@@ -175,17 +176,26 @@ def main():
             toml, count = make_pillars.write_toml(d, 5, k)
             out = os.path.join(d, "b.pfm")
             args = ["--quality", a.scaling_quality, "--width", str(a.scaling_size), "--height", str(a.scaling_size)]
+            if len(scaling) >= 2 and scaling[-1][2] is not None:
+                # Time grows about as fast per level as it did last level: skip what would
+                # take longer than the limit.
+                growth = scaling[-1][2] / max(scaling[-2][2], 1e-9)
+                if scaling[-1][2] * growth > a.scaling_limit:
+                    scaling.append((k, count, None, f"not run: k = {k - 1} took {scaling[-1][2]:.0f} s and time grew "
+                                    f"{growth:.1f}× per level, so about {scaling[-1][2] * growth:.0f} s, over the "
+                                    f"{a.scaling_limit:.0f} s limit", None))
+                    break
             try:
                 t, s = timed(lambda: render(toml, out, args), 1 if k >= 4 else a.runs)
             except subprocess.CalledProcessError as e:
-                scaling.append((k, count, None, str(e), None))
+                scaling.append((k, count, None, f"failed: {e}", None))
                 break
             img = read_pfm(out)
             if base is None:
                 base = img
             scaling.append((k, count, t, s, float(np.sqrt(((img - base) ** 2).mean()))))
             print("scaling", k, count, t, file=sys.stderr)
-            if t > 600:
+            if t > a.scaling_limit:
                 break
         # Image size, pillars at the default quality.
         scene = os.path.join(ROOT, "scenes", "pillars", "scene.xml")
@@ -275,7 +285,7 @@ def write_section(rows, scaling, sizes, a):
           "|---|---|---|---|---|---|---|---|"]
     for k, n, t, s, e in scaling:
         if t is None:
-            L.append(f"| {k} | {n} | failed: {s} | | | | | |")
+            L.append(f"| {k} | {n} | {s} | | | | | |")
             continue
         L.append(f"| {k} | {n} | {t:.2f} | {s['bsp']['build_seconds']:.2f} | {s['camera_bundles']['confined']} | "
                  f"{s['light_bundles']['shading_points']} | {s['light_bundles']['edges_tested_mean']:.1f} | {e:.1e} |")

@@ -181,29 +181,6 @@ impl Shader<'_> {
         let mid = crate::window::centroid(&c.window.verts);
         // The side the camera sees; a one-sided surface seen from behind reflects nothing.
         let facing = material.oriented_normals(tri.ng, tri.ng, -self.frame.direction(mid));
-        let bundles: Vec<AreaBundle> = match facing {
-            None => Vec::new(),
-            Some(_) => {
-                let t0 = Instant::now();
-                // The region Q seen through the window; the whole triangle if rounding puts a
-                // corner's ray parallel to the plane.
-                let region: Option<Vec<DVec3>> = c
-                    .window
-                    .verts
-                    .iter()
-                    .map(|&p| on_plane(self.frame, tri.ng, tri.v[0], p))
-                    .collect();
-                let region = region.unwrap_or_else(|| tri.v.to_vec());
-                let b: Vec<AreaBundle> = (0..scene.lights.len() as u32)
-                    .map(|l| area_bundle(scene, tri_id, &region, eye, l))
-                    .collect();
-                for x in &b {
-                    stats.count(x);
-                }
-                stats.area_seconds += t0.elapsed().as_secs_f64();
-                b
-            }
-        };
         let Some((ng, _)) = facing else {
             for_each_pixel(&c.window.verts, w, h, |x, y, area, p| {
                 for (k, &o) in self.outputs.iter().enumerate() {
@@ -217,6 +194,23 @@ impl Shader<'_> {
             });
             return;
         };
+        let t0 = Instant::now();
+        // The region Q seen through the window; the whole triangle if rounding puts a corner's
+        // ray parallel to the plane.
+        let region: Option<Vec<DVec3>> = c
+            .window
+            .verts
+            .iter()
+            .map(|&p| on_plane(self.frame, tri.ng, tri.v[0], p))
+            .collect();
+        let region = region.unwrap_or_else(|| tri.v.to_vec());
+        let bundles: Vec<AreaBundle> = (0..scene.lights.len() as u32)
+            .map(|l| area_bundle(scene, tri_id, &region, eye, l))
+            .collect();
+        for b in &bundles {
+            stats.count(b);
+        }
+        stats.area_seconds += t0.elapsed().as_secs_f64();
         let surface = Surface {
             tri,
             ng,
