@@ -17,6 +17,7 @@
 //! | native TOML (`docs/scene-format.md`) | [`toml_format`] | [`load_scene`] on `*.toml` |
 //! | Mitsuba 3 XML (a subset) | [`mitsuba`] | [`load_scene`] on `*.xml` |
 //! | Wavefront OBJ + MTL | [`obj`] | [`load_scene`] on `*.obj` |
+//! | glTF 2.0 (`.gltf`, `.glb`) | [`gltf_format`] | [`load_scene`] on `*.gltf`, `*.glb` |
 //! | PLY (ASCII and binary) | [`ply`] | via Mitsuba `<shape type="ply">` |
 //!
 //! Every loader error is a [`SceneError`] naming the file, the line or element, and what was
@@ -29,6 +30,7 @@ pub mod default_scene;
 pub mod desc;
 pub mod error;
 pub mod flat;
+pub mod gltf_format;
 pub mod light;
 pub mod material;
 pub mod mesh;
@@ -54,7 +56,7 @@ pub use mesh::Mesh;
 pub type Rgb = glam::DVec3;
 
 /// Loads and validates a scene file, choosing the loader by extension (`.toml`, `.xml`,
-/// `.obj`).
+/// `.obj`, `.gltf`, `.glb`).
 pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
     let ext = path
         .extension()
@@ -66,10 +68,11 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
             "toml" => toml_format::load(path)?,
             "xml" => mitsuba::load(path)?,
             "obj" => obj::load_scene(path)?,
+            "gltf" | "glb" => gltf_format::load(path)?,
             _ => return Err(SceneError::new(
                 path,
                 Location::None,
-                "unknown scene format: expected a file ending in .toml, .xml (Mitsuba 3) or .obj",
+                "unknown scene format: expected a file ending in .toml, .xml (Mitsuba 3), .obj, .gltf or .glb",
             )),
         };
     desc.validate()?;

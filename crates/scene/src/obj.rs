@@ -338,25 +338,38 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
     Ok(desc)
 }
 
-/// Adds the default camera (45° field of view, 512×512, looking at the centre of the bounds
-/// from the front and above) and one white sphere light giving an irradiance of about 3 at the
-/// centre of the bounds.
+/// Adds the default camera and light ([`default_camera`], [`default_light`]) with a warning.
 pub fn frame_default_view(desc: &mut SceneDesc, lo: DVec3, hi: DVec3) {
+    desc.camera = default_camera(lo, hi);
+    desc.lights.push(default_light(lo, hi));
+    desc.warnings.push(
+        "no camera or light in an OBJ file: added a default camera and one sphere light".into(),
+    );
+}
+
+/// The default camera for a scene with bounds `lo..hi`: 45° field of view, 512×512, looking at
+/// the centre of the bounds from the front and above.
+#[must_use]
+pub fn default_camera(lo: DVec3, hi: DVec3) -> Camera {
     let center = (lo + hi) * 0.5;
     let radius = ((hi - lo).length() * 0.5).max(1e-6);
     let view = DVec3::new(0.35, 0.45, 1.0).normalize();
     let eye = center + view * (radius / (22.5f64.to_radians().sin()) * 1.05);
-    desc.camera =
-        Camera::look_at(eye, center, DVec3::Y, 45.0, 512, 512).expect("non-degenerate frame");
+    Camera::look_at(eye, center, DVec3::Y, 45.0, 512, 512).expect("non-degenerate frame")
+}
+
+/// The default light for a scene with bounds `lo..hi`: one white sphere above and beside the
+/// default camera, giving an irradiance of about 3 at the centre of the bounds.
+#[must_use]
+pub fn default_light(lo: DVec3, hi: DVec3) -> SphereLight {
+    let center = (lo + hi) * 0.5;
+    let radius = ((hi - lo).length() * 0.5).max(1e-6);
     let light_dir = DVec3::new(-0.6, 1.2, 0.8).normalize();
     let r = 0.1 * radius;
     let d = 2.0 * radius;
-    desc.lights.push(SphereLight {
+    SphereLight {
         center: center + light_dir * d,
         radius: r,
         radiance: Rgb::splat(3.0 / (std::f64::consts::PI * (r / d).powi(2))),
-    });
-    desc.warnings.push(
-        "no camera or light in an OBJ file: added a default camera and one sphere light".into(),
-    );
+    }
 }
