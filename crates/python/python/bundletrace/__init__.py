@@ -1,0 +1,19 @@
+"""bundletrace: exact, noise-free rendering by bundle tracing (Zaaijer 2010).
+
+    import numpy as np
+    import bundletrace as bt
+
+    scene = bt.load_scene("scenes/cornell/scene.xml")
+    image = bt.render(scene)                       # float32, shape (H, W, 3), linear
+    image, aovs = bt.render(scene, aovs=["albedo", "lit"])
+    bt.write("cornell.png", image)                 # gamma 2.2; .exr / .pfm are linear
+
+Scenes can be built from NumPy arrays too: ``bt.Scene()``, then ``add_material``,
+``add_mesh``, ``add_light`` and ``set_camera``. Rendering releases the GIL. Errors are
+``ValueError`` (bad values or file contents) and ``OSError`` (files that cannot be read or
+written), with the same messages as the ``bundletrace`` command.
+"""
+
+from ._bundletrace import Scene, __version__, load_scene, render, write
+
+__all__ = ["Scene", "load_scene", "render", "write", "__version__"]

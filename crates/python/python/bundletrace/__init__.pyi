@@ -1,0 +1,79 @@
+from os import PathLike
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_Path = Union[str, PathLike]
+_Vec3 = Sequence[float]
+
+class Scene:
+    """Meshes, materials, sphere lights and a pinhole camera."""
+
+    def __init__(self) -> None: ...
+    def add_material(
+        self,
+        name: str,
+        kind: str = "diffuse",
+        reflectance: Tuple[float, float, float] = (0.8, 0.8, 0.8),
+        roughness: Optional[float] = None,
+        two_sided: bool = False,
+    ) -> int:
+        """Adds a material: "diffuse", "beckmann" (roughness = alpha), "mirror" or "facet"
+        (roughness = sigma). Returns its index."""
+    def add_mesh(
+        self,
+        positions: npt.ArrayLike,
+        triangles: npt.ArrayLike,
+        material: str,
+        normals: Optional[npt.ArrayLike] = None,
+    ) -> None:
+        """Adds a mesh: positions (N, 3), triangles (M, 3) indices, optional normals (N, 3)."""
+    def add_light(
+        self,
+        center: _Vec3,
+        radius: float,
+        radiance: Optional[_Vec3] = None,
+        power: Optional[_Vec3] = None,
+    ) -> None:
+        """Adds a sphere light by radiance, or by power (L = power / (4 pi^2 r^2))."""
+    def set_camera(
+        self,
+        position: _Vec3,
+        look_at: _Vec3,
+        up: _Vec3 = ...,
+        fov: float = 45.0,
+        width: int = 512,
+        height: int = 512,
+    ) -> None:
+        """Sets the pinhole camera (fov: horizontal, degrees)."""
+    @property
+    def triangle_count(self) -> int: ...
+    @property
+    def light_count(self) -> int: ...
+    @property
+    def size(self) -> Tuple[int, int]: ...
+    @property
+    def warnings(self) -> List[str]: ...
+
+def load_scene(path: _Path) -> Scene:
+    """Loads a .toml, Mitsuba 3 .xml, .obj, .gltf or .glb scene."""
+
+def render(
+    scene: Scene,
+    integrator: str = "bundle",
+    spp: int = 64,
+    max_bounces: int = 1,
+    aovs: Sequence[str] = (),
+    threads: Optional[int] = None,
+    quality: str = "default",
+    seed: int = 0,
+    return_stats: bool = False,
+) -> Any:
+    """Renders: the image (float32, (H, W, 3)); with aovs, (image, {name: array}); with
+    return_stats, a statistics dict appended."""
+
+def write(path: _Path, image: npt.ArrayLike, gamma: float = 2.2, exposure: float = 0.0) -> None:
+    """Writes an (H, W, 3) image: .png (gamma), .exr or .pfm (linear)."""

@@ -1,0 +1,504 @@
+//! # bundletrace for Python
+//!
+//! The native module `bundletrace._bundletrace` behind the `bundletrace` package: scenes loaded
+//! from files or built from NumPy arrays, rendered by the bundle integrator or the reference
+//! path tracer into float32 arrays of shape (H, W, 3). The GIL is released while rendering.
+//! Errors are `ValueError` (bad values, bad files' contents) or `OSError` (files that cannot
+//! be read or written), with the CLI's messages.
+
+use std::path::{Path, PathBuf};
+
+use bt_core::aov::Aov;
+use bt_core::integrator::Output;
+use bt_core::prepared::PreparedScene;
+use bt_core::shading::Quality;
+use film::{Film, ToneMap};
+use glam::DVec3;
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use scene::{Bsdf, Camera, Material, Mesh, RenderHints, Rgb, SceneDesc, SphereLight};
+
+fn value_error(m: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(m.to_string())
+}
+
+/// A scene: meshes, materials, sphere lights and a pinhole camera.
+#[pyclass(name = "Scene", module = "bundletrace")]
+#[derive(Clone)]
+struct PyScene {
+    desc: SceneDesc,
+}
+
+/// `a` as a C-contiguous 2-D float64 (or int64) array of shape (N, 3), via `numpy.asarray`.
+fn rows3<'py, T: numpy::Element + Copy>(
+    py: Python<'py>,
+    a: &Bound<'py, PyAny>,
+    dtype: &str,
+    what: &str,
+) -> PyResult<Vec<[T; 3]>> {
+    let np = py.import("numpy")?;
+    let arr = np
+        .call_method1("ascontiguousarray", (a, dtype))
+        .map_err(|e| value_error(format!("{what}: expected an array of numbers: {e}")))?;
+    let arr = arr
+        .cast::<PyArrayDyn<T>>()
+        .map_err(|_| value_error(format!("{what}: expected a {dtype} array")))?;
+    let shape = arr.shape().to_vec();
+    if shape.len() != 2 || shape[1] != 3 {
+        return Err(value_error(format!(
+            "{what}: expected an array of shape (N, 3), got {shape:?}"
+        )));
+    }
+    let ro = arr.readonly();
+    let flat = ro.as_slice().map_err(value_error)?;
+    Ok(flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+}
+
+fn vec3(v: [f64; 3], what: &str) -> PyResult<DVec3> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(DVec3::from_array(v))
+    } else {
+        Err(value_error(format!(
+            "{what} {v:?}: expected finite numbers"
+        )))
+    }
+}
+
+#[pymethods]
+impl PyScene {
+    /// An empty scene with a default camera at (0, 0, 5) looking at the origin, 512 × 512.
+    #[new]
+    fn new() -> Self {
+        Self {
+            desc: SceneDesc {
+                file: PathBuf::from("<python>"),
+                meshes: Vec::new(),
+                materials: Vec::new(),
+                lights: Vec::new(),
+                camera: Camera::look_at(
+                    DVec3::new(0.0, 0.0, 5.0),
+                    DVec3::ZERO,
+                    DVec3::Y,
+                    45.0,
+                    512,
+                    512,
+                )
+                .expect("fixed frame"),
+                hints: RenderHints::default(),
+                warnings: Vec::new(),
+            },
+        }
+    }
+
+    /// Adds a material: `kind` is "diffuse" (`reflectance`), "beckmann" (`reflectance` as the
+    /// specular factor, `roughness` = α), "mirror" (`reflectance`) or "facet" (`reflectance`,
+    /// `roughness` = σ). Returns its index.
+    #[pyo3(signature = (name, kind="diffuse", reflectance=(0.8, 0.8, 0.8), roughness=None, two_sided=false))]
+    fn add_material(
+        &mut self,
+        name: &str,
+        kind: &str,
+        reflectance: (f64, f64, f64),
+        roughness: Option<f64>,
+        two_sided: bool,
+    ) -> PyResult<usize> {
+        if self.desc.materials.iter().any(|m| m.name == name) {
+            return Err(value_error(format!(
+                "material '{name}' exists already: expected a new name"
+            )));
+        }
+        let r = Rgb::new(reflectance.0, reflectance.1, reflectance.2);
+        let rough = |what: &str| -> PyResult<f64> {
+            match roughness {
+                Some(a) if a > 0.0 && a.is_finite() => Ok(a),
+                other => Err(value_error(format!(
+                    "material '{name}': roughness {other:?}: expected a positive {what}"
+                ))),
+            }
+        };
+        let bsdf = match kind {
+            "diffuse" => Bsdf::Diffuse { reflectance: r },
+            "mirror" => Bsdf::Mirror { reflectance: r },
+            "beckmann" => Bsdf::Beckmann {
+                specular: r,
+                alpha: rough("alpha")?,
+            },
+            "facet" => Bsdf::Facet {
+                reflectance: r,
+                sigma: rough("sigma")?,
+            },
+            _ => {
+                return Err(value_error(format!(
+                    "material kind '{kind}': expected diffuse, beckmann, mirror or facet"
+                )))
+            }
+        };
+        self.desc.materials.push(Material {
+            name: name.to_string(),
+            bsdf,
+            two_sided,
+        });
+        Ok(self.desc.materials.len() - 1)
+    }
+
+    /// Adds a triangle mesh: `positions` (N, 3) floats, `triangles` (M, 3) vertex indices
+    /// (counter-clockwise is the front), the name of a material added before, and optional
+    /// per-vertex `normals` (N, 3) for smooth shading.
+    #[pyo3(signature = (positions, triangles, material, normals=None))]
+    fn add_mesh(
+        &mut self,
+        py: Python<'_>,
+        positions: &Bound<'_, PyAny>,
+        triangles: &Bound<'_, PyAny>,
+        material: &str,
+        normals: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let m = self
+            .desc
+            .materials
+            .iter()
+            .position(|x| x.name == material)
+            .ok_or_else(|| value_error(format!("material '{material}': expected the name of a material added with add_material")))?;
+        let p: Vec<[f64; 3]> = rows3(py, positions, "float64", "positions")?;
+        if let Some(bad) = p.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
+            return Err(value_error(format!(
+                "positions row {bad}: expected finite numbers, got {:?}",
+                p[bad]
+            )));
+        }
+        let t: Vec<[i64; 3]> = rows3(py, triangles, "int64", "triangles")?;
+        if let Some((row, &v)) = t.iter().enumerate().find_map(|(k, r)| {
+            r.iter()
+                .find(|&&i| i < 0 || i as usize >= p.len())
+                .map(|v| (k, v))
+        }) {
+            return Err(value_error(format!(
+                "triangles row {row}: index {v} out of range: expected 0 to {} (the number of positions − 1)",
+                p.len() as i64 - 1
+            )));
+        }
+        let n = match normals {
+            None => None,
+            Some(a) => {
+                let n: Vec<[f64; 3]> = rows3(py, a, "float64", "normals")?;
+                if n.len() != p.len() {
+                    return Err(value_error(format!(
+                        "normals: {} rows: expected one per position ({})",
+                        n.len(),
+                        p.len()
+                    )));
+                }
+                if n.iter().flatten().any(|x| !x.is_finite()) {
+                    return Err(value_error("normals: expected finite numbers"));
+                }
+                Some(n.into_iter().map(DVec3::from_array).collect())
+            }
+        };
+        self.desc.meshes.push(Mesh {
+            name: format!("mesh {}", self.desc.meshes.len()),
+            positions: p.into_iter().map(DVec3::from_array).collect(),
+            normals: n,
+            triangles: t.into_iter().map(|r| r.map(|i| i as u32)).collect(),
+            material: m,
+        });
+        Ok(())
+    }
+
+    /// Adds a sphere light by its `radiance`, or by its total `power` (L = Φ / (4π² r²)).
+    #[pyo3(signature = (center, radius, radiance=None, power=None))]
+    fn add_light(
+        &mut self,
+        center: [f64; 3],
+        radius: f64,
+        radiance: Option<[f64; 3]>,
+        power: Option<[f64; 3]>,
+    ) -> PyResult<()> {
+        if !(radius > 0.0 && radius.is_finite()) {
+            return Err(value_error(format!(
+                "light radius {radius}: expected a positive number"
+            )));
+        }
+        let radiance = match (radiance, power) {
+            (Some(l), None) => vec3(l, "radiance")?,
+            (None, Some(p)) => SphereLight::radiance_from_power(vec3(p, "power")?, radius),
+            _ => {
+                return Err(value_error(
+                    "light: expected exactly one of radiance= or power=",
+                ))
+            }
+        };
+        self.desc.lights.push(SphereLight {
+            center: vec3(center, "light center")?,
+            radius,
+            radiance,
+        });
+        Ok(())
+    }
+
+    /// Sets the pinhole camera: position, the point looked at, the up direction, the
+    /// horizontal field of view in degrees, and the image size.
+    #[pyo3(signature = (position, look_at, up=[0.0, 1.0, 0.0], fov=45.0, width=512, height=512))]
+    fn set_camera(
+        &mut self,
+        position: [f64; 3],
+        look_at: [f64; 3],
+        up: [f64; 3],
+        fov: f64,
+        width: u32,
+        height: u32,
+    ) -> PyResult<()> {
+        let cam = Camera::look_at(
+            vec3(position, "position")?,
+            vec3(look_at, "look_at")?,
+            vec3(up, "up")?,
+            fov,
+            width,
+            height,
+        )
+        .ok_or_else(|| value_error("camera: position, look_at and up do not make a frame (look_at equals position, or up is parallel to the view)"))?;
+        self.desc.camera = cam;
+        Ok(())
+    }
+
+    /// The number of triangles.
+    #[getter]
+    fn triangle_count(&self) -> usize {
+        self.desc.triangle_count()
+    }
+
+    /// The number of sphere lights.
+    #[getter]
+    fn light_count(&self) -> usize {
+        self.desc.lights.len()
+    }
+
+    /// The image size (width, height).
+    #[getter]
+    fn size(&self) -> (u32, u32) {
+        (self.desc.camera.width, self.desc.camera.height)
+    }
+
+    /// The loader's warnings.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.desc.warnings.clone()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scene({} triangles, {} materials, {} lights, {}×{})",
+            self.desc.triangle_count(),
+            self.desc.materials.len(),
+            self.desc.lights.len(),
+            self.desc.camera.width,
+            self.desc.camera.height
+        )
+    }
+}
+
+/// Loads a scene file (.toml, .xml for Mitsuba 3, .obj, .gltf, .glb).
+#[pyfunction]
+fn load_scene(path: PathBuf) -> PyResult<PyScene> {
+    match scene::load_scene(&path) {
+        Ok(desc) => Ok(PyScene { desc }),
+        Err(e) if !path.is_file() => Err(PyOSError::new_err(e.to_string())),
+        Err(e) => Err(value_error(e)),
+    }
+}
+
+fn film_to_numpy<'py>(py: Python<'py>, f: &Film) -> Bound<'py, PyAny> {
+    let flat: Vec<f32> = f.pixels.iter().flatten().copied().collect();
+    let arr =
+        numpy::ndarray::Array3::from_shape_vec((f.height as usize, f.width as usize, 3), flat)
+            .expect("a film holds width × height pixels");
+    arr.into_pyarray(py).into_any()
+}
+
+/// Renders `scene`. Returns the image, a float32 array of shape (H, W, 3) of linear
+/// radiance; with `aovs`, `(image, {name: array})`; with `return_stats`, a statistics dict is
+/// appended to what is returned.
+#[pyfunction]
+#[pyo3(signature = (scene, integrator="bundle", spp=64, max_bounces=1, aovs=Vec::new(), threads=None, quality="default", seed=0, return_stats=false))]
+#[allow(clippy::too_many_arguments)]
+fn render<'py>(
+    py: Python<'py>,
+    scene: &PyScene,
+    integrator: &str,
+    spp: u32,
+    max_bounces: u32,
+    aovs: Vec<String>,
+    threads: Option<usize>,
+    quality: &str,
+    seed: u64,
+    return_stats: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut desc = scene.desc.clone();
+    desc.validate().map_err(value_error)?;
+    if desc.meshes.is_empty() {
+        return Err(value_error(
+            "the scene has no mesh: expected add_mesh before render",
+        ));
+    }
+    let aov_kinds: Vec<Aov> = aovs
+        .iter()
+        .map(|n| {
+            Aov::from_name(n).ok_or_else(|| {
+                let names: Vec<&str> = Aov::ALL.iter().map(|(n, _)| *n).collect();
+                value_error(format!("aov '{n}': expected one of {}", names.join(", ")))
+            })
+        })
+        .collect::<PyResult<_>>()?;
+    let quality = Quality::parse(quality).map_err(value_error)?;
+    if spp == 0 {
+        return Err(value_error("spp 0: expected at least 1 sample per pixel"));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(value_error)?;
+    let t0 = std::time::Instant::now();
+    let (films, mut stats) = match integrator {
+        "bundle" => py.detach(|| {
+            pool.install(|| {
+                let prepared = PreparedScene::new(&desc);
+                let mut outputs = vec![Output::Radiance];
+                outputs.extend(aov_kinds.iter().map(|&a| Output::Aov(a)));
+                let (films, rs) = bt_core::integrator::render(
+                    &prepared,
+                    &desc.camera,
+                    &outputs,
+                    &quality,
+                    &|_| {},
+                );
+                let l = &rs.light;
+                let stats = serde_json::json!({
+                    "integrator": "bundle",
+                    "confined_bundles": rs.camera.confined,
+                    "area_bundles_fully_lit": l.area_fully_lit,
+                    "area_bundles_penumbra": l.area_penumbra,
+                    "area_bundles_empty": l.area_empty,
+                    "shading_points": l.shading_points,
+                    "pieces_refined": l.refined,
+                    "bsp_nodes": prepared.bsp.stats.nodes,
+                });
+                (films, stats)
+            })
+        }),
+        "reference" => {
+            if let Some(a) = aov_kinds.iter().find(|&&a| a != Aov::Albedo) {
+                let name = Aov::ALL
+                    .iter()
+                    .find(|(_, x)| x == a)
+                    .map_or("?", |(n, _)| *n);
+                return Err(value_error(format!(
+                    "aov '{name}': the reference integrator renders only the albedo AOV"
+                )));
+            }
+            py.detach(|| {
+                pool.install(|| {
+                    let mut films = Vec::new();
+                    for q in std::iter::once(reference::Quantity::Radiance)
+                        .chain(aov_kinds.iter().map(|_| reference::Quantity::Albedo))
+                    {
+                        let s = reference::Settings {
+                            spp,
+                            max_bounces,
+                            seed,
+                            quantity: q,
+                        };
+                        films.push(reference::render(&desc, &s, &|_| {}));
+                    }
+                    let stats = serde_json::json!({"integrator": "reference", "spp": spp, "max_bounces": max_bounces, "seed": seed});
+                    (films, stats)
+                })
+            })
+        }
+        other => {
+            return Err(value_error(format!(
+                "integrator '{other}': expected 'bundle' or 'reference'"
+            )))
+        }
+    };
+    stats["seconds"] = t0.elapsed().as_secs_f64().into();
+    stats["triangles"] = desc.triangle_count().into();
+    stats["width"] = desc.camera.width.into();
+    stats["height"] = desc.camera.height.into();
+    let image = film_to_numpy(py, &films[0]);
+    let mut out: Vec<Bound<'py, PyAny>> = vec![image];
+    if !aovs.is_empty() {
+        let d = PyDict::new(py);
+        for (name, f) in aovs.iter().zip(&films[1..]) {
+            d.set_item(name, film_to_numpy(py, f))?;
+        }
+        out.push(d.into_any());
+    }
+    if return_stats {
+        let json = py.import("json")?;
+        out.push(json.call_method1("loads", (stats.to_string(),))?);
+    }
+    if out.len() == 1 {
+        Ok(out.remove(0))
+    } else {
+        Ok(pyo3::types::PyTuple::new(py, out)?.into_any())
+    }
+}
+
+/// Writes an image array of shape (H, W, 3) to `path`: .png (8-bit, `exposure` stops, then
+/// gamma `gamma`, thesis §4.3), .exr or .pfm (linear float).
+#[pyfunction]
+#[pyo3(signature = (path, image, gamma=2.2, exposure=0.0))]
+fn write(
+    py: Python<'_>,
+    path: PathBuf,
+    image: &Bound<'_, PyAny>,
+    gamma: f64,
+    exposure: f64,
+) -> PyResult<()> {
+    if film::OutputFormat::from_path(&path).is_none() {
+        return Err(value_error(format!(
+            "{}: unknown image format: expected a file ending in .png, .exr or .pfm",
+            path.display()
+        )));
+    }
+    if !(gamma > 0.0 && gamma.is_finite()) {
+        return Err(value_error(format!(
+            "gamma {gamma}: expected a positive number"
+        )));
+    }
+    let np = py.import("numpy")?;
+    let arr = np.call_method1("ascontiguousarray", (image, "float32"))?;
+    let arr = arr
+        .cast::<PyArrayDyn<f32>>()
+        .map_err(|_| value_error("image: expected a float32 array"))?;
+    let shape = arr.shape().to_vec();
+    if shape.len() != 3 || shape[2] != 3 || shape[0] == 0 || shape[1] == 0 {
+        return Err(value_error(format!(
+            "image: expected an array of shape (H, W, 3), got {shape:?}"
+        )));
+    }
+    let ro = arr.readonly();
+    let flat = ro.as_slice().map_err(value_error)?;
+    let mut f = Film::new(shape[1] as u32, shape[0] as u32);
+    for (p, c) in f.pixels.iter_mut().zip(flat.chunks_exact(3)) {
+        *p = [c[0], c[1], c[2]];
+    }
+    let tone = ToneMap {
+        gamma,
+        exposure,
+        srgb: false,
+    };
+    film::write_image(&f, Path::new(&path), &tone).map_err(|e| PyOSError::new_err(e.to_string()))
+}
+
+/// The native module.
+#[pymodule]
+fn _bundletrace(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyScene>()?;
+    m.add_function(wrap_pyfunction!(load_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(render, m)?)?;
+    m.add_function(wrap_pyfunction!(write, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,114 @@
+"""The Python API: loading, building scenes from arrays, both integrators, AOVs, errors."""
+import os
+import threading
+
+import numpy as np
+import pytest
+
+import bundletrace as bt
+
+ROOT = os.path.join(os.path.dirname(__file__), "..", "..", "..")
+
+
+def box_on_floor(size=32):
+    s = bt.Scene()
+    s.add_material("floor", reflectance=(0.7, 0.7, 0.7))
+    s.add_material("box", reflectance=(0.5, 0.3, 0.2))
+    s.add_mesh(np.array([[-3, 0, -3], [-3, 0, 3], [3, 0, 3], [3, 0, -3]], float),
+               np.array([[0, 1, 2], [0, 2, 3]]), "floor")
+    # A one-sided box standing on the floor.
+    v = np.array([[x, y, z] for y in (0, 1) for z in (-0.5, 0.5) for x in (-0.5, 0.5)], float)
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (1, 5, 7, 3), (3, 7, 6, 2), (2, 6, 4, 0)]
+    tris = [t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))]
+    s.add_mesh(v, np.array(tris), "box")
+    s.add_light([1.5, 3.0, 1.0], 0.3, radiance=[40, 40, 40])
+    s.set_camera([0, 2.5, 5], [0, 0.3, 0], fov=50, width=size, height=size)
+    return s
+
+
+def test_load_and_render_a_file_scene():
+    scene = bt.load_scene(os.path.join(ROOT, "scenes", "cornell", "scene.xml"))
+    assert scene.triangle_count == 30 and scene.light_count == 1
+    scene.set_camera([278, 273, -800], [278, 273, -799], fov=39.3, width=24, height=24)
+    img = bt.render(scene)
+    assert img.shape == (24, 24, 3) and img.dtype == np.float32
+    assert np.isfinite(img).all() and img.mean() > 0.1
+
+
+def test_a_scene_built_from_arrays_renders_alike_with_both_integrators():
+    s = box_on_floor()
+    b, aovs, stats = bt.render(s, aovs=["albedo", "coverage", "lit"], return_stats=True)
+    assert b.shape == (32, 32, 3) and b.dtype == np.float32
+    assert set(aovs) == {"albedo", "coverage", "lit"}
+    for a in aovs.values():
+        assert a.shape == (32, 32, 3) and a.dtype == np.float32
+    assert stats["integrator"] == "bundle" and stats["shading_points"] > 0
+    assert stats["area_bundles_penumbra"] > 0  # the box casts a soft shadow
+    r = bt.render(s, integrator="reference", spp=256, threads=2)
+    assert r.shape == b.shape
+    # Same image up to the path tracer's noise.
+    assert abs(float(r.mean()) - float(b.mean())) < 0.02 * float(b.mean())
+
+
+def test_the_image_does_not_depend_on_threads_and_renders_release_the_gil():
+    s = box_on_floor(24)
+    a = bt.render(s, threads=1)
+    out = {}
+    t = threading.Thread(target=lambda: out.setdefault("img", bt.render(s, threads=2)))
+    t.start()
+    t.join()
+    assert np.array_equal(a, out["img"])
+
+
+def test_write_round_trips_pfm(tmp_path):
+    img = np.zeros((2, 3, 3), np.float32)
+    img[0, 1] = [0.25, 0.5, 2.0]
+    p = tmp_path / "x.pfm"
+    bt.write(p, img)
+    data = p.read_bytes()
+    assert data.startswith(b"PF\n3 2\n-1.0\n")
+    bt.write(tmp_path / "x.png", img)
+    assert (tmp_path / "x.png").stat().st_size > 0
+
+
+def test_bad_arrays_and_options_are_value_errors():
+    s = bt.Scene()
+    s.add_material("m")
+    with pytest.raises(ValueError, match=r"shape \(N, 3\)"):
+        s.add_mesh(np.zeros((4, 2)), np.array([[0, 1, 2]]), "m")
+    with pytest.raises(ValueError, match="finite"):
+        s.add_mesh(np.array([[0, 0, 0], [1, 0, 0], [np.nan, 1, 0]]), np.array([[0, 1, 2]]), "m")
+    with pytest.raises(ValueError, match="out of range"):
+        s.add_mesh(np.eye(3), np.array([[0, 1, 3]]), "m")
+    with pytest.raises(ValueError, match="out of range"):
+        s.add_mesh(np.eye(3), np.array([[0, -1, 2]]), "m")
+    with pytest.raises(ValueError, match="material 'nope'"):
+        s.add_mesh(np.eye(3), np.array([[0, 1, 2]]), "nope")
+    with pytest.raises(ValueError, match="one per position"):
+        s.add_mesh(np.eye(3), np.array([[0, 1, 2]]), "m", normals=np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="roughness"):
+        s.add_material("g", kind="beckmann")
+    with pytest.raises(ValueError, match="exactly one of"):
+        s.add_light([0, 1, 0], 0.1)
+    with pytest.raises(ValueError, match="no mesh"):
+        bt.render(s)
+    s = box_on_floor(8)
+    with pytest.raises(ValueError, match="aov 'shiny'"):
+        bt.render(s, aovs=["shiny"])
+    with pytest.raises(ValueError, match="--quality best"):
+        bt.render(s, quality="best")
+    with pytest.raises(ValueError, match="only the albedo"):
+        bt.render(s, integrator="reference", aovs=["depth"])
+    with pytest.raises(ValueError, match="shape \\(H, W, 3\\)"):
+        bt.write("x.png", np.zeros((4, 4)))
+
+
+def test_files_that_cannot_be_read_are_os_errors_and_bad_contents_value_errors(tmp_path):
+    with pytest.raises(OSError, match="missing.xml"):
+        bt.load_scene(tmp_path / "missing.xml")
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nf 1 2 3\n")
+    with pytest.raises(ValueError, match="bad.obj:2"):
+        bt.load_scene(bad)
+    with pytest.raises(OSError):
+        bt.write(tmp_path / "no" / "such" / "dir.png", np.zeros((2, 2, 3), np.float32))
