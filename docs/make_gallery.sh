@@ -28,6 +28,9 @@ for name in default cornell pillars; do
       --mask-above 50 --scale 0.05 -o "$out/${name}_diff.png" > "$out/${name}_diff.txt"
   fi
 done
+# Mirrors (reflected bundles); the path tracer's image would include diffuse interreflection,
+# which the bundle integrator does not compute yet, so there is no difference image.
+"$bt" render scenes/examples/mirror.toml --width "$size" -q -o "$out/mirror_bundle.png" 2>/dev/null
 render --aov albedo -o "$out/default_albedo.png" --aov normal -o "$out/default_normal.png" \
   --aov bundles -o "$out/default_bundles.png" --aov coverage -o "$out/default_coverage.png"
 echo "wrote $out"

@@ -55,8 +55,7 @@ pub struct CompareArgs {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Integrator {
     /// Bundle tracing (the thesis's method): exact, noise-free direct light with soft
-    /// shadows, and every AOV. Reflected bundles (--max-bounces above 1, mirrors) are not
-    /// built yet.
+    /// shadows, mirrors, and every AOV. Glossy and diffuse interreflection are not built yet.
     Bundle,
     /// The reference Monte Carlo path tracer (the oracle).
     Reference,

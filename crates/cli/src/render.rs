@@ -129,11 +129,8 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         if a.spp.is_some() {
             eprintln!("warning: --spp is for the reference tracer: the bundle integrator takes no samples (its accuracy is --quality)");
         }
-        if max_bounces > 1 {
-            eprintln!("warning: max_bounces {max_bounces}: the bundle integrator computes direct light only (max_bounces 1) until reflected bundles are built; use --integrator reference for interreflection");
-        }
-        if let Some(m) = desc.materials.iter().find(|m| m.bsdf.is_dirac()) {
-            eprintln!("warning: material \"{}\" is a mirror: the bundle integrator renders mirrors black until reflected bundles are built; use --integrator reference", m.name);
+        if max_bounces > 1 && desc.materials.iter().any(|m| !m.bsdf.is_dirac()) {
+            eprintln!("warning: max_bounces {max_bounces}: the bundle integrator follows mirrors that far, but not light reflected by diffuse or glossy surfaces (reflected bundles for those are not built yet); use --integrator reference for interreflection");
         }
     }
     let threads = a.threads.unwrap_or(0);
@@ -196,7 +193,14 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                 .map(|k| k.map_or(Output::Radiance, Output::Aov))
                 .collect();
             let (films, rs) = pool.install(|| {
-                bt_core::integrator::render(&prepared, &desc.camera, &outputs, &quality, &progress)
+                bt_core::integrator::render_bounces(
+                    &prepared,
+                    &desc.camera,
+                    &outputs,
+                    &quality,
+                    max_bounces,
+                    &progress,
+                )
             });
             let (cs, ls) = (&rs.camera, &rs.light);
             stages.insert("camera_bundles_cpu".into(), cs.bundle_seconds.into());
@@ -217,6 +221,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                     "candidates_max": ls.candidates_max,
                     "shading_points": ls.shading_points,
                     "pieces_refined": ls.refined,
+                    "mirror_bundles": ls.mirror_bundles,
                     "edges_tested_mean": ls.edges_tested_total as f64 / ls.shading_points.max(1) as f64,
                     "edges_tested_max": ls.edges_tested_max,
                     "scene_triangle_edges": 3 * prepared.triangles.len(),

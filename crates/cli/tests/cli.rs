@@ -339,3 +339,21 @@ fn compare_gives_known_figures_and_a_difference_image() {
         &["x.jpg", "expected a file ending"],
     );
 }
+
+#[test]
+fn a_mirror_scene_renders_and_says_what_is_not_followed() {
+    let dir = scratch("mirror");
+    let o = bin()
+        .arg("render")
+        .arg(repo("scenes/examples/mirror.toml"))
+        .args(["--width", "32", "-o"])
+        .arg(dir.join("m.png"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("follows mirrors") && e.contains("not light reflected by diffuse"),
+        "{e}"
+    );
+}

@@ -69,6 +69,24 @@ impl Frame {
         }
     }
 
+    /// The frame of the rays this frame's rays become after reflection in the plane through
+    /// `p` with unit normal `m` (thesis §2.6: a reflected bundle's apex is the mirrored eye,
+    /// `a' = n a n⁻¹`): the apex and the axes are reflected, the film is the same, so a film
+    /// point's reflected ray is this frame's ray through it. The mirrored frame is
+    /// left-handed, which nothing here depends on.
+    #[must_use]
+    pub fn mirrored(&self, p: DVec3, m: DVec3) -> Frame {
+        let reflect_v = |v: DVec3| v - m * (2.0 * v.dot(m));
+        let apex = self.lens.apex - m * (2.0 * (self.lens.apex - p).dot(m));
+        Frame {
+            lens: LensBundle { apex },
+            forward: reflect_v(self.forward),
+            right: reflect_v(self.right),
+            up: reflect_v(self.up),
+            ..*self
+        }
+    }
+
     /// The film line of the plane through the eye with normal `n`: a ray through film point
     /// `(u, v)` has direction `d = f + r (2u/W − 1) tx + up (1 − 2v/H) ty`, so `n · d` is
     /// `a u + b v + c`.
@@ -435,6 +453,58 @@ impl Tile {
     }
 }
 
+/// The part of fragment `frag` (of the triangle with corners `tri`) on the reflecting side of
+/// `mirror`: `None` when nothing of it is (or it is the mirror, or lies in its plane).
+fn clip_to_mirror(
+    frag: &crate::bsp::Fragment,
+    tri: &[DVec3; 3],
+    mirror: &MirrorClip,
+) -> Option<crate::polygon::Polygon> {
+    use crate::polygon::{signs_are_convex, split, Polygon};
+    let [a, b, c] = mirror.verts;
+    if frag.triangle == mirror.triangle {
+        return None;
+    }
+    let signs: Vec<Sign> = frag
+        .polygon
+        .iter()
+        .map(|&p| {
+            let s = orient3d(a, b, c, p);
+            if mirror.side == Sign::Positive {
+                s
+            } else {
+                s.flip()
+            }
+        })
+        .collect();
+    let poly = Polygon {
+        verts: frag.polygon.clone(),
+        edges: frag.edges.clone(),
+    };
+    if !signs.contains(&Sign::Positive) {
+        return None;
+    }
+    if !signs.contains(&Sign::Negative) {
+        return Some(poly);
+    }
+    if !signs_are_convex(&signs) {
+        return None;
+    }
+    let plane = pga::Plane::from_points(a, b, c);
+    let plane = if mirror.side == Sign::Positive {
+        plane
+    } else {
+        -plane
+    };
+    let values: Vec<f64> = frag.polygon.iter().map(|&p| plane.eval_vec(p)).collect();
+    let on_plane = Some(EdgeLine::Meet {
+        triangle: pga::Plane::from_points(tri[0], tri[1], tri[2]),
+        split: plane,
+    });
+    let part = split(&poly, &signs, &values, on_plane).front;
+    (!part.is_empty()).then_some(part)
+}
+
 /// The silhouette of sphere light `(c, r)` seen from `eye`, as an area-preserving polygon of
 /// `sides` vertices (DESIGN.md): the tangent-cone circle, centred at `eye + (c − eye)(1 − r²/d²)`
 /// with radius `r √(1 − r²/d²)` in the plane perpendicular to `c − eye`, replaced by the
@@ -487,8 +557,37 @@ pub fn subdivide_tile(
     u1: f64,
     v1: f64,
 ) -> TileResult {
-    let window = Window::rect(u0, v0, u1, v1);
-    let first = (window.clone(), window_bounds(std::slice::from_ref(&window)));
+    subdivide_window(scene, frame, view, Window::rect(u0, v0, u1, v1), None)
+}
+
+/// The mirror a reflected bundle leaves from: its triangle, by index and corners, and the
+/// side of its plane the reflected rays travel on (the side of the eye that sees it).
+#[derive(Clone, Copy, Debug)]
+pub struct MirrorClip {
+    /// The mirror triangle's index.
+    pub triangle: u32,
+    /// Its corners.
+    pub verts: [DVec3; 3],
+    /// The exact side (`orient3d(a, b, c, ·)`) on which the reflected rays travel.
+    pub side: Sign,
+}
+
+/// [`subdivide_tile`] for the bundle through any convex `window`. With `mirror`, the bundle
+/// is a reflected one (its frame [`Frame::mirrored`]): its rays start on the mirror, so only
+/// what lies on the mirror's reflecting side is seen — fragments wholly behind it are skipped,
+/// fragments across it are cut by its plane (exactly, along the meet of the two planes), and
+/// the mirror itself and what lies in its plane are never hit.
+#[must_use]
+pub fn subdivide_window(
+    scene: &PreparedScene,
+    frame: &Frame,
+    view: &CameraView,
+    window: Window,
+    mirror: Option<MirrorClip>,
+) -> TileResult {
+    let r = window_bounds(std::slice::from_ref(&window));
+    let (u0, v0, u1, v1) = (r[0], r[1], r[2], r[3]);
+    let first = (window, r);
     let mut tile = Tile {
         out: TileResult::default(),
         pieces: vec![first],
@@ -516,17 +615,34 @@ pub fn subdivide_tile(
                 if orient3d(eye, a, b, c) == Sign::Zero {
                     return true;
                 }
-                tile.cut(
-                    frame,
-                    &frag.polygon,
-                    &frag.edges,
-                    film_rect,
-                    Target::Triangle(frag.triangle),
-                    &bounds,
-                );
+                match mirror
+                    .map(|m| clip_to_mirror(frag, &scene.triangles[frag.triangle as usize].v, &m))
+                {
+                    None => tile.cut(
+                        frame,
+                        &frag.polygon,
+                        &frag.edges,
+                        film_rect,
+                        Target::Triangle(frag.triangle),
+                        &bounds,
+                    ),
+                    Some(None) => {}
+                    Some(Some(part)) => tile.cut(
+                        frame,
+                        &part.verts,
+                        &part.edges,
+                        None,
+                        Target::Triangle(frag.triangle),
+                        &bounds,
+                    ),
+                }
             }
             Item::Light(li) => {
-                if let Some(lv) = &view.lights[li as usize] {
+                let behind = mirror.is_some_and(|m| {
+                    let [a, b, c] = m.verts;
+                    orient3d(a, b, c, scene.lights[li as usize].center) != m.side
+                });
+                if let Some(lv) = view.lights[li as usize].as_ref().filter(|_| !behind) {
                     tile.cut(
                         frame,
                         &lv.polygon,

@@ -16,14 +16,16 @@ use std::time::Instant;
 
 use film::Film;
 use glam::{DVec2, DVec3};
+use pga::predicates::orient3d;
 use rayon::prelude::*;
-use scene::Camera;
+use scene::{Bsdf, Camera};
 
 use crate::aov::{bundle_colour, lit_colour, shadow_colour, tile_size, unlit, Aov, CameraStats};
 use crate::area_bundle::{area_bundle, AreaBundle, AreaClass};
 use crate::bundle::Target;
 use crate::camera_bundles::{
-    subdivide_tile, CameraView, Confined, Frame, TileResult, SLIVER_PIXELS,
+    subdivide_tile, subdivide_window, CameraView, Confined, Frame, MirrorClip, TileResult,
+    SLIVER_PIXELS,
 };
 use crate::coverage::{for_each_cell, for_each_pixel, split_axis};
 use crate::prepared::PreparedScene;
@@ -71,6 +73,8 @@ pub struct LightStats {
     pub area_seconds: f64,
     /// Pixel pieces quartered by adaptive refinement.
     pub refined: u64,
+    /// Confined bundles of reflected (mirror) bundles.
+    pub mirror_bundles: u64,
 }
 
 impl LightStats {
@@ -85,6 +89,7 @@ impl LightStats {
         self.edges_tested_max = self.edges_tested_max.max(o.edges_tested_max);
         self.area_seconds += o.area_seconds;
         self.refined += o.refined;
+        self.mirror_bundles += o.mirror_bundles;
     }
 
     fn count(&mut self, b: &AreaBundle) {
@@ -115,13 +120,20 @@ fn on_plane(frame: &Frame, ng: DVec3, v0: DVec3, p: DVec2) -> Option<DVec3> {
     (t.is_finite() && t > 0.0).then(|| eye + d * t)
 }
 
-/// The per-tile shading context.
+/// The per-tile shading context: the bundles of one frame (the camera's, or a mirrored
+/// one's), how many mirror reflections led to it, and what they let through.
 struct Shader<'a> {
     scene: &'a PreparedScene,
     frame: &'a Frame,
-    shading: Shading<'a>,
+    shading: &'a Shading<'a>,
     outputs: &'a [Output],
     lighting: bool,
+    /// Mirror reflections on the way from the eye (0 for the camera's bundles).
+    depth: u32,
+    /// Reflections a path may make (1 = direct light only).
+    max_bounces: u32,
+    /// The product of the mirrors' reflectances on the way.
+    weight: DVec3,
 }
 
 impl Shader<'_> {
@@ -134,10 +146,33 @@ impl Shader<'_> {
         values: &mut [Vec<DVec3>],
         stats: &mut LightStats,
     ) {
+        if let Target::Triangle(t) = c.target {
+            let tri = &self.scene.triangles[t as usize];
+            let material = &self.scene.materials[tri.material];
+            if let Bsdf::Mirror { reflectance } = material.bsdf {
+                let mid = crate::window::centroid(&c.window.verts);
+                let wo = -self.frame.direction(mid);
+                if material.oriented_normals(tri.ng, tri.ng, wo).is_some() {
+                    self.mirror(c, t, reflectance, colour, rect, values, stats);
+                }
+            }
+        }
         let (x0, y0, x1, y1) = rect;
         let (w, h) = (self.frame.sensor.width, self.frame.sensor.height);
         let tw = x1 - x0;
+        let reflected = self.depth > 0;
+        let outputs = self.outputs;
+        let weight = self.weight;
         let mut add = |x: u32, y: u32, k: usize, v: DVec3| {
+            // Seen in a mirror, only the radiance adds (the AOVs are the mirror's own).
+            if reflected && outputs[k] != Output::Radiance {
+                return;
+            }
+            let v = if outputs[k] == Output::Radiance {
+                v * weight
+            } else {
+                v
+            };
             // A window lies inside its tile; a pixel outside it would be a bug, and must not
             // land in another pixel's slot.
             debug_assert!((x0..x1).contains(&x) && (y0..y1).contains(&y));
@@ -181,6 +216,10 @@ impl Shader<'_> {
         let mid = crate::window::centroid(&c.window.verts);
         // The side the camera sees; a one-sided surface seen from behind reflects nothing.
         let facing = material.oriented_normals(tri.ng, tri.ng, -self.frame.direction(mid));
+        // Seen after as many reflections as a path may make, a surface adds no light.
+        if reflected && (self.depth >= self.max_bounces || material.bsdf.is_dirac()) {
+            return;
+        }
         let Some((ng, _)) = facing else {
             for_each_pixel(&c.window.verts, w, h, |x, y, area, p| {
                 for (k, &o) in self.outputs.iter().enumerate() {
@@ -242,6 +281,51 @@ impl Shader<'_> {
                 add(x, y, k, v * area);
             }
         });
+    }
+
+    /// The reflected bundle of confined bundle `c` on mirror triangle `tri_id` (thesis §2.6):
+    /// from the mirrored apex through the same window, subdivided front to back on the
+    /// mirror's reflecting side, each confined piece shaded in the mirrored frame and added,
+    /// times the reflectance, to the same pixels. Up to `max_bounces` reflections in all.
+    #[allow(clippy::too_many_arguments)]
+    fn mirror(
+        &self,
+        c: &Confined,
+        tri_id: u32,
+        reflectance: DVec3,
+        colour: DVec3,
+        rect: (u32, u32, u32, u32),
+        values: &mut [Vec<DVec3>],
+        stats: &mut LightStats,
+    ) {
+        if self.depth >= self.max_bounces || !self.outputs.contains(&Output::Radiance) {
+            return;
+        }
+        let tri = &self.scene.triangles[tri_id as usize];
+        let [a, b, c3] = tri.v;
+        let side = orient3d(a, b, c3, self.frame.lens.apex);
+        if side == pga::Sign::Zero {
+            return;
+        }
+        let frame = self.frame.mirrored(a, tri.ng);
+        let view = CameraView::new(self.scene, &frame);
+        let clip = MirrorClip {
+            triangle: tri_id,
+            verts: tri.v,
+            side,
+        };
+        let result = subdivide_window(self.scene, &frame, &view, c.window.clone(), Some(clip));
+        stats.mirror_bundles += result.confined.len() as u64;
+        let child = Shader {
+            frame: &frame,
+            depth: self.depth + 1,
+            weight: self.weight * reflectance,
+            lighting: true,
+            ..*self
+        };
+        for cc in &result.confined {
+            child.confined(cc, colour, rect, values, stats);
+        }
     }
 
     /// The points of the surface's plane seen through film polygon `poly`.
@@ -460,13 +544,27 @@ impl Lit {
     }
 }
 
-/// Renders `outputs` of `scene` seen by `camera` at `quality`, one film each. `progress` is
-/// called with the number of pixels finished after each tile.
+/// Renders `outputs` of `scene` seen by `camera` at `quality`, direct light only (mirrors
+/// show the lights they reflect), one film each. `progress` is called with the number of
+/// pixels finished after each tile.
 pub fn render(
     scene: &PreparedScene,
     camera: &Camera,
     outputs: &[Output],
     quality: &Quality,
+    progress: &(dyn Fn(u64) + Sync),
+) -> (Vec<Film>, RenderStats) {
+    render_bounces(scene, camera, outputs, quality, 1, progress)
+}
+
+/// [`render`] with paths of up to `max_bounces` reflections (1 = direct light only): mirrors
+/// are followed that far. Glossy and diffuse interreflection are not built yet.
+pub fn render_bounces(
+    scene: &PreparedScene,
+    camera: &Camera,
+    outputs: &[Output],
+    quality: &Quality,
+    max_bounces: u32,
     progress: &(dyn Fn(u64) + Sync),
 ) -> (Vec<Film>, RenderStats) {
     let frame = Frame::new(camera);
@@ -477,12 +575,16 @@ pub fn render(
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(tile))
         .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
         .collect();
+    let shading = Shading::new(scene, *quality);
     let shader = Shader {
         scene,
         frame: &frame,
-        shading: Shading::new(scene, *quality),
+        shading: &shading,
         outputs,
         lighting: outputs.iter().any(|o| o.needs_light()),
+        depth: 0,
+        max_bounces: max_bounces.max(1),
+        weight: DVec3::ONE,
     };
     struct TileOut {
         x0: u32,

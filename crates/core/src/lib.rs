@@ -13,8 +13,8 @@
 //! | direct light from the visible parts | [`shading`] |
 //! | exact pixel coverage, the film, the AOVs | [`coverage`], [`aov`], [`integrator`] |
 //!
-//! Reflected bundles (mirrors, glossy and diffuse interreflection) are not built yet: the
-//! integrator computes direct light.
+//! Mirrors are followed by reflected bundles (`Frame::mirrored`, `subdivide_window`); glossy
+//! and diffuse interreflection are not built yet.
 
 #![warn(missing_docs)]
 
