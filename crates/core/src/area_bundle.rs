@@ -44,6 +44,8 @@ pub enum AreaClass {
 pub struct Candidate {
     /// Its corners, counter-clockwise seen from its front.
     pub v: [DVec3; 3],
+    /// Its unit normal.
+    pub normal: DVec3,
     /// Whether it belongs to a closed mesh, so that a light bundle whose apex lies behind it
     /// may skip it ([`PreparedScene::closed`]).
     pub cull_back: bool,
@@ -55,6 +57,7 @@ impl Candidate {
     pub fn new(v: [DVec3; 3]) -> Self {
         Self {
             v,
+            normal: (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero(),
             cull_back: false,
         }
     }
@@ -86,11 +89,7 @@ impl AreaBundle {
         let candidates: Vec<Candidate> = self
             .candidates
             .iter()
-            .filter(|c| {
-                let t = &c.v;
-                let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize_or_zero();
-                !hull.misses_polygon(&t[..], Some(n))
-            })
+            .filter(|c| !hull.misses_polygon(&c.v[..], Some(c.normal)))
             .copied()
             .collect();
         AreaBundle {
@@ -230,6 +229,11 @@ pub fn area_bundle(
     }
     let hull = Hull::new(region, l.center, l.radius, normal);
     let mut ids: Vec<u32> = Vec::new();
+    // A triangle that rises above the source's plane by no more than rounding can only hide
+    // rays that leave within rounding of the plane: none that carry light. Coplanar
+    // neighbours (a floor of many triangles) go here, before their exact test, which would be
+    // slow for exactly coplanar points.
+    let base = normal.dot(a);
     scene.bsp.query(
         |bounds| !hull.misses_box(bounds),
         |item| {
@@ -237,7 +241,12 @@ pub fn area_bundle(
                 let frag = &scene.bsp.fragments[f as usize];
                 if frag.triangle != source {
                     let t = &scene.triangles[frag.triangle as usize];
-                    if !hull.misses_polygon(&frag.polygon, Some(t.ng)) {
+                    let rise =
+                        t.v.iter()
+                            .map(|p| normal.dot(*p))
+                            .fold(f64::NEG_INFINITY, f64::max)
+                            - base;
+                    if rise > hull.margin && !hull.misses_polygon(&frag.polygon, Some(t.ng)) {
                         ids.push(frag.triangle);
                     }
                 }
@@ -255,6 +264,7 @@ pub fn area_bundle(
         })
         .map(|i| Candidate {
             v: scene.triangles[i as usize].v,
+            normal: scene.triangles[i as usize].ng,
             cull_back: scene.closed[i as usize],
         })
         .collect();

@@ -138,6 +138,10 @@ struct Shader<'a> {
 
 impl Shader<'_> {
     /// Adds the bundle's contribution to the tile's `values` (one vector per output).
+    /// `group`: the area bundles of a region holding this bundle's (several confined
+    /// bundles of one tile on one triangle share them), restricted here instead of querying
+    /// the BSP tree again.
+    #[allow(clippy::too_many_arguments)]
     fn confined(
         &self,
         c: &Confined,
@@ -145,6 +149,7 @@ impl Shader<'_> {
         rect: (u32, u32, u32, u32),
         values: &mut [Vec<DVec3>],
         stats: &mut LightStats,
+        group: Option<&[AreaBundle]>,
     ) {
         if let Target::Triangle(t) = c.target {
             let tri = &self.scene.triangles[t as usize];
@@ -243,9 +248,12 @@ impl Shader<'_> {
             .map(|&p| on_plane(self.frame, tri.ng, tri.v[0], p))
             .collect();
         let region = region.unwrap_or_else(|| tri.v.to_vec());
-        let bundles: Vec<AreaBundle> = (0..scene.lights.len() as u32)
-            .map(|l| area_bundle(scene, tri_id, &region, eye, l))
-            .collect();
+        let bundles: Vec<AreaBundle> = match group {
+            Some(g) => g.iter().map(|b| b.restrict(scene, &region)).collect(),
+            None => (0..scene.lights.len() as u32)
+                .map(|l| area_bundle(scene, tri_id, &region, eye, l))
+                .collect(),
+        };
         for b in &bundles {
             stats.count(b);
         }
@@ -281,6 +289,48 @@ impl Shader<'_> {
                 add(x, y, k, v * area);
             }
         });
+    }
+
+    /// The area bundles, per light, of every triangle that two or more of a tile's confined
+    /// bundles end on: from the region spanned by all their windows (a superset of each
+    /// one's, so each one's candidates are among these).
+    fn group_bundles(
+        &self,
+        confined: &[Confined],
+        stats: &mut LightStats,
+    ) -> std::collections::BTreeMap<u32, Vec<AreaBundle>> {
+        let t0 = Instant::now();
+        let mut points: std::collections::BTreeMap<u32, (u32, Vec<DVec3>)> = Default::default();
+        for c in confined {
+            if let Target::Triangle(t) = c.target {
+                let tri = &self.scene.triangles[t as usize];
+                let e = points.entry(t).or_insert((0, Vec::new()));
+                e.0 += 1;
+                match c
+                    .window
+                    .verts
+                    .iter()
+                    .map(|&p| on_plane(self.frame, tri.ng, tri.v[0], p))
+                    .collect::<Option<Vec<DVec3>>>()
+                {
+                    Some(pts) => e.1.extend(pts),
+                    None => e.1.extend(tri.v),
+                }
+            }
+        }
+        let eye = self.frame.lens.apex;
+        let out = points
+            .into_iter()
+            .filter(|(_, (n, _))| *n >= 2)
+            .map(|(t, (_, pts))| {
+                let b = (0..self.scene.lights.len() as u32)
+                    .map(|l| area_bundle(self.scene, t, &pts, eye, l))
+                    .collect();
+                (t, b)
+            })
+            .collect();
+        stats.area_seconds += t0.elapsed().as_secs_f64();
+        out
     }
 
     /// The reflected bundle of confined bundle `c` on mirror triangle `tri_id` (thesis §2.6):
@@ -324,7 +374,7 @@ impl Shader<'_> {
             ..*self
         };
         for cc in &result.confined {
-            child.confined(cc, colour, rect, values, stats);
+            child.confined(cc, colour, rect, values, stats, None);
         }
     }
 
@@ -617,9 +667,18 @@ pub fn render_bounces(
             let tw = x1 - x0;
             let mut values = vec![vec![DVec3::ZERO; (tw * (y1 - y0)) as usize]; outputs.len()];
             let mut light = LightStats::default();
+            let groups = if shader.lighting {
+                shader.group_bundles(&result.confined, &mut light)
+            } else {
+                std::collections::BTreeMap::new()
+            };
             for (k, c) in result.confined.iter().enumerate() {
                 let colour = bundle_colour(ti as u64, k as u64);
-                shader.confined(c, colour, (x0, y0, x1, y1), &mut values, &mut light);
+                let group = match c.target {
+                    Target::Triangle(t) => groups.get(&t).map(Vec::as_slice),
+                    Target::Light(_) => None,
+                };
+                shader.confined(c, colour, (x0, y0, x1, y1), &mut values, &mut light, group);
             }
             let shade_s = t1.elapsed().as_secs_f64();
             progress(u64::from(tw * (y1 - y0)));
