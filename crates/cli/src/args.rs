@@ -116,6 +116,14 @@ pub struct RenderArgs {
     /// Exposure in stops for PNG output (values are multiplied by 2^exposure).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub exposure: f64,
+    /// Stop starting image tiles after this many seconds of rendering: the outputs are still
+    /// written (the tiles not rendered are black), the command says so and exits with code 3.
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    pub time_limit: Option<f64>,
+    /// Refuse, before allocating, a render estimated to need more memory than this many GiB
+    /// [default: 80% of the machine's memory].
+    #[arg(long, value_name = "GIB", allow_hyphen_values = true)]
+    pub max_memory: Option<f64>,
     /// Write render statistics (counts, times per stage) as JSON.
     #[arg(long, value_name = "FILE.json")]
     pub stats: Option<PathBuf>,

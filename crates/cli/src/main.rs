@@ -28,6 +28,18 @@ impl std::fmt::Display for UserError {
 
 impl std::error::Error for UserError {}
 
+/// A render stopped by `--time-limit`: its outputs are written, partly black; exit code 3.
+#[derive(Debug)]
+pub struct Stopped(pub String);
+
+impl std::fmt::Display for Stopped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Stopped {}
+
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
     let result = match cli.command {
@@ -41,6 +53,8 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             if e.downcast_ref::<UserError>().is_some() {
                 ExitCode::from(2)
+            } else if e.downcast_ref::<Stopped>().is_some() {
+                ExitCode::from(3)
             } else {
                 ExitCode::from(1)
             }

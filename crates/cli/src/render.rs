@@ -100,6 +100,11 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     if !a.exposure.is_finite() {
         return Err(user("--exposure: expected a finite number"));
     }
+    if a.time_limit.is_some_and(|t| !(t >= 0.0 && t.is_finite())) {
+        return Err(user(
+            "--time-limit: expected a number of seconds, 0 or more",
+        ));
+    }
     if a.spp == Some(0) {
         return Err(user("--spp 0: expected at least 1 sample per pixel"));
     }
@@ -165,25 +170,44 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let mut stages = serde_json::Map::new();
     stages.insert("load".into(), load_s.into());
     let mut extra = serde_json::Map::new();
+    check_memory(&desc, integrator, kinds.len(), a.max_memory)?;
     let t_render = Instant::now();
+    let deadline = a
+        .time_limit
+        .map(|s| t_render + std::time::Duration::from_secs_f64(s));
+    let stop = || deadline.is_some_and(|d| Instant::now() >= d);
+    let mut skipped = 0u64;
     let films: Vec<film::Film> = match integrator {
-        Integrator::Reference => kinds
-            .iter()
-            .map(|k| {
-                let quantity = if k.is_some() {
-                    reference::Quantity::Albedo
-                } else {
-                    reference::Quantity::Radiance
-                };
-                let settings = reference::Settings {
-                    spp,
-                    max_bounces,
-                    seed: a.seed,
-                    quantity,
-                };
-                pool.install(|| reference::render(&desc, &settings, &progress))
-            })
-            .collect(),
+        Integrator::Reference => {
+            let tracer = reference::TracerScene::new(&desc);
+            kinds
+                .iter()
+                .map(|k| {
+                    let quantity = if k.is_some() {
+                        reference::Quantity::Albedo
+                    } else {
+                        reference::Quantity::Radiance
+                    };
+                    let settings = reference::Settings {
+                        spp,
+                        max_bounces,
+                        seed: a.seed,
+                        quantity,
+                    };
+                    let (film, s) = pool.install(|| {
+                        reference::render_controlled(
+                            &tracer,
+                            &desc.camera,
+                            &settings,
+                            &progress,
+                            &stop,
+                        )
+                    });
+                    skipped += s;
+                    film
+                })
+                .collect()
+        }
         Integrator::Bundle => {
             let t_bsp = Instant::now();
             let prepared = bt_core::prepared::PreparedScene::new(&desc);
@@ -193,15 +217,17 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                 .map(|k| k.map_or(Output::Radiance, Output::Aov))
                 .collect();
             let (films, rs) = pool.install(|| {
-                bt_core::integrator::render_bounces(
+                bt_core::integrator::render_controlled(
                     &prepared,
                     &desc.camera,
                     &outputs,
                     &quality,
                     max_bounces,
                     &progress,
+                    &stop,
                 )
             });
+            skipped += rs.tiles_skipped;
             let (cs, ls) = (&rs.camera, &rs.light);
             stages.insert("camera_bundles_cpu".into(), cs.bundle_seconds.into());
             stages.insert("area_bundles_cpu".into(), ls.area_seconds.into());
@@ -288,6 +314,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     for (k, v) in extra {
         stats[k] = v;
     }
+    stats["tiles_skipped"] = skipped.into();
     if let Some(p) = &a.stats {
         let text = serde_json::to_string_pretty(&stats).context("serialising statistics")?;
         std::fs::write(p, text + "\n")
@@ -310,6 +337,75 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             desc.triangle_count(),
             desc.lights.len()
         );
+    }
+    if skipped > 0 {
+        return Err(crate::Stopped(format!(
+            "--time-limit {} s reached: {skipped} image tiles were not rendered and are black in the outputs written",
+            a.time_limit.unwrap_or(0.0)
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+/// The memory a render needs, estimated from its size before anything is allocated: the
+/// scene as loaded, the render-time structures per triangle (for the bundle integrator the
+/// flat triangles, BSP fragments with their edge lines and the per-view rectangles, about
+/// 2 KiB; for the path tracer the triangles and BVH, about 0.4 KiB), and per pixel and output
+/// the film and the tiles' sums (36 bytes for the bundle integrator, 32 for the path tracer).
+fn estimated_bytes(desc: &SceneDesc, integrator: Integrator, outputs: usize) -> u64 {
+    let scene: u64 = desc
+        .meshes
+        .iter()
+        .map(|m| m.positions.len() as u64 * 48 + m.triangles.len() as u64 * 12)
+        .sum();
+    let tris = desc.triangle_count() as u64;
+    let pixels = u64::from(desc.camera.width) * u64::from(desc.camera.height);
+    let (per_tri, per_pixel) = match integrator {
+        Integrator::Bundle => (2048, 36),
+        Integrator::Reference => (400, 32),
+    };
+    scene + tris * per_tri + pixels * per_pixel * outputs.max(1) as u64
+}
+
+/// The default memory limit: 80% of the machine's memory (`/proc/meminfo`), else 8 GiB.
+fn default_memory_limit() -> f64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("MemTotal:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<f64>().ok())
+        })
+        .map_or(8.0, |kb| 0.8 * kb / (1024.0 * 1024.0))
+}
+
+/// Refuses, before allocating, a render whose estimated memory exceeds `--max-memory`.
+fn check_memory(
+    desc: &SceneDesc,
+    integrator: Integrator,
+    outputs: usize,
+    limit: Option<f64>,
+) -> anyhow::Result<()> {
+    let limit_gib = match limit {
+        Some(l) if l > 0.0 && l.is_finite() => l,
+        Some(l) => {
+            return Err(user(format!(
+                "--max-memory {l}: expected a positive number of GiB"
+            )))
+        }
+        None => default_memory_limit(),
+    };
+    let need = estimated_bytes(desc, integrator, outputs) as f64 / (1u64 << 30) as f64;
+    if need > limit_gib {
+        return Err(user(format!(
+            "{}: this render needs about {need:.2} GiB ({} triangles, {}×{} pixels, {outputs} output(s)), over the memory limit of {limit_gib:.2} GiB: lower --width/--height or raise --max-memory",
+            desc.file.display(),
+            desc.triangle_count(),
+            desc.camera.width,
+            desc.camera.height
+        )));
     }
     Ok(())
 }

@@ -357,3 +357,77 @@ fn a_mirror_scene_renders_and_says_what_is_not_followed() {
         "{e}"
     );
 }
+
+#[test]
+fn renders_too_large_for_memory_are_refused_before_allocating() {
+    let o = bin()
+        .args([
+            "render",
+            "--width",
+            "60000",
+            "--height",
+            "60000",
+            "-o",
+            "/tmp/never.png",
+        ])
+        .output()
+        .unwrap();
+    assert_user_error(
+        &o,
+        &[
+            "needs about",
+            "GiB",
+            "60000×60000",
+            "over the memory limit",
+            "--max-memory",
+        ],
+    );
+    let o = bin()
+        .args(["render", "--max-memory", "0.000001", "-o", "/tmp/never.png"])
+        .output()
+        .unwrap();
+    assert_user_error(&o, &["over the memory limit of 0.00 GiB"]);
+    let o = bin()
+        .args(["render", "--max-memory", "-1"])
+        .output()
+        .unwrap();
+    assert_user_error(&o, &["--max-memory -1", "positive"]);
+    let o = bin()
+        .args(["render", "--time-limit", "-3"])
+        .output()
+        .unwrap();
+    assert_user_error(&o, &["--time-limit", "0 or more"]);
+}
+
+#[test]
+fn a_time_limit_stops_the_render_and_says_so() {
+    let dir = scratch("time");
+    let out = dir.join("t.pfm");
+    for integrator in ["bundle", "reference"] {
+        let o = bin()
+            .args([
+                "render",
+                "--width",
+                "32",
+                "--time-limit",
+                "0",
+                "--integrator",
+                integrator,
+                "-o",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(3), "{integrator}: {e}");
+        assert!(
+            e.contains("--time-limit 0 s reached") && e.contains("black"),
+            "{e}"
+        );
+        assert!(!e.contains("panicked"), "{e}");
+        // The output is written, all black: no tile was started.
+        let bytes = std::fs::read(&out).unwrap();
+        assert!(bytes.len() > 32 * 32 * 12);
+        assert!(bytes[bytes.len() - 32 * 32 * 12..].iter().all(|&b| b == 0));
+    }
+}

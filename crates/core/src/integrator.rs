@@ -110,6 +110,8 @@ pub struct RenderStats {
     pub camera: CameraStats,
     /// The area and light bundles.
     pub light: LightStats,
+    /// Tiles not rendered because the render was told to stop.
+    pub tiles_skipped: u64,
 }
 
 /// Where a film point's ray meets the plane of `tri` (`None` when parallel or behind).
@@ -617,6 +619,28 @@ pub fn render_bounces(
     max_bounces: u32,
     progress: &(dyn Fn(u64) + Sync),
 ) -> (Vec<Film>, RenderStats) {
+    render_controlled(
+        scene,
+        camera,
+        outputs,
+        quality,
+        max_bounces,
+        progress,
+        &|| false,
+    )
+}
+
+/// [`render_bounces`] that starts no more tiles once `stop` returns `true` (a time limit): the
+/// tiles not rendered stay black and are counted in [`RenderStats::tiles_skipped`].
+pub fn render_controlled(
+    scene: &PreparedScene,
+    camera: &Camera,
+    outputs: &[Output],
+    quality: &Quality,
+    max_bounces: u32,
+    progress: &(dyn Fn(u64) + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> (Vec<Film>, RenderStats) {
     let frame = Frame::new(camera);
     let view = CameraView::new(scene, &frame);
     let (w, h) = (frame.sensor.width, frame.sensor.height);
@@ -646,12 +670,15 @@ pub fn render_bounces(
         bundle_s: f64,
         shade_s: f64,
     }
-    let outs: Vec<TileOut> = tiles
+    let outs: Vec<Option<TileOut>> = tiles
         .par_iter()
         .enumerate()
         .map(|(ti, &(tx, ty))| {
             let (x0, y0) = (tx * tile, ty * tile);
             let (x1, y1) = ((x0 + tile).min(w), (y0 + tile).min(h));
+            if stop() {
+                return None;
+            }
             let t0 = Instant::now();
             let result = subdivide_tile(
                 scene,
@@ -682,7 +709,7 @@ pub fn render_bounces(
             }
             let shade_s = t1.elapsed().as_secs_f64();
             progress(u64::from(tw * (y1 - y0)));
-            TileOut {
+            Some(TileOut {
                 x0,
                 y0,
                 tw,
@@ -691,11 +718,16 @@ pub fn render_bounces(
                 light,
                 bundle_s,
                 shade_s,
-            }
+            })
         })
         .collect();
+    let skipped = outs.iter().filter(|o| o.is_none()).count() as u64;
+    let outs: Vec<TileOut> = outs.into_iter().flatten().collect();
     let mut films: Vec<Film> = outputs.iter().map(|_| Film::new(w, h)).collect();
-    let mut stats = RenderStats::default();
+    let mut stats = RenderStats {
+        tiles_skipped: skipped,
+        ..RenderStats::default()
+    };
     stats.camera.tiles = outs.len() as u64;
     let mut edges_total = 0u64;
     for o in &outs {

@@ -76,15 +76,32 @@ pub fn render_prepared(
     settings: &Settings,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Film {
+    render_controlled(s, camera, settings, progress, &|| false).0
+}
+
+/// [`render_prepared`] that starts no more tiles once `stop` returns `true` (a time limit);
+/// also returns how many tiles it skipped (they stay black).
+pub fn render_controlled(
+    s: &TracerScene,
+    camera: &::scene::Camera,
+    settings: &Settings,
+    progress: &(dyn Fn(u64) + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> (Film, u64) {
     let (w, h) = (camera.width, camera.height);
     let tiles_x = w.div_ceil(TILE);
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
         .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
         .collect();
     let spp = settings.spp.max(1);
-    let rendered: Vec<Vec<(u32, u32, [f32; 3])>> = tiles
+    /// A rendered tile's pixels, `None` for a tile not started.
+    type Tile = Option<Vec<(u32, u32, [f32; 3])>>;
+    let rendered: Vec<Tile> = tiles
         .par_iter()
         .map(|&(tx, ty)| {
+            if stop() {
+                return None;
+            }
             let mut out = Vec::with_capacity((TILE * TILE) as usize);
             for y in ty * TILE..((ty + 1) * TILE).min(h) {
                 for x in tx * TILE..((tx + 1) * TILE).min(w) {
@@ -92,16 +109,17 @@ pub fn render_prepared(
                 }
             }
             progress(out.len() as u64);
-            out
+            Some(out)
         })
         .collect();
+    let skipped = rendered.iter().filter(|t| t.is_none()).count() as u64;
     let mut film = Film::new(w, h);
-    for tile in rendered {
+    for tile in rendered.into_iter().flatten() {
         for (x, y, v) in tile {
             film.set(x, y, v);
         }
     }
-    film
+    (film, skipped)
 }
 
 fn pixel(
