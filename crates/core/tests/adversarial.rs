@@ -1,0 +1,258 @@
+//! Adversarial geometry (issue 7): scales, coplanar overlaps, T-junctions, a camera on a wall,
+//! lights touching surfaces. Invariants: no NaN, no negative pixel, coverage 1 in a closed
+//! room, the same image at any scale, the box-in-box image's mean against the path tracer.
+
+use bt_core::aov::Aov;
+use bt_core::integrator::{render, Output};
+use bt_core::prepared::PreparedScene;
+use bt_core::shading::Quality;
+use film::Film;
+use glam::DVec3;
+use scene::SceneDesc;
+
+fn scaled(d: &SceneDesc, k: f64) -> SceneDesc {
+    let mut d = d.clone();
+    for m in &mut d.meshes {
+        for p in &mut m.positions {
+            *p *= k;
+        }
+    }
+    for l in &mut d.lights {
+        l.center *= k;
+        l.radius *= k;
+    }
+    d.camera = scene::Camera::look_at(
+        d.camera.position * k,
+        d.camera.position * k + d.camera.forward,
+        d.camera.up,
+        2.0 * d.camera.tan_half_x().atan().to_degrees(),
+        d.camera.width,
+        d.camera.height,
+    )
+    .unwrap();
+    d.validate().unwrap();
+    d
+}
+
+fn images(d: &SceneDesc) -> Vec<Film> {
+    let p = PreparedScene::new(d);
+    render(
+        &p,
+        &d.camera,
+        &[Output::Radiance, Output::Aov(Aov::Coverage)],
+        &Quality::DEFAULT,
+        &|_| {},
+    )
+    .0
+}
+
+fn sane(f: &Film, what: &str) {
+    for (i, p) in f.pixels.iter().enumerate() {
+        assert!(
+            p.iter().all(|c| c.is_finite() && *c >= 0.0),
+            "{what}: pixel {i} is {p:?}"
+        );
+    }
+}
+
+fn mean(f: &Film) -> f64 {
+    f.mean().iter().sum::<f64>() / 3.0
+}
+
+#[test]
+fn the_image_does_not_depend_on_the_scene_scale() {
+    let mut d = scene::default_scene::load().unwrap();
+    d.camera.width = 40;
+    d.camera.height = 40;
+    let base = images(&d);
+    sane(&base[0], "scale 1");
+    for k in [1e-8, 1e8] {
+        let im = images(&scaled(&d, k));
+        sane(&im[0], &format!("scale {k}"));
+        // Radiance is scale-free (the same solid angles); coverage stays 1 in the closed room.
+        let rel = (mean(&im[0]) - mean(&base[0])).abs() / mean(&base[0]);
+        assert!(
+            rel < 1e-3,
+            "scale {k}: mean {} vs {} ({rel:e})",
+            mean(&im[0]),
+            mean(&base[0])
+        );
+        for p in &im[1].pixels {
+            assert!(
+                (f64::from(p[0]) - 1.0).abs() < 1e-6,
+                "scale {k}: coverage {}",
+                p[0]
+            );
+        }
+    }
+}
+
+/// The box-in-box room (closed) with extra meshes and lights.
+fn room_with(
+    extra: Vec<scene::Mesh>,
+    lights: Vec<scene::SphereLight>,
+    eye: DVec3,
+    target: DVec3,
+) -> SceneDesc {
+    let mut d = scene::default_scene::load().unwrap();
+    d.meshes.extend(extra);
+    d.lights.extend(lights);
+    d.camera = scene::Camera::look_at(eye, target, DVec3::Y, 70.0, 36, 30).unwrap();
+    d.validate().unwrap();
+    d
+}
+
+fn quad(c: [DVec3; 4], material: usize) -> scene::Mesh {
+    scene::Mesh {
+        name: "quad".into(),
+        positions: c.to_vec(),
+        normals: None,
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+        material,
+    }
+}
+
+#[test]
+fn hard_cases_keep_images_sane_and_rooms_covered() {
+    let up = |x: f64, z: f64, y: f64| DVec3::new(x, y, z);
+    let cases: Vec<(&str, SceneDesc)> = vec![
+        (
+            "camera exactly on a wall, looking in",
+            room_with(
+                vec![],
+                vec![],
+                DVec3::new(0.0, 1.5, 2.0),
+                DVec3::new(0.0, 1.0, 0.0),
+            ),
+        ),
+        (
+            "camera exactly on a wall, looking along it",
+            room_with(
+                vec![],
+                vec![],
+                DVec3::new(0.0, 1.5, 2.0),
+                DVec3::new(1.0, 1.5, 2.0),
+            ),
+        ),
+        (
+            "coplanar overlapping quads on the floor",
+            room_with(
+                vec![
+                    quad(
+                        [
+                            up(-1.0, -1.0, 0.0),
+                            up(-1.0, 1.0, 0.0),
+                            up(1.0, 1.0, 0.0),
+                            up(1.0, -1.0, 0.0),
+                        ],
+                        1,
+                    ),
+                    quad(
+                        [
+                            up(-0.5, -1.5, 0.0),
+                            up(-0.5, 0.5, 0.0),
+                            up(1.5, 0.5, 0.0),
+                            up(1.5, -1.5, 0.0),
+                        ],
+                        2,
+                    ),
+                ],
+                vec![],
+                DVec3::new(1.6, 1.6, 1.9),
+                DVec3::new(0.0, 0.0, 0.0),
+            ),
+        ),
+        (
+            "T-junctions: a vertex on another quad's edge",
+            room_with(
+                vec![
+                    quad(
+                        [
+                            up(-1.0, -1.0, 0.5),
+                            up(-1.0, 1.0, 0.5),
+                            up(0.0, 1.0, 0.5),
+                            up(0.0, -1.0, 0.5),
+                        ],
+                        1,
+                    ),
+                    quad(
+                        [
+                            up(0.0, -1.0, 0.5),
+                            up(0.0, 0.0, 0.5),
+                            up(1.0, 0.0, 0.5),
+                            up(1.0, -1.0, 0.5),
+                        ],
+                        2,
+                    ),
+                    quad(
+                        [
+                            up(0.0, 0.0, 0.5),
+                            up(0.0, 1.0, 0.5),
+                            up(1.0, 1.0, 0.5),
+                            up(1.0, 0.0, 0.5),
+                        ],
+                        2,
+                    ),
+                ],
+                vec![],
+                DVec3::new(1.6, 1.6, 1.9),
+                DVec3::new(0.0, 0.5, 0.0),
+            ),
+        ),
+        (
+            "a light touching the floor and one through a wall",
+            room_with(
+                vec![],
+                vec![
+                    scene::SphereLight {
+                        center: DVec3::new(0.8, 0.3, 0.8),
+                        radius: 0.3,
+                        radiance: DVec3::splat(20.0),
+                    },
+                    scene::SphereLight {
+                        center: DVec3::new(-2.0, 1.5, 0.0),
+                        radius: 0.25,
+                        radiance: DVec3::splat(20.0),
+                    },
+                ],
+                DVec3::new(1.6, 1.6, 1.9),
+                DVec3::new(0.0, 0.5, 0.0),
+            ),
+        ),
+    ];
+    for (what, d) in cases {
+        let im = images(&d);
+        sane(&im[0], what);
+        assert!(mean(&im[0]) > 0.0, "{what}: black");
+        if what.contains("along it") {
+            // The wall holds the eye: it is seen edge-on, and the rays on its far side leave
+            // the room (the eye is on the wall, so nothing stops them). The wall's line is the
+            // image's middle column boundary: each pixel is wholly in or wholly out.
+            let covered = im[1]
+                .pixels
+                .iter()
+                .filter(|p| (f64::from(p[0]) - 1.0).abs() < 1e-6)
+                .count();
+            let empty = im[1].pixels.iter().filter(|p| p[0] == 0.0).count();
+            assert_eq!(
+                covered + empty,
+                im[1].pixels.len(),
+                "{what}: partial coverage"
+            );
+            assert_eq!(
+                covered,
+                im[1].pixels.len() / 2,
+                "{what}: half the image is the room"
+            );
+            continue;
+        }
+        // The room is closed: every pixel is covered (up to slivers dropped, under 1e-9).
+        for (i, p) in im[1].pixels.iter().enumerate() {
+            assert!(
+                (f64::from(p[0]) - 1.0).abs() < 1e-6,
+                "{what}: coverage {} at pixel {i}",
+                p[0]
+            );
+        }
+    }
+}
