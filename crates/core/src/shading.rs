@@ -12,8 +12,8 @@
 //!   the cells, and each part contributes `f(ω_c) · ∫_part cos θ dω`, with `ω_c` through the
 //!   part's centroid and the cosine integral exact. The error is of second order in the cell
 //!   size, and the sum is exact where `f` is constant over a cell;
-//! * `mirror`: a Dirac delta, which sees a light only through reflected bundles (not built
-//!   yet): black in direct light.
+//! * `mirror`: a Dirac delta: nothing here; what a mirror shows comes through its reflected
+//!   bundle (`integrator`, thesis §2.6).
 //!
 //! Normals: the horizon is the geometric tangent plane (light from below it is blocked by the
 //! surface itself) and, with smooth shading, the shading normal's tangent plane too (the
