@@ -18,3 +18,18 @@ def cpu_name():
 def machine():
     """'MODEL (N cores)'."""
     return f"{cpu_name()} ({os.cpu_count()} cores)"
+
+
+def replace_section(path, marker, section):
+    """Puts `section` (text starting with "<!-- MARKER" and ending with "<!-- /MARKER -->\\n")
+    into the markdown file `path` in place of the section with the same markers, or at its end.
+    """
+    text = open(path).read() if os.path.exists(path) else (
+        "# Performance\n\nTables written by the scripts in `bench/`; each section names its script.\n\n")
+    start, end = text.find(f"<!-- {marker}"), text.find(f"<!-- /{marker} -->")
+    if start >= 0 and end >= 0:
+        text = text[:start] + section + text[end + len(f"<!-- /{marker} -->\n"):]
+    else:
+        text = text.rstrip("\n") + "\n\n" + section
+    with open(path, "w") as f:
+        f.write(text)

@@ -23,7 +23,7 @@ import subprocess
 import sys
 import tempfile
 
-from benchlib import machine
+from benchlib import machine, replace_section
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.path.join(ROOT, "target", "release", "bundletrace")
@@ -185,16 +185,8 @@ def write_table(rows, a):
     for name, _, tb, curve, _, _ in rows:
         lines.append(f"* {name}: " + ", ".join(f"{s} spp {e:.1e} ({t:.2f} s)" for s, t, e in curve))
     lines += ["", "<!-- /camera-bundles -->"]
-    section = "\n".join(lines) + "\n"
     path = os.path.join(ROOT, "docs", "performance.md")
-    text = open(path).read() if os.path.exists(path) else "# Performance\n\nTables written by the scripts in `bench/`; each section names its script.\n\n"
-    start, end = text.find("<!-- camera-bundles"), text.find("<!-- /camera-bundles -->")
-    if start >= 0 and end >= 0:
-        text = text[:start] + section + text[end + len("<!-- /camera-bundles -->\n"):]
-    else:
-        text = text.rstrip("\n") + "\n\n" + section
-    with open(path, "w") as f:
-        f.write(text)
+    replace_section(path, "camera-bundles", "\n".join(lines) + "\n")
     print(f"wrote {path}", file=sys.stderr)
 
 

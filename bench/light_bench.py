@@ -33,7 +33,7 @@ import time
 
 import numpy as np
 
-from benchlib import machine
+from benchlib import machine, replace_section
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.path.join(ROOT, "target", "release", "bundletrace")
@@ -293,16 +293,8 @@ def write_section(rows, scaling, sizes, a):
     for px, t, s in sizes:
         L.append(f"| {px}² | {t:.2f} | {s['light_bundles']['shading_points']} | {1e6 * t / px / px:.1f} |")
     L += ["", "<!-- /light-bundles -->"]
-    section = "\n".join(L) + "\n"
     path = os.path.join(ROOT, "docs", "performance.md")
-    text = open(path).read()
-    start, end = text.find("<!-- light-bundles"), text.find("<!-- /light-bundles -->")
-    if start >= 0 and end >= 0:
-        text = text[:start] + section + text[end + len("<!-- /light-bundles -->\n"):]
-    else:
-        text = text.rstrip("\n") + "\n\n" + section
-    with open(path, "w") as f:
-        f.write(text)
+    replace_section(path, "light-bundles", "\n".join(L) + "\n")
     print(f"wrote {path}", file=sys.stderr)
 
 

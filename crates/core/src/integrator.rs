@@ -136,6 +136,33 @@ struct Shader<'a> {
     max_bounces: u32,
     /// The product of the mirrors' reflectances on the way.
     weight: DVec3,
+    /// The camera's views in its mirrors, built once per mirror triangle on first use and
+    /// shared by every tile (a view walks the whole BSP tree).
+    mirror_views: &'a MirrorViews,
+}
+
+/// For each mirror triangle, its slot in a list of lazily built views of the camera's frame
+/// mirrored in it.
+struct MirrorViews {
+    slot: std::collections::HashMap<u32, usize>,
+    views: Vec<std::sync::OnceLock<CameraView>>,
+}
+
+impl MirrorViews {
+    fn new(scene: &PreparedScene) -> Self {
+        let slot: std::collections::HashMap<u32, usize> = scene
+            .triangles
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| scene.materials[t.material].bsdf.is_dirac())
+            .enumerate()
+            .map(|(k, (i, _))| (i as u32, k))
+            .collect();
+        let views = (0..slot.len())
+            .map(|_| std::sync::OnceLock::new())
+            .collect();
+        Self { slot, views }
+    }
 }
 
 impl Shader<'_> {
@@ -191,30 +218,24 @@ impl Shader<'_> {
             Output::Aov(a) => unlit(self.scene, self.frame, c.target, p, a, colour),
             Output::Radiance => DVec3::ZERO,
         };
+        // Every pixel piece gets `radiance` and the unlit AOVs at its centroid (the lit AOVs
+        // are black): a light seen directly, or a surface that receives no light here.
+        let flat = |radiance: DVec3, add: &mut dyn FnMut(u32, u32, usize, DVec3)| {
+            for_each_pixel(&c.window.verts, w, h, |x, y, area, p| {
+                for (k, &o) in self.outputs.iter().enumerate() {
+                    let v = if o == Output::Radiance {
+                        radiance
+                    } else {
+                        unlit_value(o, p)
+                    };
+                    add(x, y, k, v * area);
+                }
+            });
+        };
         let tri_id = match c.target {
             Target::Triangle(t) if self.lighting => t,
-            Target::Light(l) => {
-                let radiance = self.scene.lights[l as usize].radiance;
-                for_each_pixel(&c.window.verts, w, h, |x, y, area, p| {
-                    for (k, &o) in self.outputs.iter().enumerate() {
-                        let v = if o == Output::Radiance {
-                            radiance
-                        } else {
-                            unlit_value(o, p)
-                        };
-                        add(x, y, k, v * area);
-                    }
-                });
-                return;
-            }
-            Target::Triangle(_) => {
-                for_each_pixel(&c.window.verts, w, h, |x, y, area, p| {
-                    for (k, &o) in self.outputs.iter().enumerate() {
-                        add(x, y, k, unlit_value(o, p) * area);
-                    }
-                });
-                return;
-            }
+            Target::Light(l) => return flat(self.scene.lights[l as usize].radiance, &mut add),
+            Target::Triangle(_) => return flat(DVec3::ZERO, &mut add),
         };
         let scene = self.scene;
         let tri = &scene.triangles[tri_id as usize];
@@ -228,17 +249,7 @@ impl Shader<'_> {
             return;
         }
         let Some((ng, _)) = facing else {
-            for_each_pixel(&c.window.verts, w, h, |x, y, area, p| {
-                for (k, &o) in self.outputs.iter().enumerate() {
-                    let v = if o.needs_light() {
-                        DVec3::ZERO
-                    } else {
-                        unlit_value(o, p)
-                    };
-                    add(x, y, k, v * area);
-                }
-            });
-            return;
+            return flat(DVec3::ZERO, &mut add);
         };
         let t0 = Instant::now();
         // The region Q seen through the window; the whole triangle if rounding puts a corner's
@@ -360,13 +371,23 @@ impl Shader<'_> {
             return;
         }
         let frame = self.frame.mirrored(a, tri.ng);
-        let view = CameraView::new(self.scene, &frame);
+        let built;
+        let view = match (self.depth, self.mirror_views.slot.get(&tri_id)) {
+            // Seen from the camera, the mirrored frame depends on the mirror alone.
+            (0, Some(&k)) => {
+                self.mirror_views.views[k].get_or_init(|| CameraView::new(self.scene, &frame))
+            }
+            _ => {
+                built = CameraView::new(self.scene, &frame);
+                &built
+            }
+        };
         let clip = MirrorClip {
             triangle: tri_id,
             verts: tri.v,
             side,
         };
-        let result = subdivide_window(self.scene, &frame, &view, c.window.clone(), Some(clip));
+        let result = subdivide_window(self.scene, &frame, view, c.window.clone(), Some(clip));
         stats.mirror_bundles += result.confined.len() as u64;
         let child = Shader {
             frame: &frame,
@@ -650,6 +671,7 @@ pub fn render_controlled(
         .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
         .collect();
     let shading = Shading::new(scene, *quality);
+    let mirror_views = MirrorViews::new(scene);
     let shader = Shader {
         scene,
         frame: &frame,
@@ -659,6 +681,7 @@ pub fn render_controlled(
         depth: 0,
         max_bounces: max_bounces.max(1),
         weight: DVec3::ONE,
+        mirror_views: &mirror_views,
     };
     struct TileOut {
         x0: u32,

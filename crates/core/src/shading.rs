@@ -181,118 +181,106 @@ impl<'a> Shading<'a> {
         bsdf: &Bsdf,
         bundles: &[AreaBundle],
     ) -> PointShade {
-        shade_point(self, x, ng, ns, wo, bsdf, bundles)
-    }
-}
-
-fn shade_point(
-    shading: &Shading,
-    x: DVec3,
-    ng: DVec3,
-    ns: DVec3,
-    wo: DVec3,
-    bsdf: &Bsdf,
-    bundles: &[AreaBundle],
-) -> PointShade {
-    let (scene, quality) = (shading.scene, &shading.quality);
-    let mut out = PointShade {
-        radiance: Rgb::ZERO,
-        fractions: [0.0; 3],
-        class: LitClass::Umbra,
-        edges_tested: 0,
-        stable: f64::INFINITY,
-    };
-    let horizons_both = [ng, ns];
-    let horizons: &[DVec3] = if ns == ng {
-        &horizons_both[..1]
-    } else {
-        &horizons_both
-    };
-    let (mut any_visible, mut all_whole) = (false, true);
-    for b in bundles {
-        if b.class == AreaClass::Empty {
-            continue;
-        }
-        let light = &scene.lights[b.light as usize];
-        let to = light.center - x;
-        let dist = to.length();
-        let frame = LightFrame::new(x, to / dist);
-        let Some(vis) = trace(
-            &frame,
-            dist,
-            light.radius,
-            &shading.unit,
-            horizons,
-            &b.candidates,
-        ) else {
-            continue;
+        let (shading, scene, quality) = (self, self.scene, &self.quality);
+        let mut out = PointShade {
+            radiance: Rgb::ZERO,
+            fractions: [0.0; 3],
+            class: LitClass::Umbra,
+            edges_tested: 0,
+            stable: f64::INFINITY,
         };
-        out.edges_tested += vis.edges_tested;
-        out.stable = out.stable.min(vis.stable);
-        let Some(window) = vis.unoccluded.first() else {
-            continue;
+        let horizons_both = [ng, ns];
+        let horizons: &[DVec3] = if ns == ng {
+            &horizons_both[..1]
+        } else {
+            &horizons_both
         };
-        let unoccluded = cosine_integral(&frame, &window.verts, ns);
-        if unoccluded <= 0.0 {
-            continue;
-        }
-        let mut visible = 0.0;
-        let mut reflected = Rgb::ZERO;
-        let grid = match bsdf {
-            Bsdf::Diffuse { .. } => 1,
-            Bsdf::Mirror { .. } => 0,
-            Bsdf::Beckmann { .. } | Bsdf::Facet { .. } => quality.glossy_grid,
-        };
-        // The finite-sum grid over the silhouette's bounding square.
-        let radius = vis.unoccluded[0]
-            .verts
-            .iter()
-            .map(|p| p.abs().max_element())
-            .fold(0.0, f64::max);
-        for w in &vis.visible {
-            let e = if vis.cut {
-                cosine_integral(&frame, &w.verts, ns)
-            } else {
-                unoccluded
-            };
-            visible += e;
-            if grid == 1 {
-                let wi = frame.direction(centroid(&w.verts)).normalize();
-                reflected += bsdf.eval_local(ns, wi, wo) * e;
-            } else if grid > 1 {
-                let h = 2.0 * radius / f64::from(grid);
-                let local: Vec<DVec2> = w
-                    .verts
-                    .iter()
-                    .map(|&p| (p + DVec2::splat(radius)) / h)
-                    .collect();
-                for_each_cell(&local, grid, grid, |_, _, part| {
-                    let part: Vec<DVec2> =
-                        part.iter().map(|&q| q * h - DVec2::splat(radius)).collect();
-                    let e = cosine_integral(&frame, &part, ns);
-                    if e > 0.0 {
-                        let wi = frame.direction(centroid(&part)).normalize();
-                        reflected += bsdf.eval_local(ns, wi, wo) * e;
-                    }
-                });
+        let (mut any_visible, mut all_whole) = (false, true);
+        for b in bundles {
+            if b.class == AreaClass::Empty {
+                continue;
             }
+            let light = &scene.lights[b.light as usize];
+            let to = light.center - x;
+            let dist = to.length();
+            let frame = LightFrame::new(x, to / dist);
+            let Some(vis) = trace(
+                &frame,
+                dist,
+                light.radius,
+                &shading.unit,
+                horizons,
+                &b.candidates,
+            ) else {
+                continue;
+            };
+            out.edges_tested += vis.edges_tested;
+            out.stable = out.stable.min(vis.stable);
+            let Some(window) = vis.unoccluded.first() else {
+                continue;
+            };
+            let unoccluded = cosine_integral(&frame, &window.verts, ns);
+            if unoccluded <= 0.0 {
+                continue;
+            }
+            let mut visible = 0.0;
+            let mut reflected = Rgb::ZERO;
+            let grid = match bsdf {
+                Bsdf::Diffuse { .. } => 1,
+                Bsdf::Mirror { .. } => 0,
+                Bsdf::Beckmann { .. } | Bsdf::Facet { .. } => quality.glossy_grid,
+            };
+            // The finite-sum grid over the silhouette's bounding square.
+            let radius = vis.unoccluded[0]
+                .verts
+                .iter()
+                .map(|p| p.abs().max_element())
+                .fold(0.0, f64::max);
+            for w in &vis.visible {
+                let e = if vis.cut {
+                    cosine_integral(&frame, &w.verts, ns)
+                } else {
+                    unoccluded
+                };
+                visible += e;
+                if grid == 1 {
+                    let wi = frame.direction(centroid(&w.verts)).normalize();
+                    reflected += bsdf.eval_local(ns, wi, wo) * e;
+                } else if grid > 1 {
+                    let h = 2.0 * radius / f64::from(grid);
+                    let local: Vec<DVec2> = w
+                        .verts
+                        .iter()
+                        .map(|&p| (p + DVec2::splat(radius)) / h)
+                        .collect();
+                    for_each_cell(&local, grid, grid, |_, _, part| {
+                        let part: Vec<DVec2> =
+                            part.iter().map(|&q| q * h - DVec2::splat(radius)).collect();
+                        let e = cosine_integral(&frame, &part, ns);
+                        if e > 0.0 {
+                            let wi = frame.direction(centroid(&part)).normalize();
+                            reflected += bsdf.eval_local(ns, wi, wo) * e;
+                        }
+                    });
+                }
+            }
+            out.radiance += light.radiance * reflected;
+            let fraction = (visible / unoccluded).min(1.0);
+            if let Some(f) = out.fractions.get_mut(b.light as usize) {
+                *f = fraction;
+            }
+            // Occluders may cut the window into pieces without hiding any of it, so the class
+            // follows the fraction, up to rounding.
+            any_visible |= fraction > CLASS_TOLERANCE;
+            all_whole &= fraction >= 1.0 - CLASS_TOLERANCE;
         }
-        out.radiance += light.radiance * reflected;
-        let fraction = (visible / unoccluded).min(1.0);
-        if let Some(f) = out.fractions.get_mut(b.light as usize) {
-            *f = fraction;
-        }
-        // Occluders may cut the window into pieces without hiding any of it, so the class
-        // follows the fraction, up to rounding.
-        any_visible |= fraction > CLASS_TOLERANCE;
-        all_whole &= fraction >= 1.0 - CLASS_TOLERANCE;
+        out.class = if !any_visible {
+            LitClass::Umbra
+        } else if all_whole {
+            LitClass::Lit
+        } else {
+            LitClass::Penumbra
+        };
+        out
     }
-    out.class = if !any_visible {
-        LitClass::Umbra
-    } else if all_whole {
-        LitClass::Lit
-    } else {
-        LitClass::Penumbra
-    };
-    out
 }

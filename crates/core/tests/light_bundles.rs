@@ -520,69 +520,60 @@ fn mean(f: &Film) -> f64 {
     f.mean().iter().sum::<f64>() / 3.0
 }
 
+/// The bundle image of `d` against two path-tracer images (1024 spp, direct light, the given
+/// seeds): the relative error of the mean at the default quality, and the per-pixel RMS
+/// difference at the high quality beside the path tracer's own noise, away from lights seen
+/// directly ([`near_lights`]). The high quality for pixels, since a pixel of these small
+/// images is as large as a hundred of a 512² one and holds whole penumbras.
+fn against_oracle(d: &SceneDesc, seeds: [u64; 2]) -> (f64, f64, f64) {
+    let b = image(d, &Quality::HIGH);
+    let default_mean = mean(&image(d, &Quality::DEFAULT));
+    let [o1, o2] = seeds.map(|seed| {
+        let s = reference::Settings {
+            spp: 1024,
+            max_bounces: 1,
+            seed,
+            quantity: reference::Quantity::Radiance,
+        };
+        reference::render(d, &s, &|_| {})
+    });
+    let near = near_lights(d);
+    let (mut bias, mut noise, mut n) = (0.0, 0.0, 0.0);
+    for i in (0..b.pixels.len()).filter(|&i| !near[i]) {
+        for ch in 0..3 {
+            let (x, y1, y2) = (
+                f64::from(b.pixels[i][ch]),
+                f64::from(o1.pixels[i][ch]),
+                f64::from(o2.pixels[i][ch]),
+            );
+            // Two independent oracle images: (y1 − y2)/2 has the variance of their mean.
+            bias += (x - (y1 + y2) / 2.0).powi(2);
+            noise += ((y1 - y2) / 2.0).powi(2);
+            n += 1.0;
+        }
+    }
+    let mo = (mean(&o1) + mean(&o2)) / 2.0;
+    (
+        (default_mean - mo).abs() / mo,
+        (bias / n).sqrt(),
+        (noise / n).sqrt(),
+    )
+}
+
 #[test]
 fn the_image_agrees_with_the_reference_tracer() {
-    let (w, h, spp) = (48, 48, 1024);
     for file in [
         "cornell/scene.xml",
         "box_in_box/scene.xml",
         "pillars/scene.xml",
     ] {
         let mut d = scene::load_scene(&scene_path(file)).unwrap();
-        d.camera.width = w;
-        d.camera.height = h;
-        // The mean at the default quality; pixel by pixel at the high one, since a pixel of
-        // this small image is as large as a hundred of a 512² one and holds whole penumbras.
-        let b = image(&d, &Quality::HIGH);
-        let default_mean = mean(&image(&d, &Quality::DEFAULT));
-        let oracle = |seed| {
-            let s = reference::Settings {
-                spp,
-                max_bounces: 1,
-                seed,
-                quantity: reference::Quantity::Radiance,
-            };
-            reference::render(&d, &s, &|_| {})
-        };
-        let (o1, o2) = (oracle(11), oracle(12));
-        let (mut bias, mut noise, mut n) = (0.0, 0.0, 0.0);
-        let near = near_lights(&d);
-        for i in (0..b.pixels.len()).filter(|&i| !near[i]) {
-            for ch in 0..3 {
-                let (x, y1, y2) = (
-                    f64::from(b.pixels[i][ch]),
-                    f64::from(o1.pixels[i][ch]),
-                    f64::from(o2.pixels[i][ch]),
-                );
-                // Two independent oracle images: (y1 − y2)/2 has the variance of their mean.
-                bias += (x - (y1 + y2) / 2.0).powi(2);
-                noise += ((y1 - y2) / 2.0).powi(2);
-                n += 1.0;
-            }
-        }
-        let (rms, oracle_rms) = ((bias / n).sqrt(), (noise / n).sqrt());
-        let mut worst: Vec<(f64, usize)> = (0..b.pixels.len())
-            .filter(|&i| !near[i])
-            .map(|i| {
-                let x = f64::from(b.pixels[i][1]);
-                let m = (f64::from(o1.pixels[i][1]) + f64::from(o2.pixels[i][1])) / 2.0;
-                ((x - m).abs(), i)
-            })
-            .collect();
-        worst.sort_by(|a, b| b.0.total_cmp(&a.0));
-        for &(dv, i) in worst.iter().take(8) {
-            eprintln!(
-                "  pixel ({}, {}): diff {dv:.4} bundle {} oracle {} {}",
-                i % w as usize,
-                i / w as usize,
-                b.pixels[i][1],
-                o1.pixels[i][1],
-                o2.pixels[i][1]
-            );
-        }
-        let (mb, mo) = (default_mean, (mean(&o1) + mean(&o2)) / 2.0);
-        let rel = (mb - mo).abs() / mo;
-        eprintln!("{file}: mean {mb:.6} vs {mo:.6} ({rel:.2e}); rms {rms:.4e} vs oracle noise {oracle_rms:.4e}");
+        d.camera.width = 48;
+        d.camera.height = 48;
+        let (rel, rms, oracle_rms) = against_oracle(&d, [11, 12]);
+        eprintln!(
+            "{file}: mean relative error {rel:.2e}; rms {rms:.4e} vs oracle noise {oracle_rms:.4e}"
+        );
         assert!(rel < 5e-3, "{file}: mean relative error {rel}");
         assert!(
             rms < 1.3 * oracle_rms,
@@ -710,36 +701,10 @@ fn glossy_scene(w: u32, h: u32) -> SceneDesc {
 #[test]
 fn glossy_and_smooth_surfaces_agree_with_the_reference_tracer() {
     let d = glossy_scene(48, 36);
-    let b = image(&d, &Quality::HIGH);
-    let default_mean = mean(&image(&d, &Quality::DEFAULT));
-    let oracle = |seed| {
-        let s = reference::Settings {
-            spp: 1024,
-            max_bounces: 1,
-            seed,
-            quantity: reference::Quantity::Radiance,
-        };
-        reference::render(&d, &s, &|_| {})
-    };
-    let (o1, o2) = (oracle(21), oracle(22));
-    let near = near_lights(&d);
-    let (mut bias, mut noise, mut n) = (0.0, 0.0, 0.0);
-    for i in (0..b.pixels.len()).filter(|&i| !near[i]) {
-        for ch in 0..3 {
-            let (x, y1, y2) = (
-                f64::from(b.pixels[i][ch]),
-                f64::from(o1.pixels[i][ch]),
-                f64::from(o2.pixels[i][ch]),
-            );
-            bias += (x - (y1 + y2) / 2.0).powi(2);
-            noise += ((y1 - y2) / 2.0).powi(2);
-            n += 1.0;
-        }
-    }
-    let (rms, oracle_rms) = ((bias / n).sqrt(), (noise / n).sqrt());
-    let mo = (mean(&o1) + mean(&o2)) / 2.0;
-    let rel = (default_mean - mo).abs() / mo;
-    eprintln!("glossy: mean {default_mean:.6} vs {mo:.6} ({rel:.2e}); rms {rms:.4e} vs oracle noise {oracle_rms:.4e}");
+    let (rel, rms, oracle_rms) = against_oracle(&d, [21, 22]);
+    eprintln!(
+        "glossy: mean relative error {rel:.2e}; rms {rms:.4e} vs oracle noise {oracle_rms:.4e}"
+    );
     assert!(rel < 5e-3, "mean relative error {rel}");
     assert!(
         rms < 1.3 * oracle_rms,
