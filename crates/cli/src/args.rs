@@ -55,7 +55,7 @@ pub struct CompareArgs {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Integrator {
     /// Bundle tracing (the thesis's method): exact, noise-free direct light with soft
-    /// shadows, mirrors, and every AOV. Glossy and diffuse interreflection are not built yet.
+    /// shadows, mirrors, and every AOV. Diffuse and glossy interreflection by gather bundles (finite sums) up to --max-bounces.
     Bundle,
     /// The reference Monte Carlo path tracer (the oracle).
     Reference,
@@ -85,7 +85,7 @@ pub struct RenderArgs {
     pub integrator: Integrator,
     /// Accuracy of the bundle integrator: low, default, high, or GRID,SIDES,GLOSSY,REFINE — shading
     /// points per pixel side, vertices of a light's silhouette polygon, finite-sum cells per
-    /// side over a light for glossy materials, levels of adaptive refinement of a pixel piece (default = 1,32,4,2; low = 1,16,2,0; high = 2,96,8,4).
+    /// side over a light for glossy materials, levels of adaptive refinement of a pixel piece; optionally ,GATHER,NODES — cells per side of a gather bundle's face and gather points per scene diagonal, for light reflected more than once (default = 1,32,4,2,8,16; low = 1,16,2,0,4,8; high = 2,96,8,4,16,32).
     #[arg(long, default_value = "default")]
     pub quality: String,
     /// Samples per pixel for the reference tracer [default: the scene's, else 64].

@@ -130,13 +130,8 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     }
     let spp = a.spp.or(desc.hints.spp).unwrap_or(64);
     let max_bounces = a.max_bounces.or(desc.hints.max_bounces).unwrap_or(1);
-    if integrator == Integrator::Bundle && !a.quiet {
-        if a.spp.is_some() {
-            eprintln!("warning: --spp is for the reference tracer: the bundle integrator takes no samples (its accuracy is --quality)");
-        }
-        if max_bounces > 1 && desc.materials.iter().any(|m| !m.bsdf.is_dirac()) {
-            eprintln!("warning: max_bounces {max_bounces}: the bundle integrator follows mirrors that far, but not light reflected by diffuse or glossy surfaces (reflected bundles for those are not built yet); use --integrator reference for interreflection");
-        }
+    if integrator == Integrator::Bundle && !a.quiet && a.spp.is_some() {
+        eprintln!("warning: --spp is for the reference tracer: the bundle integrator takes no samples (its accuracy is --quality)");
     }
     let threads = a.threads.unwrap_or(0);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -240,7 +235,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
             extra.insert(
                 "light_bundles".into(),
                 serde_json::json!({
-                    "quality": {"shading_grid": quality.shading_grid, "light_sides": quality.light_sides, "glossy_grid": quality.glossy_grid},
+                    "quality": {"shading_grid": quality.shading_grid, "light_sides": quality.light_sides, "glossy_grid": quality.glossy_grid, "max_refine": quality.max_refine},
                     "area_bundles": areas, "area_empty": ls.area_empty,
                     "area_fully_lit": ls.area_fully_lit, "area_penumbra": ls.area_penumbra,
                     "candidates_mean": ls.candidates_total as f64 / nonempty as f64,
@@ -269,6 +264,17 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                     "fragments_visited": cs.fragments_visited,
                     "cutting_edges_mean": cs.cutting_edges_mean, "cutting_edges_max": cs.cutting_edges_max,
                     "confined_area": cs.confined_area, "escaped_area": cs.escaped_area,
+                }),
+            );
+            let g = &rs.gather;
+            extra.insert(
+                "gather_bundles".into(),
+                serde_json::json!({
+                    "max_bounces": max_bounces,
+                    "gather_grid": quality.gather_grid, "gather_nodes": quality.gather_nodes,
+                    "gathers_per_level": g.gathers, "confined_per_level": g.confined,
+                    "shading_points_per_level": g.shading_points,
+                    "own_gathers": g.own_gathers,
                 }),
             );
             films

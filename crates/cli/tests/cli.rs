@@ -341,21 +341,32 @@ fn compare_gives_known_figures_and_a_difference_image() {
 }
 
 #[test]
-fn a_mirror_scene_renders_and_says_what_is_not_followed() {
+fn a_mirror_scene_with_two_bounces_reports_its_gather_bundles() {
     let dir = scratch("mirror");
     let o = bin()
         .arg("render")
         .arg(repo("scenes/examples/mirror.toml"))
-        .args(["--width", "32", "-o"])
+        .args(["--width", "24", "--quality", "low", "-o"])
         .arg(dir.join("m.png"))
+        .arg("--stats")
+        .arg(dir.join("m.json"))
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let e = stderr(&o);
     assert!(
-        e.contains("follows mirrors") && e.contains("not light reflected by diffuse"),
-        "{e}"
+        !stderr(&o).contains("warning: max_bounces"),
+        "{}",
+        stderr(&o)
     );
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("m.json")).unwrap()).unwrap();
+    let g = &stats["gather_bundles"];
+    assert_eq!(g["max_bounces"], 2, "{g}");
+    // The scene's max_bounces 2: one level of gathers, none deeper.
+    let levels = g["gathers_per_level"].as_array().unwrap();
+    assert_eq!(levels.len(), 1, "{g}");
+    assert!(levels[0].as_u64().unwrap() > 0, "{g}");
+    assert!(stats["light_bundles"]["mirror_bundles"].as_u64().unwrap() > 0);
 }
 
 #[test]

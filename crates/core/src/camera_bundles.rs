@@ -69,6 +69,35 @@ impl Frame {
         }
     }
 
+    /// A frame at `apex` looking along unit `forward`, with unit `right` and `up` orthogonal
+    /// to it and to each other; the film is `width × height` cells and spans
+    /// `[-tan_x, tan_x] × [-tan_y, tan_y]` on the plane at distance 1 (a gather bundle's
+    /// face, [`crate::gather`]).
+    #[allow(clippy::too_many_arguments)]
+    #[must_use]
+    pub fn looking(
+        apex: DVec3,
+        forward: DVec3,
+        right: DVec3,
+        up: DVec3,
+        tan_x: f64,
+        tan_y: f64,
+        width: u32,
+        height: u32,
+    ) -> Frame {
+        Frame {
+            lens: LensBundle { apex },
+            sensor: SensorBundle { width, height },
+            forward,
+            right,
+            up,
+            tan_x,
+            tan_y,
+            width: f64::from(width),
+            height: f64::from(height),
+        }
+    }
+
     /// The frame of the rays this frame's rays become after reflection in the plane through
     /// `p` with unit normal `m` (thesis §2.6: a reflected bundle's apex is the mirrored eye,
     /// `a' = n a n⁻¹`): the apex and the axes are reflected, the film is the same, so a film

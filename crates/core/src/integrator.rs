@@ -28,6 +28,7 @@ use crate::camera_bundles::{
     SLIVER_PIXELS,
 };
 use crate::coverage::{for_each_cell, for_each_pixel, split_axis};
+use crate::gather::{Gather, GatherStats, SurfacePoint};
 use crate::prepared::PreparedScene;
 use crate::shading::{Quality, Shading};
 use crate::window::{centroid, signed_area};
@@ -112,6 +113,8 @@ pub struct RenderStats {
     pub light: LightStats,
     /// Tiles not rendered because the render was told to stop.
     pub tiles_skipped: u64,
+    /// The gather bundles (light reflected more than once), per bounce level.
+    pub gather: GatherStats,
 }
 
 /// Where a film point's ray meets the plane of `tri` (`None` when parallel or behind).
@@ -139,6 +142,8 @@ struct Shader<'a> {
     /// The camera's views in its mirrors, built once per mirror triangle on first use and
     /// shared by every tile (a view walks the whole BSP tree).
     mirror_views: &'a MirrorViews,
+    /// Light reflected more than once: the gather bundles and their lattices.
+    gather: &'a Gather<'a>,
 }
 
 /// For each mirror triangle, its slot in a list of lazily built views of the camera's frame
@@ -272,6 +277,7 @@ impl Shader<'_> {
         }
         stats.area_seconds += t0.elapsed().as_secs_f64();
         let surface = Surface {
+            id: tri_id,
             tri,
             ng,
             bsdf: &material.bsdf,
@@ -428,11 +434,26 @@ impl Shader<'_> {
         let ns = if s.ng == s.tri.ng { ns } else { -ns };
         let wo = (self.frame.lens.apex - x).normalize();
         let r = self.shading.shade_point(x, s.ng, ns, wo, s.bsdf, bundles);
+        // Light reflected before: `max_bounces − depth − 1` reflections may precede this one.
+        let before = self.max_bounces.saturating_sub(self.depth + 1);
+        let indirect = if before >= 1 && self.outputs.contains(&Output::Radiance) {
+            let p = SurfacePoint {
+                triangle: s.id,
+                x,
+                ng: s.ng,
+                ns,
+                wo,
+                bsdf: s.bsdf,
+            };
+            self.gather.indirect(&p, before, self.depth == 0)
+        } else {
+            DVec3::ZERO
+        };
         stats.shading_points += 1;
         stats.edges_tested_total += r.edges_tested;
         stats.edges_tested_max = stats.edges_tested_max.max(r.edges_tested);
         Lit {
-            radiance: r.radiance,
+            radiance: r.radiance + indirect,
             shadow: shadow_colour(r.fractions, self.scene.lights.len()),
             class: lit_colour(r.class),
             stable: r.stable,
@@ -565,6 +586,7 @@ pub const REFINE_TOLERANCE: f64 = 1e-3;
 
 /// A surface seen by one confined bundle.
 struct Surface<'a> {
+    id: u32,
     tri: &'a scene::flat::Triangle,
     /// The geometric normal on the side the camera sees.
     ng: DVec3,
@@ -631,7 +653,8 @@ pub fn render(
 }
 
 /// [`render`] with paths of up to `max_bounces` reflections (1 = direct light only): mirrors
-/// are followed that far. Glossy and diffuse interreflection are not built yet.
+/// are followed by reflected bundles, glossy and diffuse surfaces by gather bundles
+/// ([`crate::gather`]).
 pub fn render_bounces(
     scene: &PreparedScene,
     camera: &Camera,
@@ -672,6 +695,8 @@ pub fn render_controlled(
         .collect();
     let shading = Shading::new(scene, *quality);
     let mirror_views = MirrorViews::new(scene);
+    let max_bounces = max_bounces.max(1);
+    let gather = Gather::new(scene, &shading, frame.lens.apex, max_bounces);
     let shader = Shader {
         scene,
         frame: &frame,
@@ -679,9 +704,10 @@ pub fn render_controlled(
         outputs,
         lighting: outputs.iter().any(|o| o.needs_light()),
         depth: 0,
-        max_bounces: max_bounces.max(1),
+        max_bounces,
         weight: DVec3::ONE,
         mirror_views: &mirror_views,
+        gather: &gather,
     };
     struct TileOut {
         x0: u32,
@@ -784,6 +810,7 @@ pub fn render_controlled(
         cs.shading_seconds += o.shade_s;
         stats.light.add(&o.light);
     }
+    stats.gather = gather.counters.snapshot();
     stats.camera.cutting_edges_mean = if stats.camera.confined > 0 {
         edges_total as f64 / stats.camera.confined as f64
     } else {

@@ -24,6 +24,7 @@ pub mod bsp;
 pub mod bundle;
 pub mod camera_bundles;
 pub mod coverage;
+pub mod gather;
 pub mod integrator;
 pub mod light_bundle;
 pub mod polygon;

@@ -387,7 +387,16 @@ pub fn cosine_integral(frame: &LightFrame, poly: &[DVec2], n: DVec3) -> f64 {
     if poly.len() < 3 {
         return 0.0;
     }
-    let d = directions(frame, poly);
+    cosine_integral_of(&directions(frame, poly), n)
+}
+
+/// [`cosine_integral`] over the spherical polygon with unit vertex directions `d` (in order,
+/// convex, where `n · ω ≥ 0`).
+#[must_use]
+pub fn cosine_integral_of(d: &[DVec3], n: DVec3) -> f64 {
+    if d.len() < 3 {
+        return 0.0;
+    }
     let mut sum = 0.0;
     for i in 0..d.len() {
         let (a, b) = (d[i], d[(i + 1) % d.len()]);

@@ -41,37 +41,50 @@ pub struct Quality {
     /// How many times a pixel piece may be quartered where the light it receives varies
     /// (adaptive refinement, see [`crate::integrator`]).
     pub max_refine: u32,
+    /// Cells per side of a gather bundle's window (a hemicube face, or a glossy lobe) for
+    /// light reflected more than once ([`crate::gather`]); halved at each further bounce.
+    pub gather_grid: u32,
+    /// Gather points per scene diagonal: the spacing of the grid over each triangle whose
+    /// gathers pixels interpolate; halved at each further bounce.
+    pub gather_nodes: u32,
 }
 
 impl Quality {
-    /// `low` = `1,16,2,0`: one shading point per pixel piece, not refined; 16-gon lights;
-    /// 2 × 2 glossy cells.
+    /// `low` = `1,16,2,0,4,8`: one shading point per pixel piece, not refined; 16-gon lights;
+    /// 2 × 2 glossy cells; gathers of 4 × 4 cells per face, 8 per scene diagonal.
     pub const LOW: Quality = Quality {
         shading_grid: 1,
         light_sides: 16,
         glossy_grid: 2,
         max_refine: 0,
+        gather_grid: 4,
+        gather_nodes: 8,
     };
-    /// `default` = `1,32,4,2`: one shading point per pixel piece, refined up to twice;
-    /// 32-gon lights; 4 × 4 glossy cells.
+    /// `default` = `1,32,4,2,8,16`: one shading point per pixel piece, refined up to twice;
+    /// 32-gon lights; 4 × 4 glossy cells; gathers of 8 × 8 cells per face, 16 per diagonal.
     pub const DEFAULT: Quality = Quality {
         shading_grid: 1,
         light_sides: 32,
         glossy_grid: 4,
         max_refine: 2,
+        gather_grid: 8,
+        gather_nodes: 16,
     };
-    /// `high` = `2,96,8,4`: 2 × 2 shading points per pixel, refined up to 4 times; 96-gon
-    /// lights; 8 × 8 glossy cells.
+    /// `high` = `2,96,8,4,16,32`: 2 × 2 shading points per pixel, refined up to 4 times;
+    /// 96-gon lights; 8 × 8 glossy cells; gathers of 16 × 16 cells per face, 32 per diagonal.
     pub const HIGH: Quality = Quality {
         shading_grid: 2,
         light_sides: 96,
         glossy_grid: 8,
         max_refine: 4,
+        gather_grid: 16,
+        gather_nodes: 32,
     };
 
-    /// Parses `low`, `default`, `high`, or four numbers `GRID,SIDES,GLOSSY,REFINE` (for
-    /// example `2,64,6,3`): shading grid 1–16, light sides 3–4096, glossy grid 1–64,
-    /// refinement 0–8.
+    /// Parses `low`, `default`, `high`, or four or six numbers
+    /// `GRID,SIDES,GLOSSY,REFINE[,GATHER,NODES]` (for example `2,64,6,3` or `1,32,4,2,12,24`):
+    /// shading grid 1–16, light sides 3–4096, glossy grid 1–64, refinement 0–8, gather grid
+    /// 2–64 (even), gather nodes 1–256. Without the last two, the default's are used.
     ///
     /// # Errors
     /// A message saying what was expected.
@@ -83,25 +96,38 @@ impl Quality {
             _ => {}
         }
         let bad = || {
-            format!("--quality {s}: expected low, default, high, or GRID,SIDES,GLOSSY,REFINE (for example 2,64,6,3) with GRID 1–16, SIDES 3–4096, GLOSSY 1–64, REFINE 0–8")
+            format!("--quality {s}: expected low, default, high, or GRID,SIDES,GLOSSY,REFINE[,GATHER,NODES] (for example 2,64,6,3) with GRID 1–16, SIDES 3–4096, GLOSSY 1–64, REFINE 0–8, GATHER 2–64 and even, NODES 1–256")
         };
         let parts: Vec<u64> = s
             .split(',')
             .map(|p| p.trim().parse::<u64>())
             .collect::<Result<_, _>>()
             .map_err(|_| bad())?;
-        match parts[..] {
+        let (gather, nodes) = match parts[..] {
+            [_, _, _, _] => (
+                u64::from(Self::DEFAULT.gather_grid),
+                u64::from(Self::DEFAULT.gather_nodes),
+            ),
+            [_, _, _, _, a, b] => (a, b),
+            _ => return Err(bad()),
+        };
+        match parts[..4] {
             [g, n, k, r]
                 if (1..=16).contains(&g)
                     && (3..=4096).contains(&n)
                     && (1..=64).contains(&k)
-                    && r <= 8 =>
+                    && r <= 8
+                    && (2..=64).contains(&gather)
+                    && gather % 2 == 0
+                    && (1..=256).contains(&nodes) =>
             {
                 Ok(Quality {
                     shading_grid: g as u32,
                     light_sides: n as usize,
                     glossy_grid: k as u32,
                     max_refine: r as u32,
+                    gather_grid: gather as u32,
+                    gather_nodes: nodes as u32,
                 })
             }
             _ => Err(bad()),

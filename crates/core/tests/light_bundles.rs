@@ -3,12 +3,15 @@
 //! out of a closed box; the image agrees with the reference tracer; the same bits on any
 //! number of threads; raising the quality moves the mean by less than the stated accuracy.
 
+mod common;
+
 use std::f64::consts::PI;
 
 use bt_core::area_bundle::{area_bundle, AreaBundle, AreaClass, Candidate};
 use bt_core::integrator::{render, Output};
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::{LitClass, Quality, Shading};
+use common::{mean, near_lights};
 use film::Film;
 use glam::DVec3;
 use scene::{Bsdf, Camera, Material, Mesh, RenderHints, Rgb, SceneDesc, SphereLight};
@@ -98,6 +101,7 @@ const FINE: Quality = Quality {
     light_sides: 4096,
     glossy_grid: 1,
     max_refine: 0,
+    ..Quality::DEFAULT
 };
 
 #[test]
@@ -490,34 +494,6 @@ fn no_light_leaks_out_of_a_closed_box() {
         .fold(0.0f32, f32::max);
     // Unshadowed, the floor would receive about 50 · 0.8 · (0.4/1.5)² ≈ 2.8.
     assert!(worst == 0.0, "light leaks: {worst}");
-}
-
-/// Pixels whose centre's ray passes within two pixels' angle of a light's silhouette: the
-/// oracle estimates a light's coverage of a pixel with an error that its Latin-hypercube
-/// strata make nearly the same for every seed, so two seeds do not measure it there.
-fn near_lights(d: &SceneDesc) -> Vec<bool> {
-    let cam = &d.camera;
-    let pixel_angle = 2.0 * cam.tan_half_x() / f64::from(cam.width);
-    let mut out = Vec::new();
-    for y in 0..cam.height {
-        for x in 0..cam.width {
-            let dir = cam
-                .ray_direction(f64::from(x) + 0.5, f64::from(y) + 0.5)
-                .normalize();
-            out.push(d.lights.iter().any(|l| {
-                let to = l.center - cam.position;
-                let dist = to.length();
-                let angle = to.normalize().dot(dir).clamp(-1.0, 1.0).acos();
-                angle < (l.radius / dist).asin() + 2.5 * pixel_angle
-            }));
-        }
-    }
-    out
-}
-
-/// Mean over pixels and channels.
-fn mean(f: &Film) -> f64 {
-    f.mean().iter().sum::<f64>() / 3.0
 }
 
 /// The bundle image of `d` against two path-tracer images (1024 spp, direct light, the given

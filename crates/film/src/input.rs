@@ -53,16 +53,27 @@ pub fn read_image(path: &Path) -> Result<Film, ReadError> {
             Ok(f)
         }
         Some(OutputFormat::Exr) => {
+            // The header's size is checked before the pixels are allocated: a file claiming
+            // a huge image fails with a message, not by exhausting memory.
             let image = exr::prelude::read_first_rgba_layer_from_file(
                 path,
-                |size, _| (size.0, vec![[0f32; 3]; size.0 * size.1]),
-                |(w, px): &mut (usize, Vec<[f32; 3]>), pos, (r, g, b, _a): (f32, f32, f32, f32)| {
-                    px[pos.1 * *w + pos.0] = [r, g, b];
+                |size, _| {
+                    let (w, h) = (size.0, size.1);
+                    match check_size(w as u64, h as u64) {
+                        Ok(()) => (w, h, vec![[0f32; 3]; w * h]),
+                        Err(_) => (w, h, Vec::new()),
+                    }
+                },
+                |(w, _, px): &mut (usize, usize, Vec<[f32; 3]>),
+                 pos,
+                 (r, g, b, _a): (f32, f32, f32, f32)| {
+                    if let Some(p) = px.get_mut(pos.1 * *w + pos.0) {
+                        *p = [r, g, b];
+                    }
                 },
             )
             .map_err(|e| bad(format!("not a readable OpenEXR file: {e}")))?;
-            let (w, px) = image.layer_data.channel_data.pixels;
-            let h = px.len() / w.max(1);
+            let (w, h, px) = image.layer_data.channel_data.pixels;
             check_size(w as u64, h as u64).map_err(bad)?;
             Ok(Film {
                 width: w as u32,
@@ -74,7 +85,7 @@ pub fn read_image(path: &Path) -> Result<Film, ReadError> {
 }
 
 fn check_size(w: u64, h: u64) -> Result<(), String> {
-    if w == 0 || h == 0 || w * h > MAX_PIXELS {
+    if w == 0 || h == 0 || w.checked_mul(h).is_none_or(|n| n > MAX_PIXELS) {
         return Err(format!(
             "image of {w}×{h} pixels: expected 1 to {MAX_PIXELS} pixels"
         ));

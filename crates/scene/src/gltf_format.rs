@@ -40,8 +40,17 @@ pub const DEFAULT_LIGHT_RADIUS: f64 = 0.01;
 pub fn load(path: &Path) -> Result<SceneDesc, SceneError> {
     let source = Source::Disk;
     let bytes = source.read_bytes(path)?;
+    parse(&bytes, path, &source)
+}
+
+/// Reads a glTF scene from the bytes of `path` (a `.gltf` JSON text or a `.glb` container);
+/// external buffers are read through `source`, relative to `path`'s folder.
+///
+/// # Errors
+/// As [`load`].
+pub fn parse(bytes: &[u8], path: &Path, source: &Source) -> Result<SceneDesc, SceneError> {
     let err = |loc: Location, m: String| SceneError::new(path, loc, m);
-    let gltf = gltf::Gltf::from_slice(&bytes)
+    let gltf = gltf::Gltf::from_slice(bytes)
         .map_err(|e| err(Location::None, format!("not a valid glTF 2.0 file: {e}")))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut buffers: Vec<Vec<u8>> = Vec::new();

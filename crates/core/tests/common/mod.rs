@@ -1,0 +1,94 @@
+//! Helpers shared by the integration tests that compare the bundle integrator with the
+//! reference path tracer.
+
+#![allow(dead_code)]
+
+use film::Film;
+use scene::SceneDesc;
+
+/// Pixels within 2.5 pixels of a light seen directly. The oracle's estimate of a light's
+/// coverage of a pixel has nearly the same error for every seed (a Latin-hypercube
+/// pattern), so two seeds do not measure its error there.
+pub fn near_lights(d: &SceneDesc) -> Vec<bool> {
+    let cam = &d.camera;
+    let pixel_angle = 2.0 * cam.tan_half_x() / f64::from(cam.width);
+    let mut out = Vec::new();
+    for y in 0..cam.height {
+        for x in 0..cam.width {
+            let dir = cam
+                .ray_direction(f64::from(x) + 0.5, f64::from(y) + 0.5)
+                .normalize();
+            out.push(d.lights.iter().any(|l| {
+                let to = l.center - cam.position;
+                let dist = to.length();
+                let angle = to.normalize().dot(dir).clamp(-1.0, 1.0).acos();
+                angle < (l.radius / dist).asin() + 2.5 * pixel_angle
+            }));
+        }
+    }
+    out
+}
+
+/// Mean over pixels and channels.
+pub fn mean(f: &Film) -> f64 {
+    f.mean().iter().sum::<f64>() / 3.0
+}
+
+/// Two path-tracer images of `d` (the given seeds) at `spp` with `max_bounces`.
+pub fn oracle(d: &SceneDesc, spp: u32, max_bounces: u32, seeds: [u64; 2]) -> [Film; 2] {
+    seeds.map(|seed| {
+        let s = reference::Settings {
+            spp,
+            max_bounces,
+            seed,
+            quantity: reference::Quantity::Radiance,
+        };
+        reference::render(d, &s, &|_| {})
+    })
+}
+
+/// How image `b` differs from two oracle images away from `skip`ped pixels: the per-pixel
+/// RMS difference from the oracles' mean, the oracles' own noise (the RMS of half their
+/// difference, which has the variance of their mean) and the means of `b` and the oracles.
+pub struct Agreement {
+    /// RMS of `b − (o1 + o2)/2`.
+    pub rms: f64,
+    /// RMS of `(o1 − o2)/2`.
+    pub noise: f64,
+    /// Mean of `b`.
+    pub mean: f64,
+    /// Mean of the oracles.
+    pub oracle_mean: f64,
+}
+
+impl Agreement {
+    /// The relative error of the mean.
+    pub fn relative_mean_error(&self) -> f64 {
+        (self.mean - self.oracle_mean).abs() / self.oracle_mean
+    }
+}
+
+/// [`Agreement`] of `b` with `o` over the pixels not in `skip`.
+pub fn agreement(b: &Film, o: &[Film; 2], skip: &[bool]) -> Agreement {
+    let (mut bias, mut noise, mut n, mut sb, mut so) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in (0..b.pixels.len()).filter(|&i| !skip[i]) {
+        for ch in 0..3 {
+            let (x, y1, y2) = (
+                f64::from(b.pixels[i][ch]),
+                f64::from(o[0].pixels[i][ch]),
+                f64::from(o[1].pixels[i][ch]),
+            );
+            bias += (x - (y1 + y2) / 2.0).powi(2);
+            noise += ((y1 - y2) / 2.0).powi(2);
+            sb += x;
+            so += (y1 + y2) / 2.0;
+            n += 1.0;
+        }
+    }
+    Agreement {
+        rms: (bias / n).sqrt(),
+        noise: (noise / n).sqrt(),
+        mean: sb / n,
+        oracle_mean: so / n,
+    }
+}

@@ -1,0 +1,140 @@
+//! Light reflected more than once (issue 5): gather bundles for diffuse and glossy surfaces,
+//! with mirrors, against the reference path tracer; energy; threads.
+
+mod common;
+
+use bt_core::integrator::{render_bounces, Output};
+use bt_core::prepared::PreparedScene;
+use bt_core::shading::Quality;
+use common::{agreement, mean, near_lights, oracle};
+use film::Film;
+use glam::DVec3;
+use scene::{Bsdf, Rgb, SceneDesc};
+
+fn repo(p: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(p)
+}
+
+fn load(file: &str, w: u32, h: u32) -> SceneDesc {
+    let mut d = scene::load_scene(&repo(file)).unwrap();
+    d.camera.width = w;
+    d.camera.height = h;
+    d.validate().unwrap();
+    d
+}
+
+fn image(d: &SceneDesc, q: &Quality, bounces: u32) -> Film {
+    let p = PreparedScene::new(d);
+    render_bounces(&p, &d.camera, &[Output::Radiance], q, bounces, &|_| {})
+        .0
+        .remove(0)
+}
+
+/// The bundle image with `bounces` against the oracle's: the mean relative error under
+/// `mean_tol`, the per-pixel RMS difference under the oracle's noise plus `grid` times the
+/// mean (the gather grid's documented error), and the light reflected more than once a real
+/// part of the image (so that leaving it out fails).
+fn check(file: &str, bounces: u32, mean_tol: f64, grid: f64) {
+    let d = load(file, 48, 48);
+    let b = image(&d, &Quality::DEFAULT, bounces);
+    let direct = image(&d, &Quality::DEFAULT, 1);
+    let o = oracle(&d, 1024, bounces, [11, 12]);
+    let skip = near_lights(&d);
+    let a = agreement(&b, &o, &skip);
+    let rel = a.relative_mean_error();
+    let share = 1.0 - mean(&direct) / mean(&b);
+    eprintln!(
+        "{file} max_bounces {bounces}: mean {:.5} vs oracle {:.5} ({rel:.2e}); rms {:.3e} vs noise {:.3e}; interreflection {:.1}% of the mean",
+        a.mean,
+        a.oracle_mean,
+        a.rms,
+        a.noise,
+        100.0 * share
+    );
+    assert!(
+        share > 0.05,
+        "{file}: interreflection is {share} of the image"
+    );
+    assert!(rel < mean_tol, "{file}: mean relative error {rel}");
+    assert!(
+        a.rms < 1.3 * a.noise + grid * a.oracle_mean,
+        "{file}: rms {} vs oracle noise {} + grid error {}",
+        a.rms,
+        a.noise,
+        grid * a.oracle_mean
+    );
+}
+
+#[test]
+fn the_cornell_box_with_two_bounces_agrees_with_the_reference_tracer() {
+    check("scenes/cornell/scene.xml", 2, 1e-2, 0.02);
+}
+
+#[test]
+fn a_glossy_floor_a_mirror_and_a_box_agree_with_the_reference_tracer() {
+    check("scenes/examples/glossy.toml", 2, 1e-2, 0.03);
+}
+
+/// A closed room of one diffuse albedo `rho` lit from inside: with each bounce the image
+/// gains less than before, by about `rho` (every reflected ray meets a wall again), and stays
+/// under the geometric series' bound `m₁ / (1 − ρ)`.
+#[test]
+fn a_closed_room_never_gains_energy_with_more_bounces() {
+    let rho = 0.6;
+    let mut d = scene::default_scene::load().unwrap();
+    for m in &mut d.materials {
+        m.bsdf = Bsdf::Diffuse {
+            reflectance: Rgb::splat(rho),
+        };
+    }
+    d.camera = scene::Camera::look_at(
+        DVec3::new(1.6, 1.6, 1.9),
+        DVec3::new(0.0, 0.8, 0.0),
+        DVec3::Y,
+        70.0,
+        24,
+        20,
+    )
+    .unwrap();
+    d.validate().unwrap();
+    let m: Vec<f64> = (1..=3)
+        .map(|n| mean(&image(&d, &Quality::LOW, n)))
+        .collect();
+    let (d2, d3) = (m[1] - m[0], m[2] - m[1]);
+    eprintln!(
+        "closed room: means {m:?}, gains {d2:.4e} then {d3:.4e} (ratio {:.3})",
+        d3 / d2
+    );
+    assert!(d2 > 0.0 && d3 > 0.0, "each bounce adds light: {m:?}");
+    assert!(d3 < d2, "the third bounce adds less than the second: {m:?}");
+    assert!(
+        (0.5 * rho..1.2 * rho).contains(&(d3 / d2)),
+        "gain ratio {} for albedo {rho}",
+        d3 / d2
+    );
+    assert!(
+        m[2] < m[0] / (1.0 - rho),
+        "{m:?} over the bound {}",
+        m[0] / (1.0 - rho)
+    );
+}
+
+#[test]
+fn interreflection_is_the_same_on_one_and_two_threads() {
+    let d = load("scenes/examples/glossy.toml", 24, 24);
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| image(&d, &Quality::LOW, 3))
+    };
+    let (a, b) = (run(1), run(2));
+    assert!(a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)));
+}
