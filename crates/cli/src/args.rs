@@ -127,6 +127,11 @@ pub struct RenderArgs {
     /// Write render statistics (counts, times per stage) as JSON.
     #[arg(long, value_name = "FILE.json")]
     pub stats: Option<PathBuf>,
+    /// Write the bundle tree (thesis Figure 3: camera bundles, confined bundles, reflected
+    /// and gather bundles, parent to child) as a Graphviz DOT file; for small scenes and
+    /// images (at most 20000 bundles are kept). Bundle integrator only.
+    #[arg(long, value_name = "FILE.dot")]
+    pub bundle_graph: Option<PathBuf>,
     /// No progress bar, no warnings, no summary line.
     #[arg(short, long)]
     pub quiet: bool,

@@ -115,6 +115,9 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         Integrator::Reference if targets.iter().any(|(_, aov)| aov.is_some_and(|x| x != Aov::Albedo)) => {
             return Err(user("--integrator reference renders only the albedo AOV; use --integrator bundle for the others"))
         }
+        Integrator::Reference if a.bundle_graph.is_some() => {
+            return Err(user("--bundle-graph: the reference tracer traces rays, not bundles; use --integrator bundle"))
+        }
         _ => {}
     }
     let t_load = Instant::now();
@@ -211,17 +214,38 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                 .iter()
                 .map(|k| k.map_or(Output::Radiance, Output::Aov))
                 .collect();
+            let graph = a
+                .bundle_graph
+                .as_ref()
+                .map(|_| bt_core::bundle_graph::BundleGraph::new(GRAPH_LIMIT));
+            let controls = bt_core::integrator::Controls {
+                progress: &progress,
+                stop: &stop,
+                graph: graph.as_ref(),
+            };
             let (films, rs) = pool.install(|| {
-                bt_core::integrator::render_controlled(
+                bt_core::integrator::render_with(
                     &prepared,
                     &desc.camera,
                     &outputs,
                     &quality,
                     max_bounces,
-                    &progress,
-                    &stop,
+                    &controls,
                 )
             });
+            if let (Some(path), Some(g)) = (&a.bundle_graph, &graph) {
+                std::fs::write(path, g.to_dot())
+                    .map_err(|e| user(format!("{}: cannot write: {e}", path.display())))?;
+                if g.truncated() && !a.quiet {
+                    eprintln!("warning: {}: the bundle graph holds the first {GRAPH_LIMIT} bundles only; use a smaller image or scene for the whole tree", path.display());
+                }
+                let counts: serde_json::Map<String, serde_json::Value> = g
+                    .counts()
+                    .into_iter()
+                    .map(|(k, n)| (format!("{k:?}").to_lowercase(), n.into()))
+                    .collect();
+                extra.insert("bundle_graph".into(), counts.into());
+            }
             skipped += rs.tiles_skipped;
             let (cs, ls) = (&rs.camera, &rs.light);
             stages.insert("camera_bundles_cpu".into(), cs.bundle_seconds.into());
@@ -386,6 +410,9 @@ fn default_memory_limit() -> f64 {
         })
         .map_or(8.0, |kb| 0.8 * kb / (1024.0 * 1024.0))
 }
+
+/// The most bundles `--bundle-graph` keeps.
+const GRAPH_LIMIT: usize = 20_000;
 
 /// Refuses, before allocating, a render whose estimated memory exceeds `--max-memory`.
 fn check_memory(

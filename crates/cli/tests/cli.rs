@@ -442,3 +442,56 @@ fn a_time_limit_stops_the_render_and_says_so() {
         assert!(bytes[bytes.len() - 32 * 32 * 12..].iter().all(|&b| b == 0));
     }
 }
+
+#[test]
+fn the_bundle_graph_links_camera_confined_reflected_and_gather_bundles() {
+    let dir = scratch("graph");
+    let dot = dir.join("tree.dot");
+    let o = bin()
+        .arg("render")
+        .arg(repo("scenes/examples/mirror.toml"))
+        .args(["--width", "2", "--height", "2", "--quality", "1,16,2,0,2,1"])
+        .arg("-o")
+        .arg(dir.join("t.png"))
+        .arg("--bundle-graph")
+        .arg(&dot)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&dot).unwrap();
+    assert!(text.starts_with("digraph bundles {"), "{text}");
+    for kind in [
+        "camera bundle",
+        "confined on triangle",
+        "reflected in mirror",
+        "gather L0",
+    ] {
+        assert!(text.contains(kind), "no '{kind}' in the graph");
+    }
+    // Every edge joins two declared nodes.
+    let declared: std::collections::HashSet<&str> = text
+        .lines()
+        .filter(|l| l.contains("[label="))
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    let edges: Vec<(&str, &str)> = text
+        .lines()
+        .filter_map(|l| l.trim().trim_end_matches(';').split_once(" -> "))
+        .collect();
+    assert!(edges.len() > 10, "{} edges", edges.len());
+    for (a, b) in edges {
+        assert!(declared.contains(a) && declared.contains(b), "{a} -> {b}");
+    }
+    // The reference tracer has no bundles.
+    assert_user_error(
+        &bin()
+            .arg("render")
+            .args(["--integrator", "reference", "--bundle-graph"])
+            .arg(&dot)
+            .arg("-o")
+            .arg(dir.join("r.png"))
+            .output()
+            .unwrap(),
+        &["--bundle-graph", "reference"],
+    );
+}

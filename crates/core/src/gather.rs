@@ -55,6 +55,7 @@ use scene::{Bsdf, Rgb};
 
 use crate::area_bundle::{area_bundle, AreaBundle};
 use crate::bundle::Target;
+use crate::bundle_graph::{BundleGraph, NodeKind};
 use crate::camera_bundles::{subdivide_window, CameraView, Confined, Frame, MirrorClip};
 use crate::coverage::for_each_cell;
 use crate::light_bundle::cosine_integral_of;
@@ -179,6 +180,8 @@ pub struct Gather<'a> {
     lattices: Vec<Vec<[[OnceLock<Lattice>; REFINEMENTS]; 4]>>,
     /// The counts.
     pub counters: GatherCounters,
+    /// The bundle graph, when one is recorded.
+    graph: Option<&'a BundleGraph>,
 }
 
 /// The surface at a point: what a gather needs to know.
@@ -236,7 +239,15 @@ impl<'a> Gather<'a> {
             spacing: diagonal / f64::from(shading.quality.gather_nodes.max(1)),
             lattices,
             counters: GatherCounters::default(),
+            graph: None,
         }
+    }
+
+    /// Records the gather bundles in `graph`.
+    #[must_use]
+    pub fn recording(mut self, graph: Option<&'a BundleGraph>) -> Self {
+        self.graph = graph;
+        self
     }
 
     /// The level of a gather for a point with `bounces` reflections left after its own
@@ -248,8 +259,15 @@ impl<'a> Gather<'a> {
     /// The radiance leaving `p` towards its viewer that was reflected at least once before
     /// (by other surfaces), with up to `bounces` (≥ 1) reflections before `p`'s own.
     /// `from_camera`: the viewer is the camera's eye, not a gather's point or a mirror image.
+    /// `parent`: the bundle asking, in the bundle graph.
     #[must_use]
-    pub fn indirect(&self, p: &SurfacePoint, bounces: u32, from_camera: bool) -> Rgb {
+    pub fn indirect(
+        &self,
+        p: &SurfacePoint,
+        bounces: u32,
+        from_camera: bool,
+        parent: Option<&str>,
+    ) -> Rgb {
         if bounces == 0 || p.bsdf.is_dirac() {
             return Rgb::ZERO;
         }
@@ -284,9 +302,26 @@ impl<'a> Gather<'a> {
             });
             let value = |ci: u32, cj: u32| -> (Rgb, bool) {
                 let key = (ci, cj);
+                let id = self.graph.map(|g| {
+                    let id = format!(
+                        "gather b{bounces} t{} s{side} k{kind:?} n{} ({ci},{cj})",
+                        p.triangle, lattice.n
+                    );
+                    g.edge(parent, &id);
+                    id
+                });
                 let cached = lattice.nodes.read().ok().and_then(|m| m.get(&key).cloned());
                 let node = cached.unwrap_or_else(|| {
-                    let v = self.node(p, tri, side, lattice.n, key, bounces, level, kind);
+                    let v = self.node(
+                        p,
+                        tri,
+                        side,
+                        lattice.n,
+                        key,
+                        (bounces, level),
+                        kind,
+                        id.as_deref(),
+                    );
                     if let Ok(mut m) = lattice.nodes.write() {
                         m.insert(key, v.clone());
                     }
@@ -309,7 +344,12 @@ impl<'a> Gather<'a> {
             return v;
         }
         bump(&self.counters.own_gathers, level, 1);
-        self.gather_at(p, bounces, level).0
+        let id = self.graph.map(|g| {
+            let id = format!("own gather b{bounces} t{} at {:.6}", p.triangle, p.x);
+            g.edge(parent, &id);
+            id
+        });
+        self.gather_at(p, bounces, level, id.as_deref()).0
     }
 
     /// The gathered value at node `(i, j)` of a lattice of `n` steps on `tri` (side `side`).
@@ -321,9 +361,9 @@ impl<'a> Gather<'a> {
         side: usize,
         n: u32,
         (i, j): (u32, u32),
-        bounces: u32,
-        level: u32,
+        (bounces, level): (u32, u32),
         kind: Kind,
+        id: Option<&str>,
     ) -> Node {
         // Nodes on the triangle's edges are moved a little inside: where a wall meets the
         // floor, a point on the meeting line sees the wall edge-on, while every point beside
@@ -343,11 +383,11 @@ impl<'a> Gather<'a> {
         let q = SurfacePoint { x, ns, wo, ..*p };
         let (value, inside) = match kind {
             Kind::Field => {
-                let (field, inside) = self.incident(&q, bounces, level, false);
+                let (field, inside) = self.incident(&q, bounces, level, false, id);
                 (NodeValue::Field(field.into()), inside)
             }
             Kind::Diffuse | Kind::CameraGlossy => {
-                let (r, inside) = self.gather_at(&q, bounces, level);
+                let (r, inside) = self.gather_at(&q, bounces, level, id);
                 (NodeValue::Radiance(r), inside)
             }
         };
@@ -360,8 +400,14 @@ impl<'a> Gather<'a> {
     /// The gather bundle at `p`: the radiance reflected towards `p.wo` of the light arriving
     /// from the surfaces seen (with `bounces` reflections left for them), and the fraction of
     /// the cosine-weighted view that is back faces of one-sided surfaces.
-    fn gather_at(&self, p: &SurfacePoint, bounces: u32, level: u32) -> (Rgb, f64) {
-        let (field, inside) = self.incident(p, bounces, level, true);
+    fn gather_at(
+        &self,
+        p: &SurfacePoint,
+        bounces: u32,
+        level: u32,
+        id: Option<&str>,
+    ) -> (Rgb, f64) {
+        let (field, inside) = self.incident(p, bounces, level, true, id);
         (reflect(&field, p), inside)
     }
 
@@ -375,6 +421,7 @@ impl<'a> Gather<'a> {
         bounces: u32,
         level: u32,
         lobe: bool,
+        id: Option<&str>,
     ) -> (Vec<(DVec3, Rgb)>, f64) {
         let g = (self.shading.quality.gather_grid >> level.min(16)).max(2) & !1;
         let tri = &self.scene.triangles[p.triangle as usize];
@@ -391,6 +438,7 @@ impl<'a> Gather<'a> {
             side,
         };
         let (mut inside, mut all) = (0.0, 0.0);
+        let (mut faces, mut confined) = (0, 0);
         for (frame, window) in windows(p, g, lobe) {
             if window.is_empty() {
                 continue;
@@ -399,6 +447,8 @@ impl<'a> Gather<'a> {
             let view = CameraView::new(self.scene, &frame);
             let result = subdivide_window(self.scene, &frame, &view, window, Some(clip));
             bump(&self.counters.confined, level, result.confined.len() as u64);
+            faces += 1;
+            confined += result.confined.len();
             let mut sink = |part: &[DVec2], radiance: Rgb, behind: bool| {
                 let dirs: Vec<DVec3> = part
                     .iter()
@@ -413,10 +463,26 @@ impl<'a> Gather<'a> {
                 }
             };
             for cc in &result.confined {
-                self.arriving(&frame, cc, bounces, false, Rgb::ONE, level, &mut sink);
+                let at = Arrival {
+                    bounces,
+                    emitted: false,
+                    weight: Rgb::ONE,
+                    level,
+                };
+                self.arriving(&frame, cc, at, id, &mut sink);
             }
         }
-        (field, if all > 0.0 { inside / all } else { 0.0 })
+        let inside = if all > 0.0 { inside / all } else { 0.0 };
+        if let (Some(g), Some(id)) = (self.graph, id) {
+            g.node(id, NodeKind::Gather, || {
+                format!(
+                    "gather L{level} on triangle {}\n{faces} faces, {confined} confined\ninside {:.0}%",
+                    p.triangle,
+                    100.0 * inside
+                )
+            });
+        }
+        (field, inside)
     }
 
     /// Calls `sink(part, radiance, behind)` for each part of confined bundle `cc` of `frame`
@@ -424,17 +490,20 @@ impl<'a> Gather<'a> {
     /// `bounces` reflections left for what it sees; `behind` where it sees the back of a
     /// one-sided surface. Lights add only when `emitted` (seen in a mirror); `weight` is the
     /// mirrors' reflectance on the way.
-    #[allow(clippy::too_many_arguments)]
     fn arriving(
         &self,
         frame: &Frame,
         cc: &Confined,
-        bounces: u32,
-        emitted: bool,
-        weight: Rgb,
-        level: u32,
+        at: Arrival,
+        id: Option<&str>,
         sink: &mut dyn FnMut(&[DVec2], Rgb, bool),
     ) {
+        let Arrival {
+            bounces,
+            emitted,
+            weight,
+            level,
+        } = at;
         let (w, h) = (frame.sensor.width, frame.sensor.height);
         let each_part = |sink: &mut dyn FnMut(&[DVec2], Rgb, bool), value: Rgb, behind: bool| {
             for_each_cell(&cc.window.verts, w, h, |_, _, part| {
@@ -480,15 +549,13 @@ impl<'a> Gather<'a> {
             let result = subdivide_window(scene, &mirrored, &view, cc.window.clone(), Some(clip));
             bump(&self.counters.confined, level, result.confined.len() as u64);
             for m in &result.confined {
-                self.arriving(
-                    &mirrored,
-                    m,
-                    bounces - 1,
-                    true,
-                    weight * reflectance,
+                let next = Arrival {
+                    bounces: bounces - 1,
+                    emitted: true,
+                    weight: weight * reflectance,
                     level,
-                    sink,
-                );
+                };
+                self.arriving(&mirrored, m, next, id, sink);
             }
             return;
         }
@@ -537,7 +604,7 @@ impl<'a> Gather<'a> {
                     wo,
                     bsdf: &material.bsdf,
                 };
-                radiance += self.indirect(&q, bounces - 1, false);
+                radiance += self.indirect(&q, bounces - 1, false, id);
             }
             sink(part, radiance * weight, false);
         });
@@ -603,6 +670,17 @@ fn interpolate(
     }
     // Normalised by the total weight (clamping may leave it off 1 outside the triangle).
     (sum / total, weight / total, plain / total)
+}
+
+/// What the light arriving through a confined bundle of a gather may still do: reflections
+/// left for what it sees, whether lights count (seen in a mirror), the mirrors' reflectance
+/// on the way, and the gather's level.
+#[derive(Clone, Copy, Debug)]
+struct Arrival {
+    bounces: u32,
+    emitted: bool,
+    weight: Rgb,
+    level: u32,
 }
 
 /// The windows of the gather bundle at `p` with `g` cells per side: the hemicube's five

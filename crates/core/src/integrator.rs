@@ -23,6 +23,7 @@ use scene::{Bsdf, Camera};
 use crate::aov::{bundle_colour, lit_colour, shadow_colour, tile_size, unlit, Aov, CameraStats};
 use crate::area_bundle::{area_bundle, AreaBundle, AreaClass};
 use crate::bundle::Target;
+use crate::bundle_graph::{BundleGraph, NodeKind};
 use crate::camera_bundles::{
     subdivide_tile, subdivide_window, CameraView, Confined, Frame, MirrorClip, TileResult,
     SLIVER_PIXELS,
@@ -144,6 +145,8 @@ struct Shader<'a> {
     mirror_views: &'a MirrorViews,
     /// Light reflected more than once: the gather bundles and their lattices.
     gather: &'a Gather<'a>,
+    /// The bundle graph, when one is recorded.
+    graph: Option<&'a BundleGraph>,
 }
 
 /// For each mirror triangle, its slot in a list of lazily built views of the camera's frame
@@ -184,6 +187,7 @@ impl Shader<'_> {
         values: &mut [Vec<DVec3>],
         stats: &mut LightStats,
         group: Option<&[AreaBundle]>,
+        node: Option<&str>,
     ) {
         if let Target::Triangle(t) = c.target {
             let tri = &self.scene.triangles[t as usize];
@@ -192,7 +196,7 @@ impl Shader<'_> {
                 let mid = crate::window::centroid(&c.window.verts);
                 let wo = -self.frame.direction(mid);
                 if material.oriented_normals(tri.ng, tri.ng, wo).is_some() {
-                    self.mirror(c, t, reflectance, colour, rect, values, stats);
+                    self.mirror(c, t, reflectance, colour, rect, values, stats, node);
                 }
             }
         }
@@ -277,6 +281,7 @@ impl Shader<'_> {
         }
         stats.area_seconds += t0.elapsed().as_secs_f64();
         let surface = Surface {
+            node,
             id: tri_id,
             tri,
             ng,
@@ -366,6 +371,7 @@ impl Shader<'_> {
         rect: (u32, u32, u32, u32),
         values: &mut [Vec<DVec3>],
         stats: &mut LightStats,
+        node: Option<&str>,
     ) {
         if self.depth >= self.max_bounces || !self.outputs.contains(&Output::Radiance) {
             return;
@@ -402,9 +408,36 @@ impl Shader<'_> {
             lighting: true,
             ..*self
         };
-        for cc in &result.confined {
-            child.confined(cc, colour, rect, values, stats, None);
+        let id = node.map(|n| format!("{n} reflected"));
+        if let (Some(g), Some(id)) = (self.graph, &id) {
+            g.node(id, NodeKind::Reflected, || {
+                format!("reflected in mirror {tri_id}\n(bounce {})", self.depth + 1)
+            });
+            g.edge(node, id);
         }
+        for (k, cc) in result.confined.iter().enumerate() {
+            let cid = id.as_ref().map(|i| format!("{i} #{k}"));
+            child.record(cid.as_deref(), id.as_deref(), cc);
+            child.confined(cc, colour, rect, values, stats, None, cid.as_deref());
+        }
+    }
+
+    /// Records confined bundle `c` as `id`, the child of `parent`, in the bundle graph.
+    fn record(&self, id: Option<&str>, parent: Option<&str>, c: &Confined) {
+        let (Some(g), Some(id)) = (self.graph, id) else {
+            return;
+        };
+        g.node(id, NodeKind::Confined, || {
+            let area = signed_area(&c.window.verts).abs();
+            match c.target {
+                Target::Triangle(t) => {
+                    let m = &self.scene.materials[self.scene.triangles[t as usize].material];
+                    format!("confined on triangle {t}\n{} ({area:.3} px²)", m.name)
+                }
+                Target::Light(l) => format!("confined on light {l}\n({area:.3} px²)"),
+            }
+        });
+        g.edge(parent, id);
     }
 
     /// The points of the surface's plane seen through film polygon `poly`.
@@ -445,7 +478,7 @@ impl Shader<'_> {
                 wo,
                 bsdf: s.bsdf,
             };
-            self.gather.indirect(&p, before, self.depth == 0)
+            self.gather.indirect(&p, before, self.depth == 0, s.node)
         } else {
             DVec3::ZERO
         };
@@ -586,6 +619,8 @@ pub const REFINE_TOLERANCE: f64 = 1e-3;
 
 /// A surface seen by one confined bundle.
 struct Surface<'a> {
+    /// The confined bundle's name in the bundle graph.
+    node: Option<&'a str>,
     id: u32,
     tri: &'a scene::flat::Triangle,
     /// The geometric normal on the side the camera sees.
@@ -685,6 +720,40 @@ pub fn render_controlled(
     progress: &(dyn Fn(u64) + Sync),
     stop: &(dyn Fn() -> bool + Sync),
 ) -> (Vec<Film>, RenderStats) {
+    let controls = Controls {
+        progress,
+        stop,
+        graph: None,
+    };
+    render_with(scene, camera, outputs, quality, max_bounces, &controls)
+}
+
+/// What a caller can watch or steer in a render: progress (pixels finished, after each
+/// tile), a stop signal (no more tiles are started once it returns `true`), and a bundle
+/// graph to record.
+pub struct Controls<'a> {
+    /// Called with the number of pixels finished after each tile.
+    pub progress: &'a (dyn Fn(u64) + Sync),
+    /// Polled before each tile.
+    pub stop: &'a (dyn Fn() -> bool + Sync),
+    /// Records the bundle tree when given.
+    pub graph: Option<&'a BundleGraph>,
+}
+
+/// [`render_controlled`] with every control.
+pub fn render_with(
+    scene: &PreparedScene,
+    camera: &Camera,
+    outputs: &[Output],
+    quality: &Quality,
+    max_bounces: u32,
+    controls: &Controls,
+) -> (Vec<Film>, RenderStats) {
+    let Controls {
+        progress,
+        stop,
+        graph,
+    } = *controls;
     let frame = Frame::new(camera);
     let view = CameraView::new(scene, &frame);
     let (w, h) = (frame.sensor.width, frame.sensor.height);
@@ -696,7 +765,7 @@ pub fn render_controlled(
     let shading = Shading::new(scene, *quality);
     let mirror_views = MirrorViews::new(scene);
     let max_bounces = max_bounces.max(1);
-    let gather = Gather::new(scene, &shading, frame.lens.apex, max_bounces);
+    let gather = Gather::new(scene, &shading, frame.lens.apex, max_bounces).recording(graph);
     let shader = Shader {
         scene,
         frame: &frame,
@@ -708,6 +777,7 @@ pub fn render_controlled(
         weight: DVec3::ONE,
         mirror_views: &mirror_views,
         gather: &gather,
+        graph,
     };
     struct TileOut {
         x0: u32,
@@ -748,13 +818,31 @@ pub fn render_controlled(
             } else {
                 std::collections::BTreeMap::new()
             };
+            let tile_id = graph.map(|g| {
+                let id = format!("tile ({x0},{y0})");
+                g.node(&id, NodeKind::Camera, || {
+                    format!("camera bundle\ntile ({x0},{y0})–({x1},{y1})")
+                });
+                id
+            });
             for (k, c) in result.confined.iter().enumerate() {
                 let colour = bundle_colour(ti as u64, k as u64);
                 let group = match c.target {
                     Target::Triangle(t) => groups.get(&t).map(Vec::as_slice),
                     Target::Light(_) => None,
                 };
-                shader.confined(c, colour, (x0, y0, x1, y1), &mut values, &mut light, group);
+                let id = tile_id.as_ref().map(|t| format!("{t} #{k}"));
+                shader.record(id.as_deref(), tile_id.as_deref(), c);
+                let rect = (x0, y0, x1, y1);
+                shader.confined(
+                    c,
+                    colour,
+                    rect,
+                    &mut values,
+                    &mut light,
+                    group,
+                    id.as_deref(),
+                );
             }
             let shade_s = t1.elapsed().as_secs_f64();
             progress(u64::from(tw * (y1 - y0)));

@@ -22,6 +22,7 @@ pub mod aov;
 pub mod area_bundle;
 pub mod bsp;
 pub mod bundle;
+pub mod bundle_graph;
 pub mod camera_bundles;
 pub mod coverage;
 pub mod gather;
