@@ -74,7 +74,7 @@ fn the_cornell_box_with_two_bounces_agrees_with_the_reference_tracer() {
 
 #[test]
 fn a_glossy_floor_a_mirror_and_a_box_agree_with_the_reference_tracer() {
-    check("scenes/examples/glossy.toml", 2, 1e-2, 0.03);
+    check("scenes/glossy/scene.xml", 2, 1e-2, 0.03);
 }
 
 /// A closed room of one diffuse albedo `rho` lit from inside: with each bounce the image
@@ -123,7 +123,7 @@ fn a_closed_room_never_gains_energy_with_more_bounces() {
 
 #[test]
 fn interreflection_is_the_same_on_one_and_two_threads() {
-    let d = load("scenes/examples/glossy.toml", 24, 24);
+    let d = load("scenes/glossy/scene.xml", 24, 24);
     let run = |threads| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
