@@ -27,8 +27,9 @@
 //!   than [`INSIDE_FRACTION`] of its cosine-weighted view on back faces of one-sided
 //!   surfaces) is not interpolated from: a point whose lattice triangle holds such a node
 //!   (next to where an object stands on the surface) reads a lattice four times finer
-//!   there, twice, and then gathers for itself. Later bounces read the first lattice only
-//!   and interpolate from its usable nodes (from all of them if none is usable).
+//!   there, twice; on the finest it interpolates from the usable nodes alone, and with none
+//!   it gathers for itself. Later bounces read the first lattice only, and use all of its
+//!   nodes where none is usable.
 //! * Coarsening (§4.2, "the accuracy should decrease as the bundle is the result of
 //!   multiple bounces"): each further bounce halves the gather grid (down to 2) and doubles
 //!   the node spacing.
@@ -292,7 +293,7 @@ impl<'a> Gather<'a> {
             .fold(0.0, f64::max);
         let n0 = ((longest / step).ceil() as u32).clamp(1, MAX_LATTICE);
         let b = tri.barycentric(p.x);
-        let mut partial = None;
+        let (mut partial, mut plain_value) = (None, Rgb::ZERO);
         // Later bounces, coarser, read the first lattice only.
         let lattices = if level == 0 { REFINEMENTS } else { 1 };
         for (r, slot) in slots.iter().enumerate().take(lattices) {
@@ -337,11 +338,16 @@ impl<'a> Gather<'a> {
             if weight >= 1.0 - 1e-12 {
                 return sum / weight;
             }
-            partial = Some(if weight > 0.0 { sum / weight } else { plain });
+            partial = (weight > 0.0).then(|| sum / weight);
+            plain_value = plain;
         }
-        // Later bounces interpolate from the usable nodes (from all of them where none is).
-        if let Some(v) = partial.filter(|_| level > 0) {
+        // After the finest lattice, the usable nodes alone (a sixteenth of a cell from the
+        // object's edge); at later bounces, all nodes where none is usable.
+        if let Some(v) = partial {
             return v;
+        }
+        if level > 0 {
+            return plain_value;
         }
         bump(&self.counters.own_gathers, level, 1);
         let id = self.graph.map(|g| {
@@ -449,6 +455,11 @@ impl<'a> Gather<'a> {
             bump(&self.counters.confined, level, result.confined.len() as u64);
             faces += 1;
             confined += result.confined.len();
+            // A field (for any viewer) keeps one term per cell: the cosine-weighted mean
+            // direction and the summed light of the parts in it.
+            let (cw, ch) = (frame.sensor.width, frame.sensor.height);
+            let mut cells =
+                vec![(DVec3::ZERO, Rgb::ZERO); if lobe { 0 } else { (cw * ch) as usize }];
             let mut sink = |part: &[DVec2], radiance: Rgb, behind: bool| {
                 let dirs: Vec<DVec3> = part
                     .iter()
@@ -459,7 +470,19 @@ impl<'a> Gather<'a> {
                 if behind {
                     inside += w;
                 } else if radiance != Rgb::ZERO {
-                    field.push((frame.direction(centroid(part)).normalize(), radiance * w));
+                    let c = centroid(part);
+                    let d = frame.direction(c).normalize();
+                    if lobe {
+                        field.push((d, radiance * w));
+                    } else {
+                        let (x, y) = (
+                            c.x.floor().clamp(0.0, f64::from(cw - 1)),
+                            c.y.floor().clamp(0.0, f64::from(ch - 1)),
+                        );
+                        let cell = &mut cells[(y as u32 * cw + x as u32) as usize];
+                        cell.0 += d * w;
+                        cell.1 += radiance * w;
+                    }
                 }
             };
             for cc in &result.confined {
@@ -471,6 +494,12 @@ impl<'a> Gather<'a> {
                 };
                 self.arriving(&frame, cc, at, id, &mut sink);
             }
+            field.extend(
+                cells
+                    .into_iter()
+                    .filter(|(_, l)| *l != Rgb::ZERO)
+                    .map(|(d, l)| (d.normalize(), l)),
+            );
         }
         let inside = if all > 0.0 { inside / all } else { 0.0 };
         if let (Some(g), Some(id)) = (self.graph, id) {
@@ -582,18 +611,14 @@ impl<'a> Gather<'a> {
             let Some(y) = on_plane(centre) else {
                 return;
             };
-            let local: Option<Vec<DVec3>> = part.iter().map(|&q| on_plane(q)).collect();
-            let b: Vec<AreaBundle> = match local {
-                Some(r) => bundles.iter().map(|x| x.restrict(scene, &r)).collect(),
-                None => bundles.clone(),
-            };
+            let b = &bundles;
             let ns = tri.shading_normal(tri.barycentric(y));
             let ns = if ng == tri.ng { ns } else { -ns };
             let wo = (frame.lens.apex - y).normalize();
             bump(&self.counters.shading_points, level, 1);
             let mut radiance = self
                 .shading
-                .shade_point(y, ng, ns, wo, &material.bsdf, &b)
+                .shade_point(y, ng, ns, wo, &material.bsdf, b)
                 .radiance;
             if bounces >= 2 {
                 let q = SurfacePoint {

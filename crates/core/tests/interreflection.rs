@@ -73,6 +73,11 @@ fn the_cornell_box_with_two_bounces_agrees_with_the_reference_tracer() {
 }
 
 #[test]
+fn the_cornell_box_with_three_bounces_agrees_with_the_reference_tracer() {
+    check("scenes/cornell/scene.xml", 3, 1e-2, 0.02);
+}
+
+#[test]
 fn a_glossy_floor_a_mirror_and_a_box_agree_with_the_reference_tracer() {
     check("scenes/glossy/scene.xml", 2, 1e-2, 0.03);
 }
