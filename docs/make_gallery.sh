@@ -28,9 +28,24 @@ for name in default cornell pillars; do
       --mask-above 50 --scale 0.05 -o "$out/${name}_diff.png" > "$out/${name}_diff.txt"
   fi
 done
-# Mirrors (reflected bundles); the path tracer's image would include diffuse interreflection,
-# which the bundle integrator does not compute yet, so there is no difference image.
-"$bt" render scenes/examples/mirror.toml --width "$size" -q -o "$out/mirror_bundle.png" 2>/dev/null
+# Interreflection (issue 5), two bounces: mirrors (reflected bundles) and glossy and diffuse
+# surfaces (gather bundles), beside the path tracer at the same max_bounces.
+for name in mirror glossy; do
+  scene=scenes/glossy/scene.xml
+  [ "$name" = mirror ] && scene=scenes/examples/mirror.toml
+  render "$scene" --max-bounces 2 -o "$out/${name}_bundle.png" -o "$tmp/${name}_bundle.exr" \
+    --stats "$tmp/${name}_stats.json"
+  render "$scene" --max-bounces 2 --integrator reference --spp "$spp" \
+    -o "$out/${name}_oracle.png" -o "$tmp/${name}_oracle.exr"
+  "$bt" compare "$tmp/${name}_bundle.exr" "$tmp/${name}_oracle.exr" \
+    --mask-above 50 --scale 0.05 -o "$out/${name}_diff.png" > "$out/${name}_diff.txt"
+done
+# The bundle tree of a 1-pixel view of the mirror scene (needs Graphviz's dot).
+if command -v dot >/dev/null; then
+  "$bt" render scenes/examples/mirror.toml --width 1 --height 1 --max-bounces 2 -q \
+    --quality 1,16,2,0,2,1 -o "$tmp/one.png" --bundle-graph "$tmp/tree.dot"
+  dot -Tsvg "$tmp/tree.dot" -o "$out/mirror_bundle_tree.svg"
+fi
 render --aov albedo -o "$out/default_albedo.png" --aov normal -o "$out/default_normal.png" \
   --aov bundles -o "$out/default_bundles.png" --aov coverage -o "$out/default_coverage.png"
 echo "wrote $out"

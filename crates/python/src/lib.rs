@@ -365,11 +365,12 @@ fn render<'py>(
                 let prepared = PreparedScene::new(&desc);
                 let mut outputs = vec![Output::Radiance];
                 outputs.extend(aov_kinds.iter().map(|&a| Output::Aov(a)));
-                let (films, rs) = bt_core::integrator::render(
+                let (films, rs) = bt_core::integrator::render_bounces(
                     &prepared,
                     &desc.camera,
                     &outputs,
                     &quality,
+                    max_bounces,
                     &|_| {},
                 );
                 let l = &rs.light;
@@ -382,6 +383,9 @@ fn render<'py>(
                     "shading_points": l.shading_points,
                     "pieces_refined": l.refined,
                     "bsp_nodes": prepared.bsp.stats.nodes,
+                    "max_bounces": max_bounces,
+                    "gathers_per_level": rs.gather.gathers,
+                    "gather_shading_points_per_level": rs.gather.shading_points,
                 });
                 (films, stats)
             })

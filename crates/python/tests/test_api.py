@@ -50,6 +50,17 @@ def test_a_scene_built_from_arrays_renders_alike_with_both_integrators():
     assert abs(float(r.mean()) - float(b.mean())) < 0.02 * float(b.mean())
 
 
+def test_max_bounces_adds_interreflection_like_the_reference_tracer():
+    s = box_on_floor(16)
+    one = bt.render(s, quality="low")
+    two, stats = bt.render(s, quality="low", max_bounces=2, return_stats=True)
+    assert stats["max_bounces"] == 2 and stats["gathers_per_level"][0] > 0
+    ref = bt.render(s, integrator="reference", spp=512, max_bounces=2, threads=2)
+    # The floor and box light each other: more light, as much as the path tracer finds.
+    assert float(two.mean()) > 1.01 * float(one.mean())
+    assert abs(float(ref.mean()) - float(two.mean())) < 0.03 * float(ref.mean())
+
+
 def test_the_image_does_not_depend_on_threads_and_renders_release_the_gil():
     s = box_on_floor(24)
     a = bt.render(s, threads=1)

@@ -190,6 +190,8 @@ pub fn parse_ply(bytes: &[u8], file: &Path, name: &str) -> Result<Mesh, SceneErr
         ..Mesh::default()
     };
     let mut normals = Vec::new();
+    // The face each triangle came from, for messages.
+    let mut face_of: Vec<usize> = Vec::new();
     for el in &elements {
         let min_size: usize = el
             .props
@@ -264,6 +266,7 @@ pub fn parse_ply(bytes: &[u8], file: &Path, name: &str) -> Result<Mesh, SceneErr
                                 ));
                             }
                             for j in 1..idx.len() - 1 {
+                                face_of.push(k + 1);
                                 mesh.triangles.push([
                                     idx[0] as u32,
                                     idx[j] as u32,
@@ -279,6 +282,19 @@ pub fn parse_ply(bytes: &[u8], file: &Path, name: &str) -> Result<Mesh, SceneErr
                 normals.push(DVec3::from_array(nxyz));
             }
         }
+    }
+    let n = mesh.positions.len();
+    if let Some((t, &i)) = mesh
+        .triangles
+        .iter()
+        .enumerate()
+        .find_map(|(t, tri)| tri.iter().find(|&&i| i as usize >= n).map(|i| (t, i)))
+    {
+        return Err(SceneError::at_element(
+            file,
+            format!("face {}", face_of[t]),
+            format!("vertex index {i}: expected an index below the file's {n} vertices"),
+        ));
     }
     if !normals.is_empty()
         && normals

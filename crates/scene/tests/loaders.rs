@@ -374,6 +374,15 @@ fn broken_ply_files_are_reported() {
     assert!(err(&truncated).contains("truncated"));
     let ascii = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -2\n";
     assert!(err(ascii).contains("vertex index -2"));
+    // Found by fuzzing (fuzz/regressions/scene_ply-index-beyond-vertices.ply): a face that
+    // indexes past the vertices (here a misspelt vertex element, so none) is an error.
+    let no_vertices =
+        std::fs::read(repo("fuzz/regressions/scene_ply-index-beyond-vertices.ply")).unwrap();
+    let e = err(&no_vertices);
+    assert!(
+        e.contains("face 1") && e.contains("below the file's 0 vertices"),
+        "{e}"
+    );
 }
 
 #[test]
