@@ -256,3 +256,182 @@ fn hard_cases_keep_images_sane_and_rooms_covered() {
         }
     }
 }
+
+/// A fan of `n` needle triangles on the floor sharing the apex `c`, covering the sector from
+/// angle `a0` to `a1` out to radius `r` (its outer edge a polyline), 1 mm above the floor.
+fn fan(c: DVec3, r: f64, a0: f64, a1: f64, n: usize, material: usize) -> scene::Mesh {
+    let mut positions = vec![c];
+    for k in 0..=n {
+        let a = a0 + (a1 - a0) * k as f64 / n as f64;
+        positions.push(c + DVec3::new(r * a.cos(), 0.0, -r * a.sin()));
+    }
+    let triangles = (0..n as u32).map(|k| [0, k + 1, k + 2]).collect();
+    scene::Mesh {
+        name: "fan".into(),
+        positions,
+        normals: None,
+        triangles,
+        material,
+    }
+}
+
+#[test]
+fn a_fan_of_needles_covers_what_its_outline_covers() {
+    let c = DVec3::new(-1.0, 0.001, 1.0);
+    let eye = DVec3::new(1.6, 1.6, 1.9);
+    let target = DVec3::new(0.0, 0.0, 0.0);
+    // 300 needles of 2 mrad each (a 0.6 rad sector of radius 1.5 m, red, 1 mm above the grey
+    // floor), against the same sector in 8 triangles: the outer polylines differ by under
+    // 3 mm, the rest is the same surface cut differently. A gap between needles would show
+    // the floor's grey in the green and blue channels.
+    let needles = room_with(vec![fan(c, 1.5, 0.1, 0.7, 300, 1)], vec![], eye, target);
+    let coarse = room_with(vec![fan(c, 1.5, 0.1, 0.7, 8, 1)], vec![], eye, target);
+    let (a, b) = (images(&needles), images(&coarse));
+    sane(&a[0], "needle fan");
+    for (i, p) in a[1].pixels.iter().enumerate() {
+        assert!(
+            (f64::from(p[0]) - 1.0).abs() < 1e-6,
+            "needle fan: coverage {} at pixel {i}",
+            p[0]
+        );
+    }
+    let rel = (mean(&a[0]) - mean(&b[0])).abs() / mean(&b[0]);
+    assert!(
+        rel < 1e-3,
+        "needles {} vs outline {}",
+        mean(&a[0]),
+        mean(&b[0])
+    );
+    // Pixel by pixel, up to the shading's quadrature: the needles cut each pixel into many
+    // pieces, each shaded at its centroid, and the fan's shadow (1 mm above the floor) is
+    // refined differently when 300 occluders cast it; measured up to 1.5% in penumbra pixels.
+    // A gap of 2% of a fan pixel would show the grey floor as 3.5% more green.
+    let mut worst: f32 = 0.0;
+    for (p, q) in a[0].pixels.iter().zip(&b[0].pixels) {
+        for k in 0..3 {
+            // Relative to the value, and to a tenth of the mean where the outlines differ.
+            worst = worst.max((p[k] - q[k]).abs() / (q[k].abs() + 0.025));
+        }
+    }
+    eprintln!(
+        "needle fan: means {} vs {}, largest relative pixel difference {worst}",
+        mean(&a[0]),
+        mean(&b[0])
+    );
+    assert!(worst < 3e-2, "largest relative pixel difference {worst}");
+}
+
+#[test]
+fn triangles_through_the_eye_keep_the_image_sane() {
+    let eye = DVec3::new(1.0, 1.5, 1.0);
+    // One triangle holds the eye inside it, one has the eye on an edge, one is edge-on
+    // (its plane through the eye), all inside the closed room.
+    let tri = |p: [DVec3; 3], m: usize| scene::Mesh {
+        name: "through the eye".into(),
+        positions: p.to_vec(),
+        normals: None,
+        triangles: vec![[0, 1, 2]],
+        material: m,
+    };
+    let extra = vec![
+        tri(
+            [
+                eye + DVec3::new(-0.5, -0.3, 0.0),
+                eye + DVec3::new(0.5, -0.3, 0.0),
+                eye + DVec3::new(0.0, 0.6, 0.0),
+            ],
+            1,
+        ),
+        tri(
+            [
+                eye + DVec3::new(-0.4, 0.0, -0.4),
+                eye + DVec3::new(0.4, 0.0, 0.4),
+                eye + DVec3::new(0.0, -0.5, -1.0),
+            ],
+            2,
+        ),
+        tri(
+            [
+                eye + DVec3::new(0.2, 0.0, -1.0),
+                eye + DVec3::new(0.6, 0.0, -1.5),
+                eye + DVec3::new(0.4, 0.0, -2.0),
+            ],
+            1,
+        ),
+    ];
+    let d = room_with(extra, vec![], eye, DVec3::new(-1.0, 0.5, -1.0));
+    let im = images(&d);
+    sane(&im[0], "triangles through the eye");
+    for (i, p) in im[1].pixels.iter().enumerate() {
+        assert!(
+            (f64::from(p[0]) - 1.0).abs() < 1e-6,
+            "coverage {} at pixel {i}",
+            p[0]
+        );
+    }
+}
+
+#[test]
+fn t_junctions_and_coplanar_overlaps_agree_with_the_reference_tracer() {
+    let up = |x: f64, z: f64, y: f64| DVec3::new(x, y, z);
+    let d = room_with(
+        vec![
+            quad(
+                [
+                    up(-1.0, -1.0, 0.0),
+                    up(-1.0, 1.0, 0.0),
+                    up(1.0, 1.0, 0.0),
+                    up(1.0, -1.0, 0.0),
+                ],
+                1,
+            ),
+            quad(
+                [
+                    up(-0.5, -1.5, 0.0),
+                    up(-0.5, 0.5, 0.0),
+                    up(1.5, 0.5, 0.0),
+                    up(1.5, -1.5, 0.0),
+                ],
+                1,
+            ),
+            quad(
+                [
+                    up(0.0, -1.0, 0.5),
+                    up(0.0, 0.0, 0.5),
+                    up(1.0, 0.0, 0.5),
+                    up(1.0, -1.0, 0.5),
+                ],
+                2,
+            ),
+            quad(
+                [
+                    up(0.0, 0.0, 0.5),
+                    up(0.0, 1.0, 0.5),
+                    up(1.0, 1.0, 0.5),
+                    up(1.0, 0.0, 0.5),
+                ],
+                2,
+            ),
+        ],
+        vec![],
+        DVec3::new(1.6, 1.6, 1.9),
+        DVec3::new(0.0, 0.3, 0.0),
+    );
+    let b = mean(&images(&d)[0]);
+    let o = reference::render(
+        &d,
+        &reference::Settings {
+            spp: 256,
+            max_bounces: 1,
+            seed: 5,
+            quantity: reference::Quantity::Radiance,
+        },
+        &|_| {},
+    );
+    let rel = (b - mean(&o)).abs() / mean(&o);
+    assert!(
+        rel < 1e-2,
+        "bundle {b} vs path tracer {} ({rel:e})",
+        mean(&o)
+    );
+}
