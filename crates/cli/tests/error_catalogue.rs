@@ -152,7 +152,7 @@ fn every_catalogued_error_names_the_file_and_what_was_expected() {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_bundletrace"));
         cmd.current_dir(&d).arg("render");
         let scene_name = match c.files.first() {
-            Some((&"", _)) => {
+            Some(("", _)) => {
                 cmd.arg(d.join("missing.xml"));
                 Some("missing.xml".to_string())
             }
