@@ -112,9 +112,67 @@ fn quad(c: [DVec3; 4], material: usize) -> scene::Mesh {
     }
 }
 
+/// Two overlapping coplanar quads on the floor.
+fn coplanar_quads() -> Vec<scene::Mesh> {
+    let up = |x: f64, z: f64, y: f64| DVec3::new(x, y, z);
+    vec![
+        quad(
+            [
+                up(-1.0, -1.0, 0.0),
+                up(-1.0, 1.0, 0.0),
+                up(1.0, 1.0, 0.0),
+                up(1.0, -1.0, 0.0),
+            ],
+            1,
+        ),
+        quad(
+            [
+                up(-0.5, -1.5, 0.0),
+                up(-0.5, 0.5, 0.0),
+                up(1.5, 0.5, 0.0),
+                up(1.5, -1.5, 0.0),
+            ],
+            2,
+        ),
+    ]
+}
+
+/// Three quads at height 0.5 meeting in T-junctions: a vertex on another quad's edge.
+fn t_junction_quads() -> Vec<scene::Mesh> {
+    let up = |x: f64, z: f64, y: f64| DVec3::new(x, y, z);
+    vec![
+        quad(
+            [
+                up(-1.0, -1.0, 0.5),
+                up(-1.0, 1.0, 0.5),
+                up(0.0, 1.0, 0.5),
+                up(0.0, -1.0, 0.5),
+            ],
+            1,
+        ),
+        quad(
+            [
+                up(0.0, -1.0, 0.5),
+                up(0.0, 0.0, 0.5),
+                up(1.0, 0.0, 0.5),
+                up(1.0, -1.0, 0.5),
+            ],
+            2,
+        ),
+        quad(
+            [
+                up(0.0, 0.0, 0.5),
+                up(0.0, 1.0, 0.5),
+                up(1.0, 1.0, 0.5),
+                up(1.0, 0.0, 0.5),
+            ],
+            2,
+        ),
+    ]
+}
+
 #[test]
 fn hard_cases_keep_images_sane_and_rooms_covered() {
-    let up = |x: f64, z: f64, y: f64| DVec3::new(x, y, z);
     let cases: Vec<(&str, SceneDesc)> = vec![
         (
             "camera exactly on a wall, looking in",
@@ -137,26 +195,7 @@ fn hard_cases_keep_images_sane_and_rooms_covered() {
         (
             "coplanar overlapping quads on the floor",
             room_with(
-                vec![
-                    quad(
-                        [
-                            up(-1.0, -1.0, 0.0),
-                            up(-1.0, 1.0, 0.0),
-                            up(1.0, 1.0, 0.0),
-                            up(1.0, -1.0, 0.0),
-                        ],
-                        1,
-                    ),
-                    quad(
-                        [
-                            up(-0.5, -1.5, 0.0),
-                            up(-0.5, 0.5, 0.0),
-                            up(1.5, 0.5, 0.0),
-                            up(1.5, -1.5, 0.0),
-                        ],
-                        2,
-                    ),
-                ],
+                coplanar_quads(),
                 vec![],
                 DVec3::new(1.6, 1.6, 1.9),
                 DVec3::new(0.0, 0.0, 0.0),
@@ -165,35 +204,7 @@ fn hard_cases_keep_images_sane_and_rooms_covered() {
         (
             "T-junctions: a vertex on another quad's edge",
             room_with(
-                vec![
-                    quad(
-                        [
-                            up(-1.0, -1.0, 0.5),
-                            up(-1.0, 1.0, 0.5),
-                            up(0.0, 1.0, 0.5),
-                            up(0.0, -1.0, 0.5),
-                        ],
-                        1,
-                    ),
-                    quad(
-                        [
-                            up(0.0, -1.0, 0.5),
-                            up(0.0, 0.0, 0.5),
-                            up(1.0, 0.0, 0.5),
-                            up(1.0, -1.0, 0.5),
-                        ],
-                        2,
-                    ),
-                    quad(
-                        [
-                            up(0.0, 0.0, 0.5),
-                            up(0.0, 1.0, 0.5),
-                            up(1.0, 1.0, 0.5),
-                            up(1.0, 0.0, 0.5),
-                        ],
-                        2,
-                    ),
-                ],
+                t_junction_quads(),
                 vec![],
                 DVec3::new(1.6, 1.6, 1.9),
                 DVec3::new(0.0, 0.5, 0.0),
@@ -373,46 +384,8 @@ fn triangles_through_the_eye_keep_the_image_sane() {
 
 #[test]
 fn t_junctions_and_coplanar_overlaps_agree_with_the_reference_tracer() {
-    let up = |x: f64, z: f64, y: f64| DVec3::new(x, y, z);
     let d = room_with(
-        vec![
-            quad(
-                [
-                    up(-1.0, -1.0, 0.0),
-                    up(-1.0, 1.0, 0.0),
-                    up(1.0, 1.0, 0.0),
-                    up(1.0, -1.0, 0.0),
-                ],
-                1,
-            ),
-            quad(
-                [
-                    up(-0.5, -1.5, 0.0),
-                    up(-0.5, 0.5, 0.0),
-                    up(1.5, 0.5, 0.0),
-                    up(1.5, -1.5, 0.0),
-                ],
-                1,
-            ),
-            quad(
-                [
-                    up(0.0, -1.0, 0.5),
-                    up(0.0, 0.0, 0.5),
-                    up(1.0, 0.0, 0.5),
-                    up(1.0, -1.0, 0.5),
-                ],
-                2,
-            ),
-            quad(
-                [
-                    up(0.0, 0.0, 0.5),
-                    up(0.0, 1.0, 0.5),
-                    up(1.0, 1.0, 0.5),
-                    up(1.0, 0.0, 0.5),
-                ],
-                2,
-            ),
-        ],
+        [coplanar_quads(), t_junction_quads()].concat(),
         vec![],
         DVec3::new(1.6, 1.6, 1.9),
         DVec3::new(0.0, 0.3, 0.0),
