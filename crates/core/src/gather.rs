@@ -30,6 +30,8 @@
 //!   there, twice; on the finest it interpolates from the usable nodes alone, and with none
 //!   it gathers for itself. Later bounces read the first lattice only, and use all of its
 //!   nodes where none is usable.
+//!   With `gather_nodes` 0 there is no lattice: every shading point gathers for itself (a
+//!   reference for the lattice's error; slow).
 //! * Coarsening (§4.2, "the accuracy should decrease as the bundle is the result of
 //!   multiple bounces"): each further bounce halves the gather grid (down to 2) and doubles
 //!   the node spacing.
@@ -273,6 +275,11 @@ impl<'a> Gather<'a> {
             return Rgb::ZERO;
         }
         let level = self.level(bounces);
+        if self.shading.quality.gather_nodes == 0 {
+            // No lattice: every shading point gathers for itself.
+            bump(&self.counters.own_gathers, level, 1);
+            return self.gather_at(p, bounces, level, None).0;
+        }
         let kind = match p.bsdf {
             Bsdf::Diffuse { .. } => Kind::Diffuse,
             _ if from_camera && level == 0 => Kind::CameraGlossy,

@@ -45,7 +45,8 @@ pub struct Quality {
     /// light reflected more than once ([`crate::gather`]); halved at each further bounce.
     pub gather_grid: u32,
     /// Gather points per scene diagonal: the spacing of the grid over each triangle whose
-    /// gathers pixels interpolate; halved at each further bounce.
+    /// gathers pixels interpolate; halved at each further bounce. 0: no grid, a gather at
+    /// every shading point (slow; a reference for the grid's error).
     pub gather_nodes: u32,
 }
 
@@ -84,7 +85,7 @@ impl Quality {
     /// Parses `low`, `default`, `high`, or four or six numbers
     /// `GRID,SIDES,GLOSSY,REFINE[,GATHER,NODES]` (for example `2,64,6,3` or `1,32,4,2,12,24`):
     /// shading grid 1–16, light sides 3–4096, glossy grid 1–64, refinement 0–8, gather grid
-    /// 2–64 (even), gather nodes 1–256. Without the last two, the default's are used.
+    /// 2–64 (even), gather nodes 0–256 (0: a gather at every shading point). Without the last two, the default's are used.
     ///
     /// # Errors
     /// A message saying what was expected.
@@ -96,7 +97,7 @@ impl Quality {
             _ => {}
         }
         let bad = || {
-            format!("--quality {s}: expected low, default, high, or GRID,SIDES,GLOSSY,REFINE[,GATHER,NODES] (for example 2,64,6,3) with GRID 1–16, SIDES 3–4096, GLOSSY 1–64, REFINE 0–8, GATHER 2–64 and even, NODES 1–256")
+            format!("--quality {s}: expected low, default, high, or GRID,SIDES,GLOSSY,REFINE[,GATHER,NODES] (for example 2,64,6,3) with GRID 1–16, SIDES 3–4096, GLOSSY 1–64, REFINE 0–8, GATHER 2–64 and even, NODES 0–256")
         };
         let parts: Vec<u64> = s
             .split(',')
@@ -119,7 +120,7 @@ impl Quality {
                     && r <= 8
                     && (2..=64).contains(&gather)
                     && gather % 2 == 0
-                    && (1..=256).contains(&nodes) =>
+                    && nodes <= 256 =>
             {
                 Ok(Quality {
                     shading_grid: g as u32,
