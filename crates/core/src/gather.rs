@@ -36,11 +36,13 @@
 //!   multiple bounces"): each further bounce halves the gather grid (down to 2) and doubles
 //!   the node spacing.
 //! * Caching: a diffuse node's value does not depend on the viewer, so each node is gathered
-//!   once per render and bounce level, whichever tile asks first. A glossy node's value
+//!   once per render and bounce level, whichever tile asks first (two threads asking at the
+//!   same moment may both compute it, with the same result). A glossy node's value
 //!   does: for the camera's eye its lattice holds the radiance towards the eye, gathered
 //!   through the lobe; for glossy surfaces seen by gathers or in mirrors it holds the
-//!   incident light of a hemicube gather, part by part, and the BRDF is summed over it for
-//!   each viewer — the coarser finite sum of a later bounce.
+//!   incident light of a hemicube gather, one term per cell (its cosine-weighted mean
+//!   direction and light), and the BRDF is summed over it for each viewer — the coarser
+//!   finite sum of a later bounce.
 //! * Lights seen by a gather add nothing (the light bundles count them as direct light),
 //!   except through a mirror, which reflects them as a child bundle does for the camera.
 //!
@@ -86,7 +88,8 @@ pub const MAX_LATTICE: u32 = 64;
 const SLIVER_CELLS: f64 = 1e-12;
 
 /// Counts of one render's gather bundles, per bounce level (level 0 gathers for what the
-/// camera, or a mirror, sees).
+/// camera, or a mirror, sees). A node two threads computed at once counts twice, so the
+/// counts (not the image) may differ slightly between runs on several threads.
 #[derive(Debug, Default)]
 pub struct GatherCounters {
     /// Gather bundles (one per gather point and window face), per level.
@@ -170,6 +173,9 @@ struct Lattice {
     nodes: RwLock<HashMap<(u32, u32), Node>>,
 }
 
+/// One triangle's lattices: per side (+ 2 for incident fields) and refinement.
+type TriangleLattices = [[OnceLock<Lattice>; REFINEMENTS]; 4];
+
 /// The gather bundles of one render: settings, the lattices, the counts.
 pub struct Gather<'a> {
     scene: &'a PreparedScene,
@@ -179,8 +185,9 @@ pub struct Gather<'a> {
     max_bounces: u32,
     /// Node spacing at level 0.
     spacing: f64,
-    /// Lattices per (bounces left − 1, triangle, side + 2 for incident fields, refinement).
-    lattices: Vec<Vec<[[OnceLock<Lattice>; REFINEMENTS]; 4]>>,
+    /// Lattices per (bounces left − 1, triangle, side + 2 for incident fields, refinement);
+    /// a triangle's are allocated when first read.
+    lattices: Vec<Vec<OnceLock<Box<TriangleLattices>>>>,
     /// The counts.
     pub counters: GatherCounters,
     /// The bundle graph, when one is recorded.
@@ -230,7 +237,7 @@ impl<'a> Gather<'a> {
         let lattices = (0..levels)
             .map(|_| {
                 (0..scene.triangles.len())
-                    .map(|_| Default::default())
+                    .map(|_| OnceLock::new())
                     .collect()
             })
             .collect();
@@ -288,7 +295,7 @@ impl<'a> Gather<'a> {
         let tri = &self.scene.triangles[p.triangle as usize];
         let side = usize::from(p.ng.dot(tri.ng) < 0.0);
         let slots = &self.lattices[(bounces - 1) as usize][p.triangle as usize]
-            [side + if kind == Kind::Field { 2 } else { 0 }];
+            .get_or_init(Box::default)[side + if kind == Kind::Field { 2 } else { 0 }];
         let scale = if kind == Kind::CameraGlossy {
             lobe_scale(p.bsdf)
         } else {
