@@ -186,10 +186,17 @@ impl Frame {
 /// plane). Computed once per render.
 #[derive(Clone, Debug)]
 pub struct CameraView {
+    /// The per-node order, node rectangles and fragment rectangles, or `None` for a lazy
+    /// view, which computes them for the nodes and fragments a traversal reaches.
+    precomputed: Option<Precomputed>,
+    lights: Vec<Option<LightView>>,
+}
+
+#[derive(Clone, Debug)]
+struct Precomputed {
     order: crate::bsp::View,
     node_rects: Vec<Option<[f64; 4]>>,
     fragment_rects: Vec<Option<[f64; 4]>>,
-    lights: Vec<Option<LightView>>,
 }
 
 /// A light's silhouette as the camera sees it: the polygon, its edges, its film rectangle.
@@ -248,17 +255,30 @@ impl CameraView {
     pub fn new(scene: &PreparedScene, frame: &Frame) -> Self {
         let bsp = &scene.bsp;
         Self {
-            order: bsp.view(frame.lens.apex),
-            node_rects: bsp
-                .nodes
-                .iter()
-                .map(|n| frame.film_bounds(n.bounds()))
-                .collect(),
-            fragment_rects: bsp
-                .fragments
-                .iter()
-                .map(|f| film_rect(frame, &f.polygon))
-                .collect(),
+            precomputed: Some(Precomputed {
+                order: bsp.view(frame.lens.apex),
+                node_rects: bsp
+                    .nodes
+                    .iter()
+                    .map(|n| frame.film_bounds(n.bounds()))
+                    .collect(),
+                fragment_rects: bsp
+                    .fragments
+                    .iter()
+                    .map(|f| film_rect(frame, &f.polygon))
+                    .collect(),
+            }),
+            ..Self::lazy(scene, frame)
+        }
+    }
+
+    /// A view that computes what a traversal needs as it goes: for a bundle through a small
+    /// window that sees part of the scene once (a gather bundle's face), where computing it
+    /// for every node first would cost more than the traversal. The result is the same.
+    #[must_use]
+    pub fn lazy(scene: &PreparedScene, frame: &Frame) -> Self {
+        Self {
+            precomputed: None,
             lights: scene
                 .lights
                 .iter()
@@ -624,18 +644,21 @@ pub fn subdivide_window(
         changed: 0,
     };
     let bounds = Cell::new([u0, v0, u1, v1]);
-    let keep = |n: u32, _: &Aabb| match &view.node_rects[n as usize] {
+    let keep_rect = |r: &Option<[f64; 4]>| match r {
         None => true,
         Some(r) => overlaps(r, &bounds.get()),
     };
     let eye = frame.lens.apex;
-    scene.bsp.front_to_back_in(&view.order, keep, |item| {
+    let visit = |item| {
         match item {
             Item::Fragment(fi) => {
                 tile.out.fragments_visited += 1;
                 let frag = &scene.bsp.fragments[fi as usize];
                 // The fragment's film rectangle, when it lies wholly in front of the eye.
-                let film_rect = view.fragment_rects[fi as usize];
+                let film_rect = match &view.precomputed {
+                    Some(p) => p.fragment_rects[fi as usize],
+                    None => film_rect(frame, &frag.polygon),
+                };
                 if film_rect.is_some_and(|r| !overlaps(&r, &bounds.get())) {
                     return true;
                 }
@@ -684,7 +707,17 @@ pub fn subdivide_window(
             }
         }
         !tile.pieces.is_empty()
-    });
+    };
+    match &view.precomputed {
+        Some(p) => {
+            scene
+                .bsp
+                .front_to_back_in(&p.order, |n, _| keep_rect(&p.node_rects[n as usize]), visit)
+        }
+        None => scene
+            .bsp
+            .front_to_back(eye, |b| keep_rect(&frame.film_bounds(b)), visit),
+    }
     let (mut out, pieces) = (tile.out, tile.pieces);
     out.escaped_area = pieces
         .iter()

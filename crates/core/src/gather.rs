@@ -464,7 +464,7 @@ impl<'a> Gather<'a> {
                 continue;
             }
             bump(&self.counters.gathers, level, 1);
-            let view = CameraView::new(self.scene, &frame);
+            let view = CameraView::lazy(self.scene, &frame);
             let result = subdivide_window(self.scene, &frame, &view, window, Some(clip));
             bump(&self.counters.confined, level, result.confined.len() as u64);
             faces += 1;
@@ -583,7 +583,7 @@ impl<'a> Gather<'a> {
                 return;
             }
             let mirrored = frame.mirrored(a, tri.ng);
-            let view = CameraView::new(scene, &mirrored);
+            let view = CameraView::lazy(scene, &mirrored);
             let clip = MirrorClip {
                 triangle: t,
                 verts: tri.v,

@@ -390,7 +390,7 @@ impl Shader<'_> {
                 self.mirror_views.views[k].get_or_init(|| CameraView::new(self.scene, &frame))
             }
             _ => {
-                built = CameraView::new(self.scene, &frame);
+                built = CameraView::lazy(self.scene, &frame);
                 &built
             }
         };
