@@ -91,12 +91,12 @@ pub fn split(w: &Window, line: &Line2, id: u32) -> (Window, Window) {
     let has_pos = signs.contains(&Sign::Positive);
     let has_neg = signs.contains(&Sign::Negative);
     if !has_neg {
+        // Every vertex on the line: a window of no area (empty), unless the line itself is
+        // degenerate (`a = b = 0`, a plane through the eye with no direction), which splits
+        // nothing: the window stays whole, on the positive side (found by fuzzing).
+        let keep = has_pos || (line.a == 0.0 && line.b == 0.0 && !w.verts.is_empty());
         return (
-            if has_pos {
-                w.clone()
-            } else {
-                Window::default()
-            },
+            if keep { w.clone() } else { Window::default() },
             Window::default(),
         );
     }
