@@ -69,16 +69,28 @@ fuzz_target!(|data: &[u8]| {
     }
     let im = images(&d);
     for px in &im[0].pixels {
-        assert!(px.iter().all(|c| c.is_finite() && *c >= 0.0), "radiance {px:?}");
+        assert!(
+            px.iter().all(|c| c.is_finite() && *c >= 0.0),
+            "radiance {px:?}"
+        );
     }
     for (i, px) in im[1].pixels.iter().enumerate() {
-        assert!((f64::from(px[0]) - 1.0).abs() < 1e-6, "coverage {} at pixel {i}", px[0]);
+        assert!(
+            (f64::from(px[0]) - 1.0).abs() < 1e-6,
+            "coverage {} at pixel {i}",
+            px[0]
+        );
     }
     // Listing order must not change what is seen (up to the rounding of sums).
     let m = d.meshes.last_mut().unwrap();
     m.triangles.reverse();
     let again = images(&d);
     for (a, b) in im[1].pixels.iter().zip(&again[1].pixels) {
-        assert!((a[0] - b[0]).abs() < 1e-6, "coverage {} vs {} after reordering", a[0], b[0]);
+        assert!(
+            (a[0] - b[0]).abs() < 1e-6,
+            "coverage {} vs {} after reordering",
+            a[0],
+            b[0]
+        );
     }
 });

@@ -4,7 +4,9 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
-    let Some((&which, rest)) = data.split_first() else { return };
+    let Some((&which, rest)) = data.split_first() else {
+        return;
+    };
     let ext = ["pfm", "exr", "png"][usize::from(which) % 3];
     let dir = std::env::temp_dir();
     let path = dir.join(format!("bundletrace-fuzz-{}.{ext}", std::process::id()));

@@ -9,5 +9,9 @@ use std::path::Path;
 
 fuzz_target!(|data: &[u8]| {
     let source = Source::Embedded(Default::default());
-    common::check_scene(scene::gltf_format::parse(data, Path::new("fuzz.gltf"), &source));
+    common::check_scene(scene::gltf_format::parse(
+        data,
+        Path::new("fuzz.gltf"),
+        &source,
+    ));
 });

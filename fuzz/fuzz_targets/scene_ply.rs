@@ -8,7 +8,10 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(m) = scene::ply::parse_ply(data, Path::new("fuzz.ply"), "fuzz") {
         let n = m.positions.len();
         for t in &m.triangles {
-            assert!(t.iter().all(|&i| (i as usize) < n), "index out of range: {t:?} of {n}");
+            assert!(
+                t.iter().all(|&i| (i as usize) < n),
+                "index out of range: {t:?} of {n}"
+            );
         }
     }
 });

@@ -47,11 +47,17 @@ fuzz_target!(|data: &[u8]| {
     let mut sum = 0.0;
     for w in &pieces {
         assert_eq!(w.verts.len(), w.edges.len());
-        assert!(w.verts.len() >= 3, "a kept piece has {} vertices", w.verts.len());
+        assert!(
+            w.verts.len() >= 3,
+            "a kept piece has {} vertices",
+            w.verts.len()
+        );
         for p in &w.verts {
             assert!(p.is_finite(), "vertex {p}");
+            // Inside, up to the rounding of a crossing point (found by fuzzing: -3 - 4e-16).
             assert!(
-                (-4.0..=4.0).contains(&p.x) && (-3.0..=5.0).contains(&p.y),
+                (-4.0 - 1e-9..=4.0 + 1e-9).contains(&p.x)
+                    && (-3.0 - 1e-9..=5.0 + 1e-9).contains(&p.y),
                 "vertex {p} outside the window"
             );
         }

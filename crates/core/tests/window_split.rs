@@ -44,7 +44,13 @@ fn check(data: &[u8]) {
     for w in &pieces {
         assert!(w.verts.len() >= 3 && w.verts.len() == w.edges.len());
         for p in &w.verts {
-            assert!(p.is_finite() && (-4.0..=4.0).contains(&p.x) && (-3.0..=5.0).contains(&p.y));
+            // Inside, up to the rounding of a crossing point (the fuzzer found -3 - 4e-16).
+            let (x, y) = (p.x, p.y);
+            assert!(p.is_finite() && (-4.0 - 1e-9..=4.0 + 1e-9).contains(&x));
+            assert!(
+                (-3.0 - 1e-9..=5.0 + 1e-9).contains(&y),
+                "vertex {p} outside the window"
+            );
         }
         let n = w.verts.len();
         for k in 0..n {
@@ -81,6 +87,14 @@ fn a_degenerate_line_splits_nothing() {
     let data = std::fs::read(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../fuzz/regressions/window_split-zero-line.bin"),
+    )
+    .unwrap();
+    check(&data);
+    // Found by the fuzzer: a crossing point 4e-16 outside the window, rounding, not a bug;
+    // the invariant allows 1e-9.
+    let data = std::fs::read(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fuzz/regressions/window_split-rounded-crossing.bin"),
     )
     .unwrap();
     check(&data);
