@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Runs every fuzz target (or those named) for SECONDS each (default 600) with libFuzzer, on a
-# nightly toolchain (`rustup toolchain install nightly`, `cargo install cargo-fuzz`). The
-# corpora in fuzz/corpus/ are seeded from the repository's scenes and kept small: after a
-# run, `cargo fuzz cmin` minimises them. Each run's last status line is appended to
-# fuzz/runs.log, which docs/reliability.md summarises.
+# nightly toolchain (`rustup toolchain install nightly`, `cargo install cargo-fuzz`). Each
+# target's corpus lives in fuzz/corpus/TARGET (not committed) and is packed, minimised with
+# `cargo fuzz cmin`, into fuzz/corpora/TARGET.tar.gz (committed) after each run; a fresh
+# checkout unpacks it, or seeds an empty corpus from the repository's scenes. Each run's last
+# status line is appended to fuzz/runs.log; fuzz/summary.py writes the table in
+# docs/reliability.md.
 set -euo pipefail
 cd "$(dirname "$0")"
 SECONDS_EACH="${SECONDS_EACH:-600}"
@@ -15,6 +17,7 @@ seed() {
   local t=$1 dir=corpus/$1
   mkdir -p "$dir"
   [ -n "$(ls -A "$dir" 2>/dev/null)" ] && return
+  if [ -f "corpora/$t.tar.gz" ]; then tar -xzf "corpora/$t.tar.gz" -C "$dir"; return; fi
   case $t in
     scene_xml) cp ../scenes/*/scene.xml "$dir"/ 2>/dev/null || true ;;
     scene_toml) cp ../scenes/examples/*.toml "$dir"/ ;;
@@ -34,4 +37,7 @@ for t in "${targets[@]}"; do
   echo "$start $t ${SECONDS_EACH}s exit=$status | $last | $crash" >> runs.log
   if [ $status -ne 0 ]; then cp "$log" "crash-$t.log"; fi
   rm -f "$log"
+  cargo +nightly fuzz cmin -O "$t" "corpus/$t" >/dev/null 2>&1 || true
+  mkdir -p corpora
+  tar -czf "corpora/$t.tar.gz" -C "corpus/$t" .
 done

@@ -212,6 +212,11 @@ pub fn parse_ply(bytes: &[u8], file: &Path, name: &str) -> Result<Mesh, SceneErr
         if el.name == "vertex" {
             mesh.positions.reserve(el.count.min(1 << 24));
         }
+        // An element without properties holds no data, whatever its count says (found by
+        // fuzzing: a count of 10^14 was a loop of 10^14 empty steps).
+        if el.props.is_empty() {
+            continue;
+        }
         for k in 0..el.count {
             let trunc = || {
                 SceneError::at_element(

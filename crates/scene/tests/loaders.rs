@@ -383,6 +383,11 @@ fn broken_ply_files_are_reported() {
         e.contains("face 1") && e.contains("below the file's 0 vertices"),
         "{e}"
     );
+    // Found by fuzzing (fuzz/regressions/scene_ply-empty-element-hang.ply): an element
+    // without properties and a count of 10^14 used to spin through 10^14 empty entries.
+    let hang = std::fs::read(repo("fuzz/regressions/scene_ply-empty-element-hang.ply")).unwrap();
+    let m = scene::ply::parse_ply(&hang, &dir.join("h.ply"), "h").unwrap();
+    assert_eq!(m.positions.len(), 3);
 }
 
 #[test]
