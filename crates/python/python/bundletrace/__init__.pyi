@@ -73,7 +73,9 @@ def render(
     return_stats: bool = False,
 ) -> Any:
     """Renders: the image (float32, (H, W, 3)); with aovs, (image, {name: array}); with
-    return_stats, a statistics dict appended."""
+    return_stats, a statistics dict appended. max_bounces: reflections per path for both
+    integrators (1 = direct light; mirrors, glossy and diffuse interreflection above);
+    quality: as the command's --quality, e.g. "low" or "1,32,4,2,8,16"."""
 
 def write(path: _Path, image: npt.ArrayLike, gamma: float = 2.2, exposure: float = 0.0) -> None:
     """Writes an (H, W, 3) image: .png (gamma), .exr or .pfm (linear)."""
