@@ -16,7 +16,7 @@ for line in open(os.path.join(HERE, "runs.log")):
     found = ""
     if code != "0":
         p = re.search(r"panicked at [^|]*", rest)
-        found = "crash: " + (p.group(0).strip() if p else "see crash log")
+        found = ("crash: " + p.group(0).strip()) if p else "stopped by hand: a hang (no input finished for minutes)"
     rows.append((start, target, int(secs), int(execs), int(cov), int(corp), size, found))
 
 out = ["<!-- fuzz-runs -->", "",
