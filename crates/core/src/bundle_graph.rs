@@ -8,7 +8,8 @@
 //!
 //! Recording is off unless asked for (`--bundle-graph FILE.dot`); it keeps at most
 //! [`BundleGraph::limit`] nodes and says so in the file when it stopped. The file is sorted,
-//! so it is the same on any number of threads.
+//! so it is the same on any number of threads — unless it was cut short, when which bundles
+//! were kept depends on the order in which tiles finished.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
