@@ -51,6 +51,32 @@ fn case(id: &'static str, name: &'static str, text: &str, says: &[&'static str])
     }
 }
 
+/// A PLY file `text`, read through a Mitsuba scene; the message names the PLY file.
+fn ply(id: &'static str, text: &str, says: &[&'static str]) -> Case {
+    let scene = xml("<shape type=\"ply\"><string name=\"filename\" value=\"m.ply\"/><bsdf type=\"diffuse\"/></shape>");
+    Case {
+        id,
+        files: vec![
+            ("s.xml", scene.into_bytes()),
+            ("m.ply", text.as_bytes().to_vec()),
+        ],
+        args: vec![],
+        says: says.to_vec(),
+        names: Some("m.ply"),
+    }
+}
+
+/// Command-line arguments on the built-in scene.
+fn cli(id: &'static str, args: &[&'static str], says: &[&'static str]) -> Case {
+    Case {
+        id,
+        files: vec![],
+        args: args.to_vec(),
+        says: says.to_vec(),
+        names: None,
+    }
+}
+
 fn cases() -> Vec<Case> {
     let toml = |s: &str| format!("{TOML_CAMERA}{TOML_REST}{s}");
     vec![
@@ -103,41 +129,23 @@ fn cases() -> Vec<Case> {
         case("obj-no-faces", "s.obj", "v 0 0 0\n", &["has no faces", "expected at least one 'f' line"]),
         case("obj-number", "s.obj", "v 0 zero 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", &["s.obj:1", "'zero' is not a number"]),
         // PLY (through a Mitsuba shape).
-        Case {
-            id: "ply-index",
-            files: vec![
-                ("s.xml", xml("<shape type=\"ply\"><string name=\"filename\" value=\"m.ply\"/><bsdf type=\"diffuse\"/></shape>").into_bytes()),
-                ("m.ply", format!("{PLY_HEAD}0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n").into_bytes()),
-            ],
-            args: vec![],
-            says: vec!["face 1", "vertex index 5", "below the file's 3 vertices"],
-            names: Some("m.ply"),
-        },
-        Case {
-            id: "ply-truncated",
-            files: vec![
-                ("s.xml", xml("<shape type=\"ply\"><string name=\"filename\" value=\"m.ply\"/><bsdf type=\"diffuse\"/></shape>").into_bytes()),
-                ("m.ply", PLY_HEAD.replace("ascii", "binary_little_endian").into_bytes()),
-            ],
-            args: vec![],
-            says: vec!["element 'vertex'", "truncated"],
-            names: Some("m.ply"),
-        },
+        ply("ply-index", &format!("{PLY_HEAD}0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n"), &["face 1", "vertex index 5", "below the file's 3 vertices"]),
+        ply("ply-truncated", &PLY_HEAD.replace("ascii", "binary_little_endian"), &["element 'vertex'", "truncated"]),
         // glTF.
         case("gltf-json", "s.gltf", "{\"asset\": ", &["not a valid glTF 2.0 file"]),
         case("gltf-no-scene", "s.gltf", "{\"asset\": {\"version\": \"2.0\"}}", &["expected"]),
         case("gltf-uri", "s.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"buffers\": [{\"byteLength\": 4, \"uri\": \"http://example.com/b.bin\"}]}", &["buffer 0", "expected a relative file path or a data URI"]),
         // Command-line options.
-        Case { id: "cli-quality", files: vec![], args: vec!["--quality", "best"], says: vec!["--quality best", "expected low, default, high"], names: None },
-        Case { id: "cli-spp", files: vec![], args: vec!["--spp", "0"], says: vec!["--spp 0", "expected at least 1"], names: None },
-        Case { id: "cli-size", files: vec![], args: vec!["--width", "100000"], says: vec!["--width/--height", "expected 1 to"], names: None },
-        Case { id: "cli-aov", files: vec![], args: vec!["--aov", "depthx"], says: vec!["--aov depthx", "expected one of"], names: None },
-        Case { id: "cli-output-format", files: vec![], args: vec!["-o", "out.jpg"], says: vec!["out.jpg", "expected a file ending in .png, .exr or .pfm"], names: None },
-        Case { id: "cli-gamma", files: vec![], args: vec!["--gamma", "0"], says: vec!["--gamma 0", "expected a positive number"], names: None },
-        Case { id: "cli-time-limit", files: vec![], args: vec!["--time-limit", "-1"], says: vec!["--time-limit", "expected a number of seconds"], names: None },
-        Case { id: "cli-max-memory", files: vec![], args: vec!["--max-memory", "0.000001"], says: vec!["--max-memory"], names: None },
-        Case { id: "cli-reference-aov", files: vec![], args: vec!["--integrator", "reference", "--aov", "lit"], says: vec!["--integrator reference renders only the albedo AOV"], names: None },
-        Case { id: "cli-graph-reference", files: vec![], args: vec!["--integrator", "reference", "--bundle-graph", "g.dot"], says: vec!["--bundle-graph", "reference"], names: None },
+        cli("cli-quality", &["--quality", "best"], &["--quality best", "expected low, default, high"]),
+        cli("cli-spp", &["--spp", "0"], &["--spp 0", "expected at least 1"]),
+        cli("cli-size", &["--width", "100000"], &["--width/--height", "expected 1 to"]),
+        cli("cli-aov", &["--aov", "depthx"], &["--aov depthx", "expected one of"]),
+        cli("cli-output-format", &["-o", "out.jpg"], &["out.jpg", "expected a file ending in .png, .exr or .pfm"]),
+        cli("cli-gamma", &["--gamma", "0"], &["--gamma 0", "expected a positive number"]),
+        cli("cli-time-limit", &["--time-limit", "-1"], &["--time-limit", "expected a number of seconds"]),
+        cli("cli-max-memory", &["--max-memory", "0.000001"], &["--max-memory"]),
+        cli("cli-reference-aov", &["--integrator", "reference", "--aov", "lit"], &["--integrator reference renders only the albedo AOV"]),
+        cli("cli-graph-reference", &["--integrator", "reference", "--bundle-graph", "g.dot"], &["--bundle-graph", "reference"]),
     ]
 }
 

@@ -116,6 +116,44 @@ impl Frame {
         }
     }
 
+    /// Where the ray through film point `p` meets the plane of `tri` (`None` when parallel
+    /// or behind the apex).
+    #[must_use]
+    pub fn on_plane(&self, tri: &scene::flat::Triangle, p: DVec2) -> Option<DVec3> {
+        let eye = self.lens.apex;
+        let d = self.direction(p);
+        let t = tri.ng.dot(tri.v[0] - eye) / tri.ng.dot(d);
+        (t.is_finite() && t > 0.0).then(|| eye + d * t)
+    }
+
+    /// The points of `tri`'s plane seen through film polygon `poly`, or `None` when a
+    /// corner's ray misses the plane (rounding can put it parallel).
+    #[must_use]
+    pub fn region_on(&self, tri: &scene::flat::Triangle, poly: &[DVec2]) -> Option<Vec<DVec3>> {
+        poly.iter().map(|&p| self.on_plane(tri, p)).collect()
+    }
+
+    /// The frame of this frame's rays reflected in mirror triangle `tri` (index `id`), with
+    /// the clip that keeps its subdivision on the mirror's reflecting side; `None` when the
+    /// apex lies in the mirror's plane.
+    #[must_use]
+    pub fn reflected_in(
+        &self,
+        tri: &scene::flat::Triangle,
+        id: u32,
+    ) -> Option<(Frame, MirrorClip)> {
+        let [a, b, c] = tri.v;
+        let side = orient3d(a, b, c, self.lens.apex);
+        (side != Sign::Zero).then(|| {
+            let clip = MirrorClip {
+                triangle: id,
+                verts: tri.v,
+                side,
+            };
+            (self.mirrored(a, tri.ng), clip)
+        })
+    }
+
     /// The film line of the plane through the eye with normal `n`: a ray through film point
     /// `(u, v)` has direction `d = f + r (2u/W − 1) tx + up (1 − 2v/H) ty`, so `n · d` is
     /// `a u + b v + c`.

@@ -301,18 +301,21 @@ impl<'a> Gather<'a> {
         } else {
             1.0
         };
-        let step = self.spacing * f64::from(1u32 << level.min(16)) * scale;
-        let longest = (0..3)
-            .map(|k| (tri.v[(k + 1) % 3] - tri.v[k]).length())
-            .fold(0.0, f64::max);
-        let n0 = ((longest / step).ceil() as u32).clamp(1, MAX_LATTICE);
+        // The first lattice's steps per edge (computed when a lattice is first made).
+        let n0 = || {
+            let step = self.spacing * f64::from(1u32 << level.min(16)) * scale;
+            let longest = (0..3)
+                .map(|k| (tri.v[(k + 1) % 3] - tri.v[k]).length())
+                .fold(0.0, f64::max);
+            ((longest / step).ceil() as u32).clamp(1, MAX_LATTICE)
+        };
         let b = tri.barycentric(p.x);
         let (mut partial, mut plain_value) = (None, Rgb::ZERO);
         // Later bounces, coarser, read the first lattice only.
         let lattices = if level == 0 { REFINEMENTS } else { 1 };
         for (r, slot) in slots.iter().enumerate().take(lattices) {
             let lattice = slot.get_or_init(|| Lattice {
-                n: n0 << (2 * r),
+                n: n0() << (2 * r),
                 nodes: RwLock::new(HashMap::new()),
             });
             let value = |ci: u32, cj: u32| -> (Rgb, bool) {
@@ -577,18 +580,10 @@ impl<'a> Gather<'a> {
             return each_part(sink, Rgb::ZERO, false);
         }
         if let Bsdf::Mirror { reflectance } = material.bsdf {
-            let [a, b, c] = tri.v;
-            let side = orient3d(a, b, c, frame.lens.apex);
-            if side == Sign::Zero {
+            let Some((mirrored, clip)) = frame.reflected_in(tri, t) else {
                 return;
-            }
-            let mirrored = frame.mirrored(a, tri.ng);
-            let view = CameraView::lazy(scene, &mirrored);
-            let clip = MirrorClip {
-                triangle: t,
-                verts: tri.v,
-                side,
             };
+            let view = CameraView::lazy(scene, &mirrored);
             let result = subdivide_window(scene, &mirrored, &view, cc.window.clone(), Some(clip));
             bump(&self.counters.confined, level, result.confined.len() as u64);
             for m in &result.confined {
@@ -602,17 +597,8 @@ impl<'a> Gather<'a> {
             }
             return;
         }
-        let on_plane = |q: DVec2| -> Option<DVec3> {
-            let d = frame.direction(q);
-            let s = tri.ng.dot(tri.v[0] - frame.lens.apex) / tri.ng.dot(d);
-            (s.is_finite() && s > 0.0).then(|| frame.lens.apex + d * s)
-        };
-        let region: Vec<DVec3> = cc
-            .window
-            .verts
-            .iter()
-            .map(|&q| on_plane(q))
-            .collect::<Option<Vec<DVec3>>>()
+        let region = frame
+            .region_on(tri, &cc.window.verts)
             .unwrap_or_else(|| tri.v.to_vec());
         let bundles: Vec<AreaBundle> = (0..scene.lights.len() as u32)
             .map(|l| area_bundle(scene, t, &region, frame.lens.apex, l))
@@ -622,7 +608,7 @@ impl<'a> Gather<'a> {
                 return;
             }
             let centre = centroid(part);
-            let Some(y) = on_plane(centre) else {
+            let Some(y) = frame.on_plane(tri, centre) else {
                 return;
             };
             let b = &bundles;

@@ -16,7 +16,6 @@ use std::time::Instant;
 
 use film::Film;
 use glam::{DVec2, DVec3};
-use pga::predicates::orient3d;
 use rayon::prelude::*;
 use scene::{Bsdf, Camera};
 
@@ -25,8 +24,7 @@ use crate::area_bundle::{area_bundle, AreaBundle, AreaClass};
 use crate::bundle::Target;
 use crate::bundle_graph::{BundleGraph, NodeKind};
 use crate::camera_bundles::{
-    subdivide_tile, subdivide_window, CameraView, Confined, Frame, MirrorClip, TileResult,
-    SLIVER_PIXELS,
+    subdivide_tile, subdivide_window, CameraView, Confined, Frame, TileResult, SLIVER_PIXELS,
 };
 use crate::coverage::{for_each_cell, for_each_pixel, split_axis};
 use crate::gather::{Gather, GatherStats, SurfacePoint};
@@ -116,14 +114,6 @@ pub struct RenderStats {
     pub tiles_skipped: u64,
     /// The gather bundles (light reflected more than once), per bounce level.
     pub gather: GatherStats,
-}
-
-/// Where a film point's ray meets the plane of `tri` (`None` when parallel or behind).
-fn on_plane(frame: &Frame, ng: DVec3, v0: DVec3, p: DVec2) -> Option<DVec3> {
-    let eye = frame.lens.apex;
-    let d = frame.direction(p);
-    let t = ng.dot(v0 - eye) / ng.dot(d);
-    (t.is_finite() && t > 0.0).then(|| eye + d * t)
 }
 
 /// The per-tile shading context: the bundles of one frame (the camera's, or a mirrored
@@ -263,13 +253,10 @@ impl Shader<'_> {
         let t0 = Instant::now();
         // The region Q seen through the window; the whole triangle if rounding puts a corner's
         // ray parallel to the plane.
-        let region: Option<Vec<DVec3>> = c
-            .window
-            .verts
-            .iter()
-            .map(|&p| on_plane(self.frame, tri.ng, tri.v[0], p))
-            .collect();
-        let region = region.unwrap_or_else(|| tri.v.to_vec());
+        let region = self
+            .frame
+            .region_on(tri, &c.window.verts)
+            .unwrap_or_else(|| tri.v.to_vec());
         let bundles: Vec<AreaBundle> = match group {
             Some(g) => g.iter().map(|b| b.restrict(scene, &region)).collect(),
             None => (0..scene.lights.len() as u32)
@@ -330,13 +317,7 @@ impl Shader<'_> {
                 let tri = &self.scene.triangles[t as usize];
                 let e = points.entry(t).or_insert((0, Vec::new()));
                 e.0 += 1;
-                match c
-                    .window
-                    .verts
-                    .iter()
-                    .map(|&p| on_plane(self.frame, tri.ng, tri.v[0], p))
-                    .collect::<Option<Vec<DVec3>>>()
-                {
+                match self.frame.region_on(tri, &c.window.verts) {
                     Some(pts) => e.1.extend(pts),
                     None => e.1.extend(tri.v),
                 }
@@ -377,12 +358,9 @@ impl Shader<'_> {
             return;
         }
         let tri = &self.scene.triangles[tri_id as usize];
-        let [a, b, c3] = tri.v;
-        let side = orient3d(a, b, c3, self.frame.lens.apex);
-        if side == pga::Sign::Zero {
+        let Some((frame, clip)) = self.frame.reflected_in(tri, tri_id) else {
             return;
-        }
-        let frame = self.frame.mirrored(a, tri.ng);
+        };
         let built;
         let view = match (self.depth, self.mirror_views.slot.get(&tri_id)) {
             // Seen from the camera, the mirrored frame depends on the mirror alone.
@@ -393,11 +371,6 @@ impl Shader<'_> {
                 built = CameraView::lazy(self.scene, &frame);
                 &built
             }
-        };
-        let clip = MirrorClip {
-            triangle: tri_id,
-            verts: tri.v,
-            side,
         };
         let result = subdivide_window(self.scene, &frame, view, c.window.clone(), Some(clip));
         stats.mirror_bundles += result.confined.len() as u64;
@@ -442,9 +415,7 @@ impl Shader<'_> {
 
     /// The points of the surface's plane seen through film polygon `poly`.
     fn on_surface(&self, s: &Surface, poly: &[DVec2]) -> Option<Vec<DVec3>> {
-        poly.iter()
-            .map(|&p| on_plane(self.frame, s.tri.ng, s.tri.v[0], p))
-            .collect()
+        self.frame.region_on(s.tri, poly)
     }
 
     /// The area bundles of the part of the surface seen through `poly`.
@@ -460,7 +431,7 @@ impl Shader<'_> {
 
     /// The lit outputs at the shading point seen through film point `p`.
     fn eval(&self, s: &Surface, p: DVec2, bundles: &[AreaBundle], stats: &mut LightStats) -> Lit {
-        let Some(x) = on_plane(self.frame, s.tri.ng, s.tri.v[0], p) else {
+        let Some(x) = self.frame.on_plane(s.tri, p) else {
             return Lit::default();
         };
         let ns = s.tri.shading_normal(s.tri.barycentric(x));
