@@ -11,10 +11,12 @@
 //! | area bundles to the lights: candidate occluders | [`area_bundle`] |
 //! | light bundles per shading point: the visible part of a light | [`light_bundle`] |
 //! | direct light from the visible parts | [`shading`] |
+//! | light reflected more than once: gather bundles (finite sums) | [`gather`] |
+//! | the tree of bundles | [`bundle_graph`] |
 //! | exact pixel coverage, the film, the AOVs | [`coverage`], [`aov`], [`integrator`] |
 //!
-//! Mirrors are followed by reflected bundles (`Frame::mirrored`, `subdivide_window`); glossy
-//! and diffuse interreflection are not built yet.
+//! Mirrors are followed by reflected bundles (`Frame::reflected_in`, `subdivide_window`);
+//! glossy and diffuse surfaces by gather bundles ([`gather`]).
 
 #![warn(missing_docs)]
 
