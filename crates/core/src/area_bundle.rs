@@ -49,6 +49,8 @@ pub struct Candidate {
     /// Whether it belongs to a closed mesh, so that a light bundle whose apex lies behind it
     /// may skip it ([`PreparedScene::closed`]).
     pub cull_back: bool,
+    /// Its triangle's index in the scene (`u32::MAX` if it is none of the scene's).
+    pub id: u32,
 }
 
 impl Candidate {
@@ -59,6 +61,7 @@ impl Candidate {
             v,
             normal: (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero(),
             cull_back: false,
+            id: u32::MAX,
         }
     }
 }
@@ -128,8 +131,16 @@ impl<'a> Hull<'a> {
         if let Some(w) = (centre - qc).try_normalize() {
             axes.push(w);
         }
-        for i in 0..region.len() {
-            let (a, b) = (region[i], region[(i + 1) % region.len()]);
+        // A region of many points (pieces of several triangles) is ringed by its outline
+        // seen from the light: the convex hull of its points projected along the direction
+        // to the light. Any axis separates soundly; these are the tight ones.
+        let ring: Vec<DVec3> = if region.len() > 8 {
+            outline(region, centre - qc)
+        } else {
+            region.to_vec()
+        };
+        for i in 0..ring.len() {
+            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
             if let Some(n) = (b - a).cross(centre - (a + b) * 0.5).try_normalize() {
                 axes.push(if n.dot(qc - a) > 0.0 { -n } else { n });
             }
@@ -197,6 +208,25 @@ impl<'a> Hull<'a> {
     }
 }
 
+/// The points of `points` on the convex hull of their projections along `w`, in order
+/// around it.
+fn outline(points: &[DVec3], w: DVec3) -> Vec<DVec3> {
+    let w = w.normalize_or_zero();
+    if w == DVec3::ZERO {
+        return points.to_vec();
+    }
+    let u = w.any_orthonormal_vector();
+    let v = w.cross(u);
+    let flat: Vec<glam::DVec2> = points
+        .iter()
+        .map(|p| glam::DVec2::new(p.dot(u), p.dot(v)))
+        .collect();
+    let hull = crate::window::convex_hull(&flat);
+    hull.iter()
+        .filter_map(|h| flat.iter().position(|f| f == h).map(|i| points[i]))
+        .collect()
+}
+
 /// The area bundle from region `region` (a convex polygon on triangle `source`, in 3D) to
 /// light `light`, where the lit side of the source's plane is the side of point `viewer`
 /// (the eye that sees the region). `viewer` must not lie in the source's plane.
@@ -211,42 +241,124 @@ pub fn area_bundle(
     let tri = &scene.triangles[source as usize];
     let [a, b, c] = tri.v;
     let lit = orient3d(a, b, c, viewer);
-    let l = &scene.lights[light as usize];
     // orient3d(a, b, c, p) > 0 on the side the counter-clockwise normal points to.
     let normal = if lit == Sign::Positive {
         tri.ng
     } else {
         -tri.ng
     };
+    if lit == Sign::Zero {
+        return AreaBundle {
+            light,
+            class: AreaClass::Empty,
+            candidates: Vec::new(),
+            normal,
+        };
+    }
+    collect(
+        scene,
+        &[Source {
+            triangle: source,
+            lit,
+            normal,
+        }],
+        true,
+        region,
+        light,
+    )
+}
+
+/// The area bundle to light `light` from `region`, points on several triangles of one
+/// surface (a pixel's pieces on a smooth or flat mesh), each given with its unit normal on
+/// the side the camera sees: the triangles that can hide part of the light from a ray that
+/// leaves any of them on its lit side. The sources themselves are candidates (one may hide
+/// light from another's points); a light bundle skips a point's own triangle
+/// ([`crate::shading::Shading::shade_point_on`]).
+#[must_use]
+pub fn area_bundle_of_surface(
+    scene: &PreparedScene,
+    sources: &[(u32, DVec3)],
+    region: &[DVec3],
+    light: u32,
+) -> AreaBundle {
+    let mut list: Vec<Source> = sources
+        .iter()
+        .map(|&(t, normal)| Source {
+            triangle: t,
+            lit: if normal.dot(scene.triangles[t as usize].ng) > 0.0 {
+                Sign::Positive
+            } else {
+                Sign::Negative
+            },
+            normal,
+        })
+        .collect();
+    list.sort_by_key(|s| s.triangle);
+    list.dedup_by_key(|s| s.triangle);
+    collect(scene, &list, false, region, light)
+}
+
+/// A source triangle of an area bundle, with the side it is lit on.
+#[derive(Clone, Copy)]
+struct Source {
+    triangle: u32,
+    /// `orient3d` of its corners with a point on the lit side.
+    lit: Sign,
+    /// Its unit normal on the lit side.
+    normal: DVec3,
+}
+
+/// The candidates of the area bundle from `region` (points on the `sources`) to `light`;
+/// `skip_sources`: whether the sources are left out (one source: it never blocks its own
+/// points).
+fn collect(
+    scene: &PreparedScene,
+    sources: &[Source],
+    skip_sources: bool,
+    region: &[DVec3],
+    light: u32,
+) -> AreaBundle {
+    let l = &scene.lights[light as usize];
+    let first = sources[0];
     let empty = AreaBundle {
         light,
         class: AreaClass::Empty,
         candidates: Vec::new(),
-        normal,
+        normal: first.normal,
     };
-    if lit == Sign::Zero || normal.dot(l.center - a) <= -l.radius {
+    // No bundle when the light lies wholly behind every source.
+    if sources.iter().all(|s| {
+        let a = scene.triangles[s.triangle as usize].v[0];
+        s.normal.dot(l.center - a) <= -l.radius
+    }) {
         return empty;
     }
-    let hull = Hull::new(region, l.center, l.radius, normal);
+    let hull = Hull::new(region, l.center, l.radius, first.normal);
     let mut ids: Vec<u32> = Vec::new();
-    // A triangle that rises above the source's plane by no more than rounding can only hide
-    // rays that leave within rounding of the plane: none that carry light. Coplanar
+    // A triangle that rises above every source's plane by no more than rounding can only
+    // hide rays that leave within rounding of those planes: none that carry light. Coplanar
     // neighbours (a floor of many triangles) go here, before their exact test, which would be
     // slow for exactly coplanar points.
-    let base = normal.dot(a);
+    let bases: Vec<f64> = sources
+        .iter()
+        .map(|s| s.normal.dot(scene.triangles[s.triangle as usize].v[0]))
+        .collect();
+    let is_source = |t: u32| sources.iter().any(|s| s.triangle == t);
     scene.bsp.query(
         |bounds| !hull.misses_box(bounds),
         |item| {
             if let Item::Fragment(f) = item {
                 let frag = &scene.bsp.fragments[f as usize];
-                if frag.triangle != source {
+                if !(skip_sources && is_source(frag.triangle)) {
                     let t = &scene.triangles[frag.triangle as usize];
-                    let rise =
+                    let rises = sources.iter().zip(&bases).any(|(s, base)| {
                         t.v.iter()
-                            .map(|p| normal.dot(*p))
+                            .map(|p| s.normal.dot(*p))
                             .fold(f64::NEG_INFINITY, f64::max)
-                            - base;
-                    if rise > hull.margin && !hull.misses_polygon(&frag.polygon, Some(t.ng)) {
+                            - base
+                            > hull.margin
+                    });
+                    if rises && !hull.misses_polygon(&frag.polygon, Some(t.ng)) {
                         ids.push(frag.triangle);
                     }
                 }
@@ -260,12 +372,16 @@ pub fn area_bundle(
         .into_iter()
         .filter(|&i| {
             let v = &scene.triangles[i as usize].v;
-            v.iter().any(|&p| orient3d(a, b, c, p) == lit)
+            sources.iter().any(|s| {
+                let [a, b, c] = scene.triangles[s.triangle as usize].v;
+                v.iter().any(|&p| orient3d(a, b, c, p) == s.lit)
+            })
         })
         .map(|i| Candidate {
             v: scene.triangles[i as usize].v,
             normal: scene.triangles[i as usize].ng,
             cull_back: scene.closed[i as usize],
+            id: i,
         })
         .collect();
     // Nearest first, so that a light bundle meets the occluders that hide most (and can end
@@ -281,6 +397,6 @@ pub fn area_bundle(
             AreaClass::Penumbra
         },
         candidates,
-        normal,
+        normal: first.normal,
     }
 }

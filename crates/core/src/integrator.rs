@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use scene::{Bsdf, Camera};
 
 use crate::aov::{bundle_colour, lit_colour, shadow_colour, tile_size, unlit, Aov, CameraStats};
-use crate::area_bundle::{area_bundle, AreaBundle, AreaClass};
+use crate::area_bundle::{area_bundle, area_bundle_of_surface, AreaBundle, AreaClass};
 use crate::bundle::Target;
 use crate::bundle_graph::{BundleGraph, NodeKind};
 use crate::camera_bundles::{
@@ -75,6 +75,11 @@ pub struct LightStats {
     pub refined: u64,
     /// Confined bundles of reflected (mirror) bundles.
     pub mirror_bundles: u64,
+    /// Lit pixel pieces (a confined bundle's part in one shading cell).
+    pub pieces: u64,
+    /// Shading groups: the pieces of one shading cell on one smooth or flat surface, shaded
+    /// together.
+    pub groups: u64,
 }
 
 impl LightStats {
@@ -90,6 +95,8 @@ impl LightStats {
         self.area_seconds += o.area_seconds;
         self.refined += o.refined;
         self.mirror_bundles += o.mirror_bundles;
+        self.pieces += o.pieces;
+        self.groups += o.groups;
     }
 
     fn count(&mut self, b: &AreaBundle) {
@@ -176,7 +183,7 @@ impl Shader<'_> {
         rect: (u32, u32, u32, u32),
         values: &mut [Vec<DVec3>],
         stats: &mut LightStats,
-        group: Option<&[AreaBundle]>,
+        batch: &mut Vec<Piece>,
         node: Option<&str>,
     ) {
         if let Target::Triangle(t) = c.target {
@@ -190,29 +197,9 @@ impl Shader<'_> {
                 }
             }
         }
-        let (x0, y0, x1, y1) = rect;
         let (w, h) = (self.frame.sensor.width, self.frame.sensor.height);
-        let tw = x1 - x0;
         let reflected = self.depth > 0;
-        let outputs = self.outputs;
-        let weight = self.weight;
-        let mut add = |x: u32, y: u32, k: usize, v: DVec3| {
-            // Seen in a mirror, only the radiance adds (the AOVs are the mirror's own).
-            if reflected && outputs[k] != Output::Radiance {
-                return;
-            }
-            let v = if outputs[k] == Output::Radiance {
-                v * weight
-            } else {
-                v
-            };
-            // A window lies inside its tile; a pixel outside it would be a bug, and must not
-            // land in another pixel's slot.
-            debug_assert!((x0..x1).contains(&x) && (y0..y1).contains(&y));
-            if (x0..x1).contains(&x) && (y0..y1).contains(&y) {
-                values[k][((y - y0) * tw + (x - x0)) as usize] += v;
-            }
-        };
+        let mut add = |x: u32, y: u32, k: usize, v: DVec3| self.add_value(rect, values, x, y, k, v);
         let unlit_value = |o: Output, p: DVec2| match o {
             Output::Aov(a) => unlit(self.scene, self.frame, c.target, p, a, colour),
             Output::Radiance => DVec3::ZERO,
@@ -239,7 +226,6 @@ impl Shader<'_> {
         let scene = self.scene;
         let tri = &scene.triangles[tri_id as usize];
         let material = &scene.materials[tri.material];
-        let eye = self.frame.lens.apex;
         let mid = crate::window::centroid(&c.window.verts);
         // The side the camera sees; a one-sided surface seen from behind reflects nothing.
         let facing = material.oriented_normals(tri.ng, tri.ng, -self.frame.direction(mid));
@@ -250,30 +236,8 @@ impl Shader<'_> {
         let Some((ng, _)) = facing else {
             return flat(DVec3::ZERO, &mut add);
         };
-        let t0 = Instant::now();
-        // The region Q seen through the window; the whole triangle if rounding puts a corner's
-        // ray parallel to the plane.
-        let region = self
-            .frame
-            .region_on(tri, &c.window.verts)
-            .unwrap_or_else(|| tri.v.to_vec());
-        let bundles: Vec<AreaBundle> = match group {
-            Some(g) => g.iter().map(|b| b.restrict(scene, &region)).collect(),
-            None => (0..scene.lights.len() as u32)
-                .map(|l| area_bundle(scene, tri_id, &region, eye, l))
-                .collect(),
-        };
-        for b in &bundles {
-            stats.count(b);
-        }
-        stats.area_seconds += t0.elapsed().as_secs_f64();
-        let surface = Surface {
-            node,
-            id: tri_id,
-            tri,
-            ng,
-            bsdf: &material.bsdf,
-        };
+        // The unlit AOVs are exact per pixel piece; the lit outputs are shaded per pixel and
+        // surface ([`Shader::shade_batch`]).
         let n = self.shading.quality.shading_grid;
         let scale = f64::from(n);
         let scaled: Vec<DVec2> = c.window.verts.iter().map(|&p| p * scale).collect();
@@ -287,55 +251,200 @@ impl Shader<'_> {
             }
             let (x, y) = (sx / n, sy / n);
             let centre = centroid(&part);
-            let b = self.restrict(&surface, &bundles, &part);
-            let v0 = self.eval(&surface, centre, &b, stats);
-            let lit = self.refine(&surface, &part, area, v0, &b, 0, stats) * (1.0 / area);
             for (k, &o) in self.outputs.iter().enumerate() {
-                let v = match o {
-                    Output::Radiance => lit.radiance,
-                    Output::Aov(Aov::Shadow) => lit.shadow,
-                    Output::Aov(Aov::Lit) => lit.class,
-                    Output::Aov(_) => unlit_value(o, centre),
-                };
-                add(x, y, k, v * area);
+                if !o.needs_light() {
+                    add(x, y, k, unlit_value(o, centre) * area);
+                }
             }
+            batch.push(Piece {
+                cell: (sy, sx),
+                surface: scene.connectivity.surface[tri_id as usize],
+                triangle: tri_id,
+                ng,
+                part,
+                area,
+                node: node.map(str::to_owned),
+            });
         });
     }
 
-    /// The area bundles, per light, of every triangle that two or more of a tile's confined
-    /// bundles end on: from the region spanned by all their windows (a superset of each
-    /// one's, so each one's candidates are among these).
-    fn group_bundles(
+    /// Shades the lit pixel pieces of `batch` (in the order they were made) and adds them to
+    /// the tile's `values`.
+    ///
+    /// The pieces of one shading cell (a pixel, or a cell of the finer shading grid) that lie
+    /// on one smooth or flat surface ([`crate::connectivity`]) and touch through shared edges
+    /// or one triangle form a **group**, and a group is shaded once: its area bundles are
+    /// found for the union of its pieces, and the shading points (the centroid of the pieces'
+    /// hull, and those of adaptive refinement) are placed on the piece each falls in. On a
+    /// dense mesh, with many triangles to a pixel, this shades each pixel of a surface as if
+    /// it were one triangle; a flat face cut into many triangles is shaded as the face.
+    fn shade_batch(
         &self,
-        confined: &[Confined],
+        batch: &mut [Piece],
+        rect: (u32, u32, u32, u32),
+        values: &mut [Vec<DVec3>],
         stats: &mut LightStats,
-    ) -> std::collections::BTreeMap<u32, Vec<AreaBundle>> {
-        let t0 = Instant::now();
-        let mut points: std::collections::BTreeMap<u32, (u32, Vec<DVec3>)> = Default::default();
-        for c in confined {
-            if let Target::Triangle(t) = c.target {
-                let tri = &self.scene.triangles[t as usize];
-                let e = points.entry(t).or_insert((0, Vec::new()));
-                e.0 += 1;
-                match self.frame.region_on(tri, &c.window.verts) {
-                    Some(pts) => e.1.extend(pts),
-                    None => e.1.extend(tri.v),
+    ) {
+        if batch.is_empty() {
+            return;
+        }
+        let scene = self.scene;
+        let eye = self.frame.lens.apex;
+        // Pieces per triangle: where there are several, the triangle's area bundles for the
+        // whole tile are found once and restricted to each group.
+        let mut per_triangle: std::collections::BTreeMap<u32, u32> = Default::default();
+        for p in batch.iter() {
+            *per_triangle.entry(p.triangle).or_insert(0) += 1;
+        }
+        let mut tile_bundles: std::collections::BTreeMap<u32, Vec<AreaBundle>> = Default::default();
+        let region_of = |p: &Piece| {
+            let tri = &scene.triangles[p.triangle as usize];
+            self.frame
+                .region_on(tri, &p.part)
+                .unwrap_or_else(|| tri.v.to_vec())
+        };
+        // Stable: pieces of a cell and surface keep the order they were made in.
+        batch.sort_by_key(|p| (p.cell, p.surface));
+        let mut start = 0;
+        while start < batch.len() {
+            let key = (batch[start].cell, batch[start].surface);
+            let end = start
+                + batch[start..]
+                    .iter()
+                    .take_while(|p| (p.cell, p.surface) == key)
+                    .count();
+            let run = &batch[start..end];
+            let mut groups = touching_groups(&scene.connectivity, run);
+            // A group whose pieces' hull is much larger than their union (an occluder cuts
+            // into the cell) would sample its light where it is not seen: its pieces are
+            // shaded one by one instead.
+            let mut k = 0;
+            while k < groups.len() {
+                if groups[k].len() > 1 {
+                    let pts: Vec<DVec2> = groups[k]
+                        .iter()
+                        .flat_map(|&i| run[i].part.iter().copied())
+                        .collect();
+                    let hull = signed_area(&crate::window::convex_hull(&pts)).abs();
+                    let union: f64 = groups[k].iter().map(|&i| run[i].area).sum();
+                    if hull > union * (1.0 + GROUP_SLACK) {
+                        let g = groups.remove(k);
+                        for (j, i) in g.into_iter().enumerate() {
+                            groups.insert(k + j, vec![i]);
+                        }
+                    }
+                }
+                k += 1;
+            }
+            for group in groups {
+                let pieces: Vec<&Piece> = group.iter().map(|&i| &run[i]).collect();
+                let first = pieces[0];
+                let one_triangle = pieces.iter().all(|p| p.triangle == first.triangle);
+                let t0 = Instant::now();
+                let region: Vec<DVec3> = pieces.iter().flat_map(|p| region_of(p)).collect();
+                let bundles: Vec<AreaBundle> = if one_triangle && per_triangle[&first.triangle] >= 2
+                {
+                    let all = tile_bundles.entry(first.triangle).or_insert_with(|| {
+                        let pts: Vec<DVec3> = batch
+                            .iter()
+                            .filter(|p| p.triangle == first.triangle)
+                            .flat_map(&region_of)
+                            .collect();
+                        (0..scene.lights.len() as u32)
+                            .map(|l| area_bundle(scene, first.triangle, &pts, eye, l))
+                            .collect()
+                    });
+                    all.iter().map(|b| b.restrict(scene, &region)).collect()
+                } else if one_triangle {
+                    (0..scene.lights.len() as u32)
+                        .map(|l| area_bundle(scene, first.triangle, &region, eye, l))
+                        .collect()
+                } else {
+                    let sources: Vec<(u32, DVec3)> =
+                        pieces.iter().map(|p| (p.triangle, p.ng)).collect();
+                    (0..scene.lights.len() as u32)
+                        .map(|l| area_bundle_of_surface(scene, &sources, &region, l))
+                        .collect()
+                };
+                for b in &bundles {
+                    stats.count(b);
+                }
+                stats.area_seconds += t0.elapsed().as_secs_f64();
+                stats.pieces += pieces.len() as u64;
+                stats.groups += 1;
+                let tri = &scene.triangles[first.triangle as usize];
+                let parts: Vec<GroupPiece> = pieces
+                    .iter()
+                    .map(|p| GroupPiece {
+                        triangle: p.triangle,
+                        ng: p.ng,
+                        part: &p.part,
+                    })
+                    .collect();
+                let surface = Surface {
+                    node: first.node.as_deref(),
+                    id: first.triangle,
+                    tri,
+                    ng: first.ng,
+                    bsdf: &scene.materials[tri.material].bsdf,
+                    group: (pieces.len() > 1).then_some(&parts[..]),
+                };
+                let (poly, area) = if pieces.len() == 1 {
+                    (first.part.clone(), first.area)
+                } else {
+                    let hull = crate::window::convex_hull(
+                        &pieces
+                            .iter()
+                            .flat_map(|p| p.part.iter().copied())
+                            .collect::<Vec<_>>(),
+                    );
+                    let a = signed_area(&hull).abs();
+                    (hull, a)
+                };
+                // The bundles are those of the pieces' region already.
+                let v0 = self.eval(&surface, centroid(&poly), &bundles, stats);
+                let lit = self.refine(&surface, &poly, area, v0, &bundles, 0, stats) * (1.0 / area);
+                let n = self.shading.quality.shading_grid;
+                for p in &pieces {
+                    let (x, y) = (p.cell.1 / n, p.cell.0 / n);
+                    for (k, &o) in self.outputs.iter().enumerate() {
+                        let v = match o {
+                            Output::Radiance => lit.radiance,
+                            Output::Aov(Aov::Shadow) => lit.shadow,
+                            Output::Aov(Aov::Lit) => lit.class,
+                            Output::Aov(_) => continue,
+                        };
+                        self.add_value(rect, values, x, y, k, v * p.area);
+                    }
                 }
             }
+            start = end;
         }
-        let eye = self.frame.lens.apex;
-        let out = points
-            .into_iter()
-            .filter(|(_, (n, _))| *n >= 2)
-            .map(|(t, (_, pts))| {
-                let b = (0..self.scene.lights.len() as u32)
-                    .map(|l| area_bundle(self.scene, t, &pts, eye, l))
-                    .collect();
-                (t, b)
-            })
-            .collect();
-        stats.area_seconds += t0.elapsed().as_secs_f64();
-        out
+    }
+
+    /// Adds `v` to output `k` of pixel `(x, y)` of the tile `rect`'s `values`.
+    fn add_value(
+        &self,
+        rect: (u32, u32, u32, u32),
+        values: &mut [Vec<DVec3>],
+        x: u32,
+        y: u32,
+        k: usize,
+        v: DVec3,
+    ) {
+        let (x0, y0, x1, y1) = rect;
+        // Seen in a mirror, only the radiance adds (the AOVs are the mirror's own).
+        let radiance = self.outputs[k] == Output::Radiance;
+        if self.depth > 0 && !radiance {
+            return;
+        }
+        let v = if radiance { v * self.weight } else { v };
+        // A window lies inside its tile; a pixel outside it would be a bug, and must not
+        // land in another pixel's slot.
+        debug_assert!((x0..x1).contains(&x) && (y0..y1).contains(&y));
+        if (x0..x1).contains(&x) && (y0..y1).contains(&y) {
+            values[k][((y - y0) * (x1 - x0) + (x - x0)) as usize] += v;
+        }
     }
 
     /// The reflected bundle of confined bundle `c` on mirror triangle `tri_id` (thesis §2.6):
@@ -388,11 +497,13 @@ impl Shader<'_> {
             });
             g.edge(node, id);
         }
+        let mut batch = Vec::new();
         for (k, cc) in result.confined.iter().enumerate() {
             let cid = id.as_ref().map(|i| format!("{i} #{k}"));
             child.record(cid.as_deref(), id.as_deref(), cc);
-            child.confined(cc, colour, rect, values, stats, None, cid.as_deref());
+            child.confined(cc, colour, rect, values, stats, &mut batch, cid.as_deref());
         }
+        child.shade_batch(&mut batch, rect, values, stats);
     }
 
     /// Records confined bundle `c` as `id`, the child of `parent`, in the bundle graph.
@@ -419,7 +530,12 @@ impl Shader<'_> {
     }
 
     /// The area bundles of the part of the surface seen through `poly`.
+    /// A group's shading points may be moved onto its pieces ([`locate`]), out of `poly`:
+    /// its bundles are kept whole.
     fn restrict(&self, s: &Surface, bundles: &[AreaBundle], poly: &[DVec2]) -> Vec<AreaBundle> {
+        if s.group.is_some() {
+            return bundles.to_vec();
+        }
         match self.on_surface(s, poly) {
             Some(region) => bundles
                 .iter()
@@ -431,13 +547,30 @@ impl Shader<'_> {
 
     /// The lit outputs at the shading point seen through film point `p`.
     fn eval(&self, s: &Surface, p: DVec2, bundles: &[AreaBundle], stats: &mut LightStats) -> Lit {
+        let located;
+        let (s, p) = match s.group {
+            Some(g) => {
+                let (gp, p) = locate(g, p);
+                located = Surface {
+                    id: gp.triangle,
+                    tri: &self.scene.triangles[gp.triangle as usize],
+                    ng: gp.ng,
+                    group: None,
+                    ..*s
+                };
+                (&located, p)
+            }
+            None => (s, p),
+        };
         let Some(x) = self.frame.on_plane(s.tri, p) else {
             return Lit::default();
         };
         let ns = s.tri.shading_normal(s.tri.barycentric(x));
         let ns = if s.ng == s.tri.ng { ns } else { -ns };
         let wo = (self.frame.lens.apex - x).normalize();
-        let r = self.shading.shade_point(x, s.ng, ns, wo, s.bsdf, bundles);
+        let r = self
+            .shading
+            .shade_point_on(x, Some(s.id), s.ng, ns, wo, s.bsdf, bundles);
         // Light reflected before: `max_bounces − depth − 1` reflections may precede this one.
         let before = self.max_bounces.saturating_sub(self.depth + 1);
         let indirect = if before >= 1 && self.outputs.contains(&Output::Radiance) {
@@ -568,6 +701,10 @@ impl Shader<'_> {
     }
 }
 
+/// Pieces of a shading cell on one surface are shaded together when the convex hull of their
+/// union exceeds the union's area by at most this fraction ([`Shader::shade_batch`]).
+pub const GROUP_SLACK: f64 = 0.25;
+
 /// How the light may vary over a pixel piece.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Variation {
@@ -588,7 +725,8 @@ pub const NEAR_LIGHT: f64 = 0.05;
 /// larger radiance (and of a light's full visibility, for the `shadow` AOV).
 pub const REFINE_TOLERANCE: f64 = 1e-3;
 
-/// A surface seen by one confined bundle.
+/// A surface seen by one confined bundle (or by a group of pixel pieces).
+#[derive(Clone, Copy)]
 struct Surface<'a> {
     /// The confined bundle's name in the bundle graph.
     node: Option<&'a str>,
@@ -597,6 +735,119 @@ struct Surface<'a> {
     /// The geometric normal on the side the camera sees.
     ng: DVec3,
     bsdf: &'a scene::Bsdf,
+    /// The pieces of a group of several: a shading point is placed on the piece it falls in
+    /// (`id`, `tri` and `ng` are then the first piece's).
+    group: Option<&'a [GroupPiece<'a>]>,
+}
+
+/// A lit pixel piece waiting to be shaded with its pixel's group ([`Shader::shade_batch`]).
+struct Piece {
+    /// The shading cell (row, column) at the shading grid's resolution.
+    cell: (u32, u32),
+    /// The triangle's surface ([`crate::connectivity::Connectivity::surface`]).
+    surface: u32,
+    triangle: u32,
+    /// The geometric normal on the side the camera sees.
+    ng: DVec3,
+    /// The piece, in film coordinates.
+    part: Vec<DVec2>,
+    area: f64,
+    /// Its confined bundle's name in the bundle graph.
+    node: Option<String>,
+}
+
+/// One piece of a shading group on several triangles.
+struct GroupPiece<'a> {
+    triangle: u32,
+    ng: DVec3,
+    part: &'a [DVec2],
+}
+
+/// The piece of `group` that film point `p` falls in (within rounding), and `p`; else the
+/// piece whose centroid is nearest, and that centroid. A shading point is always on a piece:
+/// a point of the pieces' hull outside them may lie on the triangle's plane where something
+/// else is seen, behind it (inside a closed mesh, for one).
+fn locate<'a>(group: &'a [GroupPiece<'a>], p: DVec2) -> (&'a GroupPiece<'a>, DVec2) {
+    let inside = |poly: &[DVec2]| {
+        let sides =
+            (0..poly.len()).map(|i| (poly[(i + 1) % poly.len()] - poly[i]).perp_dot(p - poly[i]));
+        let (mut pos, mut neg) = (false, false);
+        for d in sides {
+            pos |= d > 0.0;
+            neg |= d < 0.0;
+        }
+        !(pos && neg)
+    };
+    if let Some(g) = group.iter().find(|g| inside(g.part)) {
+        return (g, p);
+    }
+    // The nearest point of the nearest piece, moved a millionth of the way to its centroid
+    // to be inside it.
+    let nearest = |poly: &[DVec2]| {
+        (0..poly.len())
+            .map(|i| {
+                let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+                let ab = b - a;
+                let t = if ab.length_squared() > 0.0 {
+                    ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                a + ab * t
+            })
+            .min_by(|q, r| {
+                (*q - p)
+                    .length_squared()
+                    .total_cmp(&(*r - p).length_squared())
+            })
+            .unwrap_or(p)
+    };
+    let (g, q) = group
+        .iter()
+        .map(|g| (g, nearest(g.part)))
+        .min_by(|(_, q), (_, r)| {
+            (*q - p)
+                .length_squared()
+                .total_cmp(&(*r - p).length_squared())
+        })
+        .unwrap_or((&group[0], centroid(group[0].part)));
+    (g, q + (centroid(g.part) - q) * 1e-6)
+}
+
+/// The groups of `run` (pieces of one shading cell and surface, in order): pieces joined when
+/// they lie on one triangle or on two that share an edge. Each group lists its pieces in
+/// order; groups are ordered by their first piece.
+fn touching_groups(conn: &crate::connectivity::Connectivity, run: &[Piece]) -> Vec<Vec<usize>> {
+    let mut parent: Vec<usize> = (0..run.len()).collect();
+    fn find(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for i in 0..run.len() {
+        for j in 0..i {
+            let (s, t) = (run[i].triangle, run[j].triangle);
+            if s == t || conn.adjacent(s, t) {
+                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+                if a != b {
+                    parent[a.max(b)] = a.min(b);
+                }
+            }
+        }
+    }
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut slot: Vec<usize> = vec![usize::MAX; run.len()];
+    for i in 0..run.len() {
+        let r = find(&mut parent, i);
+        if slot[r] == usize::MAX {
+            slot[r] = groups.len();
+            groups.push(Vec::new());
+        }
+        groups[slot[r]].push(i);
+    }
+    groups
 }
 
 /// The lit outputs at a point (or their integral over an area), and how far the point may
@@ -784,11 +1035,7 @@ pub fn render_with(
             let tw = x1 - x0;
             let mut values = vec![vec![DVec3::ZERO; (tw * (y1 - y0)) as usize]; outputs.len()];
             let mut light = LightStats::default();
-            let groups = if shader.lighting {
-                shader.group_bundles(&result.confined, &mut light)
-            } else {
-                std::collections::BTreeMap::new()
-            };
+            let mut batch = Vec::new();
             let tile_id = graph.map(|g| {
                 let id = format!("tile ({x0},{y0})");
                 g.node(&id, NodeKind::Camera, || {
@@ -798,10 +1045,6 @@ pub fn render_with(
             });
             for (k, c) in result.confined.iter().enumerate() {
                 let colour = bundle_colour(ti as u64, k as u64);
-                let group = match c.target {
-                    Target::Triangle(t) => groups.get(&t).map(Vec::as_slice),
-                    Target::Light(_) => None,
-                };
                 let id = tile_id.as_ref().map(|t| format!("{t} #{k}"));
                 shader.record(id.as_deref(), tile_id.as_deref(), c);
                 let rect = (x0, y0, x1, y1);
@@ -811,10 +1054,11 @@ pub fn render_with(
                     rect,
                     &mut values,
                     &mut light,
-                    group,
+                    &mut batch,
                     id.as_deref(),
                 );
             }
+            shader.shade_batch(&mut batch, (x0, y0, x1, y1), &mut values, &mut light);
             let shade_s = t1.elapsed().as_secs_f64();
             progress(u64::from(tw * (y1 - y0)));
             Some(TileOut {

@@ -7,6 +7,7 @@
 //! | stage | module |
 //! |---|---|
 //! | BSP tree over the triangles, lights at its leaves | [`bsp`] |
+//! | welded mesh connectivity: shared edges, smooth and flat surfaces | [`connectivity`] |
 //! | camera bundles, subdivided front to back | [`camera_bundles`], [`window`], [`polygon`] |
 //! | area bundles to the lights: candidate occluders | [`area_bundle`] |
 //! | light bundles per shading point: the visible part of a light | [`light_bundle`] |
@@ -26,6 +27,7 @@ pub mod bsp;
 pub mod bundle;
 pub mod bundle_graph;
 pub mod camera_bundles;
+pub mod connectivity;
 pub mod coverage;
 pub mod gather;
 pub mod integrator;

@@ -208,6 +208,24 @@ impl<'a> Shading<'a> {
         bsdf: &Bsdf,
         bundles: &[AreaBundle],
     ) -> PointShade {
+        self.shade_point_on(x, None, ng, ns, wo, bsdf, bundles)
+    }
+
+    /// [`Shading::shade_point`] at a point `x` of scene triangle `own` (if given), which is
+    /// not an occluder of its own points (it may be a candidate of bundles shared by several
+    /// triangles of one surface).
+    #[must_use]
+    #[allow(clippy::too_many_arguments)]
+    pub fn shade_point_on(
+        &self,
+        x: DVec3,
+        own: Option<u32>,
+        ng: DVec3,
+        ns: DVec3,
+        wo: DVec3,
+        bsdf: &Bsdf,
+        bundles: &[AreaBundle],
+    ) -> PointShade {
         let (shading, scene, quality) = (self, self.scene, &self.quality);
         let mut out = PointShade {
             radiance: Rgb::ZERO,
@@ -237,7 +255,7 @@ impl<'a> Shading<'a> {
                 light.radius,
                 &shading.unit,
                 horizons,
-                &b.candidates,
+                b.candidates.iter().filter(|c| Some(c.id) != own),
             ) else {
                 continue;
             };

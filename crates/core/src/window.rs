@@ -193,6 +193,38 @@ pub fn centroid(poly: &[DVec2]) -> DVec2 {
     o + c / (3.0 * a2)
 }
 
+/// The convex hull of `points`, counter-clockwise (Andrew's monotone chain); collinear points
+/// are left out.
+#[must_use]
+pub fn convex_hull(points: &[DVec2]) -> Vec<DVec2> {
+    let mut p: Vec<DVec2> = points.to_vec();
+    p.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let cross = |o: DVec2, a: DVec2, b: DVec2| (a - o).perp_dot(b - o);
+    let mut hull: Vec<DVec2> = Vec::with_capacity(p.len() + 1);
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &DVec2>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
+        for &q in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    hull
+}
+
 /// An axis-aligned rectangle as a counter-clockwise polygon in `(u, v)`.
 #[must_use]
 pub fn rect(u0: f64, v0: f64, u1: f64, v1: f64) -> Vec<DVec2> {

@@ -54,4 +54,70 @@ impl Mesh {
             }
         }
     }
+
+    /// Sets smooth vertex normals computed from the faces, as Mitsuba 3 does for a mesh
+    /// loaded without normals unless `face_normals` is set (`Mesh::recompute_vertex_normals`):
+    /// each face's unit normal weighted by its angle at the vertex (Thürmer and Wüthrich,
+    /// *Computing Vertex Normals from Polygonal Facets*, JGT 1998). Vertices are the mesh's
+    /// own (shared by index); a vertex whose weights cancel gets the normal of its first face.
+    pub fn compute_vertex_normals(&mut self) {
+        let mut sums = vec![DVec3::ZERO; self.positions.len()];
+        let mut first = vec![DVec3::ZERO; self.positions.len()];
+        for t in &self.triangles {
+            let p = t.map(|i| self.positions[i as usize]);
+            let Some(n) = (p[1] - p[0]).cross(p[2] - p[0]).try_normalize() else {
+                continue;
+            };
+            for k in 0..3 {
+                let (a, b) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+                let (Some(a), Some(b)) = (a.try_normalize(), b.try_normalize()) else {
+                    continue;
+                };
+                let angle = a.cross(b).length().atan2(a.dot(b));
+                let i = t[k] as usize;
+                sums[i] += n * angle;
+                if first[i] == DVec3::ZERO {
+                    first[i] = n;
+                }
+            }
+        }
+        self.normals = Some(
+            sums.iter()
+                .zip(&first)
+                .map(|(s, f)| s.try_normalize().unwrap_or(*f))
+                .collect(),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two faces meet at vertex 0 at right angles, one ten times the other's area: angle
+    /// weights give the bisector (area weights would not). A flat square's vertex normals
+    /// are its face normal.
+    #[test]
+    fn vertex_normals_are_angle_weighted() {
+        let mut m = Mesh {
+            positions: vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z * 10.0],
+            triangles: vec![[0, 1, 2], [0, 3, 1]],
+            ..Mesh::default()
+        };
+        m.compute_vertex_normals();
+        let n0 = m.normals.unwrap()[0];
+        assert!(
+            (n0 - DVec3::new(0.0, 1.0, 1.0).normalize()).length() < 1e-15,
+            "{n0}"
+        );
+        let mut sq = Mesh {
+            positions: vec![DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            ..Mesh::default()
+        };
+        sq.compute_vertex_normals();
+        for n in sq.normals.unwrap() {
+            assert!((n - DVec3::Z).length() < 1e-15);
+        }
+    }
 }

@@ -825,11 +825,16 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     let bytes = self.source.read_bytes(&p).map_err(|e| self.err(fnode, format!("{e}")))?;
                     crate::ply::parse_ply(&bytes, &p, &file)?
                 };
-                if self.boolean(&mut props, "face_normals")? {
+                let face_normals = self.boolean(&mut props, "face_normals")?;
+                if face_normals {
                     mesh.normals = None;
                 }
                 let m = self.to_world(&mut props)?;
                 mesh.transform(&m);
+                // Mitsuba smooths a mesh loaded without normals unless `face_normals` is set.
+                if mesh.normals.is_none() && !face_normals {
+                    mesh.compute_vertex_normals();
+                }
                 mesh
             }
             "rectangle" | "cube" => {
