@@ -51,6 +51,9 @@ pub struct Candidate {
     pub cull_back: bool,
     /// Its triangle's index in the scene (`u32::MAX` if it is none of the scene's).
     pub id: u32,
+    /// Its corners' welded vertex ids ([`crate::connectivity::Connectivity::corners`]), so
+    /// that light bundles cancel the edges it shares; `[u32::MAX; 3]`: shares none.
+    pub corners: [u32; 3],
 }
 
 impl Candidate {
@@ -62,6 +65,7 @@ impl Candidate {
             normal: (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero(),
             cull_back: false,
             id: u32::MAX,
+            corners: [u32::MAX; 3],
         }
     }
 }
@@ -382,6 +386,7 @@ fn collect(
             normal: scene.triangles[i as usize].ng,
             cull_back: scene.closed[i as usize],
             id: i,
+            corners: scene.connectivity.corners[i as usize],
         })
         .collect();
     // Nearest first, so that a light bundle meets the occluders that hide most (and can end

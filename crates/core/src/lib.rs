@@ -10,7 +10,7 @@
 //! | welded mesh connectivity: shared edges, smooth and flat surfaces | [`connectivity`] |
 //! | camera bundles, subdivided front to back | [`camera_bundles`], [`window`], [`polygon`] |
 //! | area bundles to the lights: candidate occluders | [`area_bundle`] |
-//! | light bundles per shading point: the visible part of a light | [`light_bundle`] |
+//! | light bundles per shading point: the visible part of a light | [`light_bundle`], [`silhouette`] |
 //! | direct light from the visible parts | [`shading`] |
 //! | light reflected more than once: gather bundles (finite sums) | [`gather`] |
 //! | the tree of bundles | [`bundle_graph`] |
@@ -35,4 +35,5 @@ pub mod light_bundle;
 pub mod polygon;
 pub mod prepared;
 pub mod shading;
+pub mod silhouette;
 pub mod window;

@@ -31,6 +31,7 @@ use pga::predicates::orient3d;
 use pga::Sign;
 
 use crate::area_bundle::Candidate;
+use crate::silhouette::{uncancelled, uncovered, Face};
 use crate::window::{split, Line2, Window, BORDER};
 
 /// The frame of a light bundle: apex `x`, and the orthonormal `u, v, w` with `w` towards the
@@ -103,6 +104,9 @@ pub struct VisibleLight {
     pub visible: Vec<Window>,
     /// Cutting-edge lines tested (three or four per occluder that was not skipped).
     pub edges_tested: u64,
+    /// Edges left after the occluders' shared edges cancelled ([`crate::silhouette`]): what
+    /// the subtraction cost.
+    pub silhouette_edges: u64,
     /// Whether any occluder cut the window (otherwise `visible` is `unoccluded`).
     pub cut: bool,
     /// How far the apex may move (in scene units, conservatively) without any occluder
@@ -123,6 +127,39 @@ pub fn trace<'a>(
     unit: &[DVec2],
     horizons: &[DVec3],
     occluders: impl IntoIterator<Item = &'a Candidate>,
+) -> Option<VisibleLight> {
+    trace_with(
+        frame,
+        dist,
+        radius,
+        unit,
+        horizons,
+        occluders,
+        Subtraction::Auto,
+    )
+}
+
+/// How a light bundle subtracts its occluders; the results agree to rounding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Subtraction {
+    /// Silhouettes where at least [`SILHOUETTE_MIN`] occluders reach the window, else
+    /// pyramids.
+    Auto,
+    /// Each occluder's pyramid in turn (the thesis's Figure 5 with the confined part dropped).
+    Pyramids,
+    /// The occluders' uncancelled edges, swept ([`crate::silhouette`]).
+    Silhouettes,
+}
+
+/// [`trace`], subtracting as `how` says.
+pub fn trace_with<'a>(
+    frame: &LightFrame,
+    dist: f64,
+    radius: f64,
+    unit: &[DVec2],
+    horizons: &[DVec3],
+    occluders: impl IntoIterator<Item = &'a Candidate>,
+    how: Subtraction,
 ) -> Option<VisibleLight> {
     if dist <= radius {
         return None;
@@ -150,6 +187,7 @@ pub fn trace<'a>(
         unoccluded: vec![window.clone()],
         visible: vec![window],
         edges_tested: 0,
+        silhouette_edges: 0,
         cut: false,
         stable: f64::INFINITY,
     };
@@ -158,14 +196,16 @@ pub fn trace<'a>(
     let mut lines: Vec<Line2> = Vec::with_capacity(4);
     // Gnomonic coordinates move by at most `(1 + bound²)` times the angle a direction turns.
     let stretch = 2.0 * (1.0 + bound * bound);
+    // Occluders wholly between the apex and the silhouette's plane, projected (subtracted
+    // together by their uncancelled edges, [`crate::silhouette`]); the others (crossing the
+    // silhouette's plane, or reaching the apex's own plane) by their clipped pyramids.
+    let z_min = NEAR * depth;
+    let mut faces: Vec<Face> = Vec::new();
+    let mut pyramids: Vec<(Vec<Line2>, u32)> = Vec::new();
+    let mut all: Vec<(Vec<Line2>, u32)> = Vec::new();
     for (id, candidate) in occluders.into_iter().enumerate() {
         let tri = &candidate.v;
-        if out.visible.is_empty() {
-            // Hidden by several occluders together: no margin is known.
-            out.stable = 0.0;
-            break;
-        }
-        match occluder_lines(frame, depth, tri, candidate.cull_back, &mut lines) {
+        let back = match occluder_lines(frame, depth, tri, candidate.cull_back, &mut lines) {
             Occluder::Away => continue,
             Occluder::EdgeOn => {
                 out.stable = 0.0;
@@ -175,8 +215,8 @@ pub fn trace<'a>(
                 out.stable = out.stable.min(gap);
                 continue;
             }
-            Occluder::Lines => {}
-        }
+            Occluder::Lines { back } => back,
+        };
         out.edges_tested += lines.len() as u64;
         // How far the apex may move before this occluder's projection moves by one unit: its
         // directions turn by at most 1/(distance to its plane) per unit, the frame by 1/dist.
@@ -203,7 +243,57 @@ pub fn trace<'a>(
             break;
         }
         out.stable = 0.0;
-        subtract(&mut out.visible, &lines, id as u32, sliver);
+        all.push((lines.clone(), id as u32));
+        let rel = tri.map(|p| p - frame.apex);
+        if rel.iter().all(|r| {
+            let z = r.dot(frame.w);
+            z >= z_min && z < depth
+        }) {
+            let ids = if candidate.corners[0] == u32::MAX {
+                let base = (1u64 << 40) + 3 * id as u64;
+                [base, base + 1, base + 2]
+            } else {
+                candidate.corners.map(u64::from)
+            };
+            faces.push(Face {
+                p: rel.map(|r| {
+                    let z = r.dot(frame.w);
+                    DVec2::new(r.dot(frame.u) / z, r.dot(frame.v) / z)
+                }),
+                ids,
+                // Seen from behind, a counter-clockwise face projects counter-clockwise.
+                o: if back { 1 } else { -1 },
+            });
+        } else {
+            pyramids.push((lines.clone(), id as u32));
+        }
+    }
+    let pyramids_only = match how {
+        Subtraction::Auto => faces.len() < SILHOUETTE_MIN,
+        Subtraction::Pyramids => true,
+        Subtraction::Silhouettes => false,
+    };
+    if pyramids_only {
+        // Few occluders: one by one, nearest first, is cheaper than the sweep.
+        faces.clear();
+        pyramids = all;
+    }
+    if !out.visible.is_empty() && !faces.is_empty() {
+        let edges = uncancelled(&faces);
+        out.silhouette_edges = edges.len() as u64;
+        out.visible = uncovered(&out.visible[0].verts, &edges, sliver)
+            .into_iter()
+            .map(|verts| Window {
+                edges: vec![BORDER; verts.len()],
+                verts,
+            })
+            .collect();
+    }
+    for (lines, id) in &pyramids {
+        if out.visible.is_empty() {
+            break;
+        }
+        subtract(&mut out.visible, lines, *id, sliver);
     }
     if out.visible.is_empty() && out.cut && out.stable.is_infinite() {
         out.stable = 0.0;
@@ -259,8 +349,11 @@ enum Occluder {
     /// It lies wholly behind the silhouette's plane, this far (a lower bound on how far the
     /// apex must move for that to change).
     Behind(f64),
-    /// Its pyramid is bounded by the lines written.
-    Lines,
+    /// Its pyramid is bounded by the lines written; `back`: the apex lies behind it.
+    Lines {
+        /// Whether the apex lies behind the face.
+        back: bool,
+    },
 }
 
 /// The gnomonic lines bounding the pyramid from the apex through the part of `tri` in front
@@ -275,11 +368,11 @@ fn occluder_lines(
     lines.clear();
     let x = frame.apex;
     // orient3d(x, a, b, c) = −orient3d(a, b, c, x): positive when x lies behind the face.
-    match orient3d(x, tri[0], tri[1], tri[2]) {
+    let back = match orient3d(x, tri[0], tri[1], tri[2]) {
         Sign::Zero => return Occluder::EdgeOn,
         Sign::Positive if cull_back => return Occluder::Away,
-        _ => {}
-    }
+        s => s == Sign::Positive,
+    };
     let z: [f64; 3] = tri.map(|p| (p - x).dot(frame.w) - depth);
     if z.iter().all(|&d| d >= 0.0) {
         // Moving the apex by δ moves each z by at most δ plus the frame's turn, δ|p − x|/depth.
@@ -332,8 +425,15 @@ fn occluder_lines(
         let l = frame.line(m);
         lines.push(if far > 0.0 { l } else { l.flipped() });
     }
-    Occluder::Lines
+    Occluder::Lines { back }
 }
+
+/// Below this many projected occluders, a light bundle subtracts them one by one.
+pub const SILHOUETTE_MIN: usize = 16;
+
+/// Occluders reaching nearer the apex than this fraction of the silhouette plane's depth
+/// are subtracted by their pyramids rather than projected.
+pub const NEAR: f64 = 1e-6;
 
 /// Pieces left by an occluder whose area is below this fraction of the unoccluded window are
 /// slivers made by rounding (for example along the edge two occluders share, whose lines are

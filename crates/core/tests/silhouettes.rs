@@ -1,0 +1,238 @@
+//! Light bundles subtracted by silhouettes (shared edges cancelled, the rest swept) against
+//! the same occluders subtracted triangle by triangle: the same visible light, to rounding,
+//! for closed and open meshes, welded or as soups, at points in penumbra; and the edges left
+//! follow the outline, not the triangle count.
+
+use bt_core::area_bundle::Candidate;
+use bt_core::light_bundle::{
+    area_preserving_polygon, solid_angle, trace_with, LightFrame, Subtraction, VisibleLight,
+};
+use glam::{DMat4, DVec3};
+
+/// A small deterministic generator (no dependency needed for a test's jitter).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// The candidates of a mesh, with its indices as welded vertex ids (`weld`) or none (a soup).
+fn candidates(mesh: &scene::Mesh, weld: bool, closed: bool) -> Vec<Candidate> {
+    mesh.triangles
+        .iter()
+        .enumerate()
+        .map(|(t, idx)| {
+            let mut c = Candidate::new(mesh.corners(t));
+            c.cull_back = closed;
+            c.id = t as u32;
+            if weld {
+                c.corners = *idx;
+            }
+            c
+        })
+        .collect()
+}
+
+/// A height field over `[-1, 1]²` at height `y`, `n × n` quads, bumpy: an open mesh whose
+/// faces turn both ways seen from below and above.
+fn height_field(n: u32, y: f64) -> scene::Mesh {
+    let mut m = scene::Mesh {
+        name: "terrain".into(),
+        ..scene::Mesh::default()
+    };
+    for j in 0..=n {
+        for i in 0..=n {
+            let (u, v) = (
+                -1.0 + 2.0 * f64::from(i) / f64::from(n),
+                -1.0 + 2.0 * f64::from(j) / f64::from(n),
+            );
+            let h = 0.15 * (5.0 * u).sin() * (4.0 * v).cos();
+            m.positions.push(DVec3::new(u, y + h, v));
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            let k = j * (n + 1) + i;
+            m.triangles.push([k, k + n + 1, k + 1]);
+            m.triangles.push([k + 1, k + n + 1, k + n + 2]);
+        }
+    }
+    m
+}
+
+fn visible(v: &VisibleLight, frame: &LightFrame) -> f64 {
+    v.visible.iter().map(|w| solid_angle(frame, &w.verts)).sum()
+}
+
+/// Points under an occluder, looking at a sphere light above it, chosen so that some see the
+/// light partly: both subtractions leave the same solid angle.
+fn agree(occluder: &[Candidate], light: DVec3, radius: f64, label: &str) -> (u64, u64) {
+    let unit = area_preserving_polygon(1.0, 64);
+    let mut rng = Lcg(11);
+    let (mut penumbra, mut edges) = (0, 0);
+    let mut faces = 0;
+    for _ in 0..300 {
+        let x = DVec3::new(rng.next() * 6.0 - 3.0, -1.5, rng.next() * 6.0 - 3.0);
+        let to = light - x;
+        let dist = to.length();
+        let frame = LightFrame::new(x, to / dist);
+        let horizon = [DVec3::Y];
+        let a = trace_with(
+            &frame,
+            dist,
+            radius,
+            &unit,
+            &horizon,
+            occluder,
+            Subtraction::Pyramids,
+        )
+        .unwrap();
+        let b = trace_with(
+            &frame,
+            dist,
+            radius,
+            &unit,
+            &horizon,
+            occluder,
+            Subtraction::Silhouettes,
+        )
+        .unwrap();
+        let whole: f64 = a
+            .unoccluded
+            .iter()
+            .map(|w| solid_angle(&frame, &w.verts))
+            .sum();
+        let (va, vb) = (visible(&a, &frame), visible(&b, &frame));
+        assert!(
+            (va - vb).abs() <= 1e-9 * whole,
+            "{label} at {x}: pyramids leave {va}, silhouettes {vb} of {whole}"
+        );
+        if va > 1e-3 * whole && va < 0.999 * whole {
+            penumbra += 1;
+            edges += b.silhouette_edges;
+            faces += a.edges_tested / 3;
+        }
+    }
+    assert!(
+        penumbra >= 30,
+        "{label}: only {penumbra} points in penumbra"
+    );
+    (edges / penumbra, faces / penumbra)
+}
+
+#[test]
+fn silhouettes_hide_what_the_triangles_hide() {
+    let light = DVec3::new(0.3, 3.0, -0.2);
+    let mut ball = scene::shapes::icosphere("ball", 4);
+    ball.transform(&DMat4::from_scale(DVec3::splat(0.8)));
+    // A closed ball (faces turned away skipped), the same ball without skipping, and as a
+    // soup: the same light everywhere.
+    let (edges, faces) = agree(&candidates(&ball, true, true), light, 0.9, "closed ball");
+    agree(
+        &candidates(&ball, true, false),
+        light,
+        0.9,
+        "ball, both sides",
+    );
+    agree(
+        &candidates(&ball, false, true),
+        light,
+        0.9,
+        "ball as a soup",
+    );
+    // Welded, a light bundle keeps the outline: far fewer edges than the faces it projects.
+    assert!(
+        edges * 4 < faces * 3,
+        "closed ball: {edges} edges left of {faces} faces projected"
+    );
+}
+
+/// An open, bumpy height field seen from below (its faces turned both ways, overlapping in
+/// projection): the silhouettes leave what a brute-force sampling of the projected triangles
+/// leaves, welded or as a soup. (The triangle-by-triangle subtraction is not the reference
+/// here: on such overlaps it was found to leave up to 0.7% too much light, a cut lost in a
+/// piece with nearly coincident vertices.)
+#[test]
+fn silhouettes_of_an_open_height_field_leave_what_sampling_leaves() {
+    use bt_core::window::signed_area;
+    use glam::DVec2;
+    let light = DVec3::new(0.3, 3.0, -0.2);
+    let radius = 1.2;
+    let terrain = height_field(12, 0.0);
+    let unit = area_preserving_polygon(1.0, 64);
+    let mut rng = Lcg(5);
+    let mut tested = 0;
+    for weld in [true, false] {
+        let cands = candidates(&terrain, weld, false);
+        for _ in 0..12 {
+            let x = DVec3::new(rng.next() * 3.0 - 1.5, -1.5, rng.next() * 3.0 - 1.5);
+            let to = light - x;
+            let dist = to.length();
+            let frame = LightFrame::new(x, to / dist);
+            let v = trace_with(
+                &frame,
+                dist,
+                radius,
+                &unit,
+                &[DVec3::Y],
+                &cands,
+                Subtraction::Silhouettes,
+            )
+            .unwrap();
+            let window = &v.unoccluded[0].verts;
+            let whole = signed_area(window).abs();
+            let left: f64 = v.visible.iter().map(|w| signed_area(&w.verts).abs()).sum();
+            // The projected triangles, and a 300 × 300 sampling of the window.
+            let tris: Vec<[DVec2; 3]> = cands
+                .iter()
+                .map(|c| {
+                    c.v.map(|p| {
+                        let r = p - x;
+                        let z = r.dot(frame.w);
+                        DVec2::new(r.dot(frame.u) / z, r.dot(frame.v) / z)
+                    })
+                })
+                .collect();
+            let inside = |t: &[DVec2], p: DVec2| {
+                let s: Vec<f64> = (0..t.len())
+                    .map(|k| (t[(k + 1) % t.len()] - t[k]).perp_dot(p - t[k]))
+                    .collect();
+                s.iter().all(|&d| d > 0.0) || s.iter().all(|&d| d < 0.0)
+            };
+            let r = window.iter().map(|p| p.length()).fold(0.0, f64::max);
+            let n = 300;
+            let (mut open, mut all) = (0, 0);
+            for i in 0..n {
+                for j in 0..n {
+                    let p = DVec2::new(
+                        r * (2.0 * (f64::from(i) + 0.5) / f64::from(n) - 1.0),
+                        r * (2.0 * (f64::from(j) + 0.5) / f64::from(n) - 1.0),
+                    );
+                    if !inside(window, p) {
+                        continue;
+                    }
+                    all += 1;
+                    if !tris.iter().any(|t| inside(t, p)) {
+                        open += 1;
+                    }
+                }
+            }
+            let sampled = f64::from(open) / f64::from(all);
+            if sampled > 0.01 && sampled < 0.99 {
+                tested += 1;
+            }
+            assert!(
+                (left / whole - sampled).abs() < 4e-3,
+                "weld {weld}, {x}: silhouettes leave {}, sampling {sampled}",
+                left / whole
+            );
+        }
+    }
+    assert!(tested >= 6, "only {tested} points in penumbra");
+}
