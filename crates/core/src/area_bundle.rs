@@ -88,7 +88,8 @@ impl AreaBundle {
     /// the candidates that meet the hull of `part` and the light (a subset of these).
     #[must_use]
     pub fn restrict(&self, scene: &PreparedScene, part: &[DVec3]) -> AreaBundle {
-        if self.class != AreaClass::Penumbra {
+        // Many candidates: a part rarely leaves out enough of them to pay for the test.
+        if self.class != AreaClass::Penumbra || self.candidates.len() > RESTRICT_MAX {
             return self.clone();
         }
         let l = &scene.lights[self.light as usize];
@@ -112,9 +113,18 @@ impl AreaBundle {
     }
 }
 
+/// Area bundles with more candidates than this are not restricted to parts of their region
+/// ([`AreaBundle::restrict`] returns them whole, which is sound).
+pub const RESTRICT_MAX: usize = 256;
+
+/// The most edges of a region's outline whose planes serve as separating axes.
+const MAX_RING_AXES: usize = 12;
+
 /// The hull of a region and a sphere, by its exact extent along a set of axes.
 struct Hull<'a> {
     region: &'a [DVec3],
+    /// A ball holding the region: centre and radius.
+    ball: (DVec3, f64),
     centre: DVec3,
     radius: f64,
     axes: Vec<(DVec3, f64, f64)>,
@@ -123,15 +133,22 @@ struct Hull<'a> {
 
 impl<'a> Hull<'a> {
     fn new(region: &'a [DVec3], centre: DVec3, radius: f64, normal: DVec3) -> Self {
+        let qc = region.iter().copied().sum::<DVec3>() / region.len() as f64;
+        let reach = region
+            .iter()
+            .map(|q| (*q - qc).length())
+            .fold(0.0, f64::max);
         let mut h = Self {
             region,
+            ball: (qc, reach * (1.0 + 1e-12)),
             centre,
             radius,
             axes: Vec::with_capacity(6 + region.len()),
             margin: 0.0,
         };
-        let qc = region.iter().copied().sum::<DVec3>() / region.len() as f64;
-        let mut axes = vec![DVec3::X, DVec3::Y, DVec3::Z, normal];
+        // The tight axes first, so that a miss is found soon: towards the light, the
+        // region's outline, then its normal and the coordinate axes.
+        let mut axes = Vec::with_capacity(6 + region.len());
         if let Some(w) = (centre - qc).try_normalize() {
             axes.push(w);
         }
@@ -143,12 +160,20 @@ impl<'a> Hull<'a> {
         } else {
             region.to_vec()
         };
-        for i in 0..ring.len() {
-            let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
-            if let Some(n) = (b - a).cross(centre - (a + b) * 0.5).try_normalize() {
-                axes.push(if n.dot(qc - a) > 0.0 { -n } else { n });
-            }
+        let mut edges: Vec<(f64, DVec3)> = (0..ring.len())
+            .filter_map(|i| {
+                let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+                let n = (b - a).cross(centre - (a + b) * 0.5).try_normalize()?;
+                Some(((b - a).length(), if n.dot(qc - a) > 0.0 { -n } else { n }))
+            })
+            .collect();
+        // Any subset of axes separates soundly: a long outline keeps its longest edges.
+        if edges.len() > MAX_RING_AXES {
+            edges.sort_by(|p, q| q.0.total_cmp(&p.0));
+            edges.truncate(MAX_RING_AXES);
         }
+        axes.extend(edges.into_iter().map(|(_, n)| n));
+        axes.extend([normal, DVec3::X, DVec3::Y, DVec3::Z]);
         let scale = region
             .iter()
             .map(|q| q.abs().max_element())
@@ -162,6 +187,17 @@ impl<'a> Hull<'a> {
             })
             .collect();
         h
+    }
+
+    /// The hull's extent along `a` (unit), exactly for a region of a few points, else
+    /// bounded through the region's bounding sphere (wider, so still sound).
+    fn extent_bound(&self, a: DVec3) -> (f64, f64) {
+        if self.region.len() <= 8 {
+            return self.extent(a);
+        }
+        let (c, r) = (self.centre.dot(a), self.radius);
+        let m = self.ball.0.dot(a);
+        ((c - r).min(m - self.ball.1), (c + r).max(m + self.ball.1))
     }
 
     /// The hull's exact extent along `a` (unit).
@@ -206,7 +242,7 @@ impl<'a> Hull<'a> {
         }
         normal.is_some_and(|n| {
             let (lo, hi) = range(n);
-            let (h_lo, h_hi) = self.extent(n);
+            let (h_lo, h_hi) = self.extent_bound(n);
             self.separates(lo, hi, h_lo, h_hi)
         })
     }
@@ -378,7 +414,18 @@ fn collect(
             let v = &scene.triangles[i as usize].v;
             sources.iter().any(|s| {
                 let [a, b, c] = scene.triangles[s.triangle as usize].v;
-                v.iter().any(|&p| orient3d(a, b, c, p) == s.lit)
+                v.iter().any(|&p| {
+                    // Clearly on one side in floating point, or else by the exact predicate.
+                    let d = s.normal.dot(p - a);
+                    let tol = 1e-9 * (p.abs().max_element() + a.abs().max_element());
+                    if d > tol {
+                        true
+                    } else if d < -tol {
+                        false
+                    } else {
+                        orient3d(a, b, c, p) == s.lit
+                    }
+                })
             })
         })
         .map(|i| Candidate {

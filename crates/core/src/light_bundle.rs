@@ -201,8 +201,10 @@ pub fn trace_with<'a>(
     // silhouette's plane, or reaching the apex's own plane) by their clipped pyramids.
     let z_min = NEAR * depth;
     let mut faces: Vec<Face> = Vec::new();
-    let mut pyramids: Vec<(Vec<Line2>, u32)> = Vec::new();
-    let mut all: Vec<(Vec<Line2>, u32)> = Vec::new();
+    // Pyramids as ranges of one list of lines: (first line, lines, occluder).
+    let mut flat: Vec<Line2> = Vec::new();
+    let mut pyramids: Vec<(usize, usize, u32)> = Vec::new();
+    let mut all: Vec<(usize, usize, u32)> = Vec::new();
     for (id, candidate) in occluders.into_iter().enumerate() {
         let tri = &candidate.v;
         let back = match occluder_lines(frame, depth, tri, candidate.cull_back, &mut lines) {
@@ -243,7 +245,9 @@ pub fn trace_with<'a>(
             break;
         }
         out.stable = 0.0;
-        all.push((lines.clone(), id as u32));
+        let range = (flat.len(), lines.len(), id as u32);
+        flat.extend_from_slice(&lines);
+        all.push(range);
         let rel = tri.map(|p| p - frame.apex);
         if rel.iter().all(|r| {
             let z = r.dot(frame.w);
@@ -265,7 +269,7 @@ pub fn trace_with<'a>(
                 o: if back { 1 } else { -1 },
             });
         } else {
-            pyramids.push((lines.clone(), id as u32));
+            pyramids.push(range);
         }
     }
     let pyramids_only = match how {
@@ -289,11 +293,11 @@ pub fn trace_with<'a>(
             })
             .collect();
     }
-    for (lines, id) in &pyramids {
+    for &(start, n, id) in &pyramids {
         if out.visible.is_empty() {
             break;
         }
-        subtract(&mut out.visible, lines, *id, sliver);
+        subtract(&mut out.visible, &flat[start..start + n], id, sliver);
     }
     if out.visible.is_empty() && out.cut && out.stable.is_infinite() {
         out.stable = 0.0;

@@ -146,19 +146,33 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
     xs.dedup();
     let mut out = Vec::new();
     let mut active: Vec<(f64, usize)> = Vec::new();
+    // The edges by their left end; those spanning the current slab's middle, as it moves
+    // right.
+    let mut order: Vec<usize> = (0..edges.len()).collect();
+    let left = |e: &Edge| e.p.x.min(e.q.x);
+    let right = |e: &Edge| e.p.x.max(e.q.x);
+    order.sort_by(|&a, &b| left(&edges[a]).total_cmp(&left(&edges[b])));
+    let mut next = 0;
+    let mut spanning: Vec<usize> = Vec::new();
     for s in xs.windows(2) {
         let (x0, x1) = (s[0], s[1]);
         if x1 <= x0 {
             continue;
         }
         let xm = 0.5 * (x0 + x1);
+        while next < order.len() && left(&edges[order[next]]) <= xm {
+            spanning.push(order[next]);
+            next += 1;
+        }
+        spanning.retain(|&k| right(&edges[k]) > xm);
         let (lo, hi) = span(window, xm);
         if hi <= lo {
             continue;
         }
         let mut d = 0;
         active.clear();
-        for (k, e) in edges.iter().enumerate() {
+        for &k in &spanning {
+            let e = &edges[k];
             let Some(y) = at(e, xm) else { continue };
             if y < lo {
                 d += e.c * dir(e);
