@@ -207,6 +207,13 @@ pub fn trace_with<'a>(
     let mut all: Vec<(usize, usize, u32)> = Vec::new();
     for (id, candidate) in occluders.into_iter().enumerate() {
         let tri = &candidate.v;
+        // Wholly below a horizon, it hides only what the horizon has cut away already.
+        if horizons
+            .iter()
+            .any(|n| tri.iter().all(|&p| n.dot(p - frame.apex) < 0.0))
+        {
+            continue;
+        }
         let back = match occluder_lines(frame, depth, tri, candidate.cull_back, &mut lines) {
             Occluder::Away => continue,
             Occluder::EdgeOn => {
