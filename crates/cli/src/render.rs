@@ -266,6 +266,8 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                     "candidates_max": ls.candidates_max,
                     "shading_points": ls.shading_points,
                     "pieces_refined": ls.refined,
+                    "pixel_pieces": ls.pieces,
+                    "pixel_groups": ls.groups,
                     "mirror_bundles": ls.mirror_bundles,
                     "edges_tested_mean": ls.edges_tested_total as f64 / ls.shading_points.max(1) as f64,
                     "edges_tested_max": ls.edges_tested_max,

@@ -1,5 +1,5 @@
 //! Area bundles to lights (thesis §2.2, bundles from a source triangle; §2.5, cutting edges;
-//! DESIGN.md, "Lights and soft shadows").
+//! docs/design.md, "Lights and soft shadows").
 //!
 //! A confined camera bundle sees a convex region `Q` of its triangle. The child bundle
 //! `Q → S` to a sphere light `S` holds every segment from a point of `Q` to a point of `S`,

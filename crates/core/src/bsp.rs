@@ -12,7 +12,7 @@
 //!   by `orient3d` of the triangle's own original vertices, an axis plane by an exact
 //!   comparison.
 //! * Fragments keep the index of their original triangle, so the bundle tracer can use the
-//!   original triangle's edge lines (`DESIGN.md`, "Watertightness").
+//!   original triangle's edge lines (`docs/design.md`, "Watertightness").
 //! * Sphere lights sit in the leaves: they order among the triangles but split nothing.
 //! * Every node has the bounding box of its subtree, so a traversal can skip subtrees.
 

@@ -593,7 +593,7 @@ fn clip_to_mirror(
 }
 
 /// The silhouette of sphere light `(c, r)` seen from `eye`, as an area-preserving polygon of
-/// `sides` vertices (DESIGN.md): the tangent-cone circle, centred at `eye + (c − eye)(1 − r²/d²)`
+/// `sides` vertices (docs/design.md): the tangent-cone circle, centred at `eye + (c − eye)(1 − r²/d²)`
 /// with radius `r √(1 − r²/d²)` in the plane perpendicular to `c − eye`, replaced by the
 /// regular polygon of the same area (circumradius `ρ √(2π / (N sin(2π/N)))`). `None` when the
 /// eye is inside the sphere (a light emits outward only).

@@ -1,4 +1,4 @@
-//! Exact pixel coverage (DESIGN.md: "pixel coverage is an area, not a sample count").
+//! Exact pixel coverage (docs/design.md: "pixel coverage is an area, not a sample count").
 //!
 //! A confined bundle's window is cut along the pixel grid: first into rows, then each row
 //! into pixels, by Sutherland–Hodgman against axis-aligned lines (whose side tests are exact

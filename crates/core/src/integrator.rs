@@ -28,6 +28,7 @@ use crate::camera_bundles::{
 };
 use crate::coverage::{for_each_cell, for_each_pixel, split_axis};
 use crate::gather::{Gather, GatherStats, SurfacePoint};
+use crate::light_bundle::SharedEdges;
 use crate::prepared::PreparedScene;
 use crate::shading::{Quality, Shading};
 use crate::window::{centroid, signed_area};
@@ -372,6 +373,31 @@ impl Shader<'_> {
                 stats.area_seconds += t0.elapsed().as_secs_f64();
                 stats.pieces += pieces.len() as u64;
                 stats.groups += 1;
+                // The occluders prepared once for the group's shading points (all within the
+                // ball around its region).
+                let t1 = Instant::now();
+                let centre = region.iter().copied().sum::<DVec3>() / region.len() as f64;
+                let reach = region
+                    .iter()
+                    .map(|p| (*p - centre).length())
+                    .fold(0.0, f64::max)
+                    * (1.0 + 1e-9);
+                let shared: Vec<SharedEdges> = (0..scene.lights.len())
+                    .map(|l| match bundles.iter().find(|b| b.light as usize == l) {
+                        Some(b) if b.class == AreaClass::Penumbra => {
+                            let light = &scene.lights[l];
+                            SharedEdges::new(
+                                &b.candidates,
+                                centre,
+                                reach,
+                                light.center,
+                                light.radius,
+                            )
+                        }
+                        _ => SharedEdges::default(),
+                    })
+                    .collect();
+                stats.area_seconds += t1.elapsed().as_secs_f64();
                 let tri = &scene.triangles[first.triangle as usize];
                 let parts: Vec<GroupPiece> = pieces
                     .iter()
@@ -388,6 +414,7 @@ impl Shader<'_> {
                     ng: first.ng,
                     bsdf: &scene.materials[tri.material].bsdf,
                     group: (pieces.len() > 1).then_some(&parts[..]),
+                    shared: Some(&shared),
                 };
                 let (poly, area) = if pieces.len() == 1 {
                     (first.part.clone(), first.area)
@@ -532,16 +559,28 @@ impl Shader<'_> {
     /// The area bundles of the part of the surface seen through `poly`.
     /// A group's shading points may be moved onto its pieces ([`locate`]), out of `poly`:
     /// its bundles are kept whole.
-    fn restrict(&self, s: &Surface, bundles: &[AreaBundle], poly: &[DVec2]) -> Vec<AreaBundle> {
-        if s.group.is_some() {
-            return bundles.to_vec();
+    /// Bundles that restricting would not change are lent, not copied.
+    fn restrict<'b>(
+        &self,
+        s: &Surface,
+        bundles: &'b [AreaBundle],
+        poly: &[DVec2],
+    ) -> std::borrow::Cow<'b, [AreaBundle]> {
+        use std::borrow::Cow;
+        let unchanged = bundles.iter().all(|b| {
+            b.class != AreaClass::Penumbra || b.candidates.len() > crate::area_bundle::RESTRICT_MAX
+        });
+        if s.group.is_some() || unchanged {
+            return Cow::Borrowed(bundles);
         }
         match self.on_surface(s, poly) {
-            Some(region) => bundles
-                .iter()
-                .map(|b| b.restrict(self.scene, &region))
-                .collect(),
-            None => bundles.to_vec(),
+            Some(region) => Cow::Owned(
+                bundles
+                    .iter()
+                    .map(|b| b.restrict(self.scene, &region))
+                    .collect(),
+            ),
+            None => Cow::Borrowed(bundles),
         }
     }
 
@@ -568,9 +607,9 @@ impl Shader<'_> {
         let ns = s.tri.shading_normal(s.tri.barycentric(x));
         let ns = if s.ng == s.tri.ng { ns } else { -ns };
         let wo = (self.frame.lens.apex - x).normalize();
-        let r = self
-            .shading
-            .shade_point_on(x, Some(s.id), s.ng, ns, wo, s.bsdf, bundles);
+        let r =
+            self.shading
+                .shade_point_shared(x, Some(s.id), s.ng, ns, wo, s.bsdf, bundles, s.shared);
         // Light reflected before: `max_bounces − depth − 1` reflections may precede this one.
         let before = self.max_bounces.saturating_sub(self.depth + 1);
         let indirect = if before >= 1 && self.outputs.contains(&Output::Radiance) {
@@ -738,6 +777,8 @@ struct Surface<'a> {
     /// The pieces of a group of several: a shading point is placed on the piece it falls in
     /// (`id`, `tri` and `ng` are then the first piece's).
     group: Option<&'a [GroupPiece<'a>]>,
+    /// The group's occluders prepared once per light ([`SharedEdges`]).
+    shared: Option<&'a [SharedEdges]>,
 }
 
 /// A lit pixel piece waiting to be shaded with its pixel's group ([`Shader::shade_batch`]).

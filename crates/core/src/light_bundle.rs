@@ -1,5 +1,5 @@
 //! Light bundles per shading point (thesis §2.3, "light sources"; §2.5, cutting edges that
-//! "separate the fully lit areas from the penumbra"; DESIGN.md, "Lights and soft shadows").
+//! "separate the fully lit areas from the penumbra"; docs/design.md, "Lights and soft shadows").
 //!
 //! A light bundle has the shading point `x` as its apex and the light's silhouette as its
 //! window. Every plane through `x` is a line on the *gnomonic plane* of the light (the plane
@@ -31,7 +31,7 @@ use pga::predicates::orient3d;
 use pga::Sign;
 
 use crate::area_bundle::Candidate;
-use crate::silhouette::{uncancelled, uncovered, Face};
+use crate::silhouette::{uncancelled_with, uncovered, Face};
 use crate::window::{split, Line2, Window, BORDER};
 
 /// The frame of a light bundle: apex `x`, and the orthonormal `u, v, w` with `w` towards the
@@ -80,7 +80,7 @@ impl LightFrame {
 }
 
 /// The regular `sides`-gon of the same area as the circle of radius `rho` centred at the
-/// origin, counter-clockwise (DESIGN.md: the silhouette as an area-preserving polygon).
+/// origin, counter-clockwise (docs/design.md: the silhouette as an area-preserving polygon).
 #[must_use]
 pub fn area_preserving_polygon(rho: f64, sides: usize) -> Vec<DVec2> {
     let n = sides as f64;
@@ -139,6 +139,131 @@ pub fn trace<'a>(
     )
 }
 
+/// The occluders of one area bundle, prepared once for all its shading points: those whose
+/// side and depth are the same seen from every point of the region (the region's ball) are
+/// summed into their uncancelled edges — shared edges of faces turned the same way drop out
+/// here, once — and the others (near the region's planes, or near the light) are left to each
+/// light bundle ([`trace_shared`]). Exact: a point of the region sees each stable occluder
+/// exactly as the per-point test would (turned the same way, wholly between its own plane's
+/// `NEAR` margin and the silhouette's plane), and an edge's coefficient is a sum.
+#[derive(Clone, Debug, Default)]
+pub struct SharedEdges {
+    /// Uncancelled edges of the stable occluders: vertex ids (lower, higher), coefficient
+    /// along lower → higher, and the two ends.
+    edges: Vec<(u64, u64, i32, DVec3, DVec3)>,
+    /// The occluders each light bundle tests itself.
+    pub varying: Vec<Candidate>,
+    /// Stable occluders (summed into `edges`, or skipped: a closed mesh's faces turned
+    /// away from the whole region), for the statistics.
+    pub stable: usize,
+}
+
+impl SharedEdges {
+    /// Prepares `candidates` for shading points within distance `reach` of `centre`, lit by
+    /// a sphere light at `light` of radius `radius`.
+    #[must_use]
+    pub fn new(
+        candidates: &[Candidate],
+        centre: DVec3,
+        reach: f64,
+        light: DVec3,
+        radius: f64,
+    ) -> Self {
+        let dq = (light - centre).length();
+        let dmin = dq - reach;
+        let mut out = SharedEdges::default();
+        if dmin <= radius * (1.0 + 1e-9) || candidates.len() < SILHOUETTE_MIN {
+            out.varying = candidates.to_vec();
+            return out;
+        }
+        // Every point within `reach`: its silhouette plane lies at least this deep.
+        let depth_min = dmin - radius * radius / dmin;
+        let near = NEAR * (dq + reach) * (dq + reach);
+        let to_light = light - centre;
+        let scale = centre.abs().max_element() + reach;
+        let mut runs: Vec<(u64, u64, i32, DVec3, DVec3)> = Vec::new();
+        for (k, c) in candidates.iter().enumerate() {
+            let side = c.normal.dot(centre - c.v[0]);
+            let clear = side.abs() > reach + 1e-9 * (scale + c.v[0].abs().max_element());
+            let regular = c.v.iter().all(|&p| {
+                let r = (p - centre).length();
+                let lower = (p - centre).dot(to_light) - reach * (r + dq);
+                r + reach < depth_min && lower > near
+            });
+            if !(clear && regular) {
+                out.varying.push(*c);
+                continue;
+            }
+            // Behind the face (orient3d positive): a closed mesh's face turned away is
+            // hidden by the faces turned towards the point, and skipped.
+            let back = side < 0.0;
+            out.stable += 1;
+            if back && c.cull_back {
+                continue;
+            }
+            let ids = if c.corners[0] == u32::MAX {
+                let base = (1u64 << 41) + 3 * k as u64;
+                [base, base + 1, base + 2]
+            } else {
+                c.corners.map(u64::from)
+            };
+            // Seen from behind, a counter-clockwise face projects counter-clockwise.
+            let o = if back { 1 } else { -1 };
+            for i in 0..3 {
+                let j = (i + 1) % 3;
+                if ids[i] < ids[j] {
+                    runs.push((ids[i], ids[j], o, c.v[i], c.v[j]));
+                } else {
+                    runs.push((ids[j], ids[i], -o, c.v[j], c.v[i]));
+                }
+            }
+        }
+        runs.sort_unstable_by_key(|r| (r.0, r.1));
+        let mut k = 0;
+        while k < runs.len() {
+            let (lo, hi, _, p, q) = runs[k];
+            let mut c = 0;
+            while k < runs.len() && runs[k].0 == lo && runs[k].1 == hi {
+                c += runs[k].2;
+                k += 1;
+            }
+            if c != 0 {
+                out.edges.push((lo, hi, c, p, q));
+            }
+        }
+        out
+    }
+
+    /// The uncancelled edges of the stable occluders.
+    #[must_use]
+    pub fn edge_count(&self) -> usize {
+        self.edges.len()
+    }
+}
+
+/// [`trace`] at a point of the region `shared` was prepared for: its stable occluders by
+/// their edges, the varying ones tested here.
+pub fn trace_shared(
+    frame: &LightFrame,
+    dist: f64,
+    radius: f64,
+    unit: &[DVec2],
+    horizons: &[DVec3],
+    shared: &SharedEdges,
+    skip: Option<u32>,
+) -> Option<VisibleLight> {
+    trace_inner(
+        frame,
+        dist,
+        radius,
+        unit,
+        horizons,
+        shared.varying.iter().filter(|c| Some(c.id) != skip),
+        Subtraction::Auto,
+        Some(shared),
+    )
+}
+
 /// How a light bundle subtracts its occluders; the results agree to rounding.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Subtraction {
@@ -160,6 +285,20 @@ pub fn trace_with<'a>(
     horizons: &[DVec3],
     occluders: impl IntoIterator<Item = &'a Candidate>,
     how: Subtraction,
+) -> Option<VisibleLight> {
+    trace_inner(frame, dist, radius, unit, horizons, occluders, how, None)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn trace_inner<'a>(
+    frame: &LightFrame,
+    dist: f64,
+    radius: f64,
+    unit: &[DVec2],
+    horizons: &[DVec3],
+    occluders: impl IntoIterator<Item = &'a Candidate>,
+    how: Subtraction,
+    shared: Option<&SharedEdges>,
 ) -> Option<VisibleLight> {
     if dist <= radius {
         return None;
@@ -279,8 +418,42 @@ pub fn trace_with<'a>(
             pyramids.push(range);
         }
     }
+    // The stable occluders' edges, projected (each end is in front of the apex: they are
+    // regular for every point of the region).
+    let mut runs: Vec<crate::silhouette::Run> = Vec::new();
+    if let Some(sh) = shared {
+        if !out.visible.is_empty() {
+            let project = |p: DVec3| {
+                let r = p - frame.apex;
+                let z = r.dot(frame.w);
+                DVec2::new(r.dot(frame.u) / z, r.dot(frame.v) / z)
+            };
+            runs.reserve(sh.edges.len());
+            for &(lo, hi, c, p, q) in &sh.edges {
+                let (a, b) = (project(p), project(q));
+                // The clearance of the segment from the circumcircle: the stable margin.
+                let ab = b - a;
+                let t = if ab.length_squared() > 0.0 {
+                    (-a.dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let clearance = (a + ab * t).length() - bound;
+                if clearance <= 0.0 {
+                    out.stable = 0.0;
+                    out.cut = true;
+                } else if out.stable > 0.0 {
+                    let near = (p - frame.apex).length().min((q - frame.apex).length());
+                    let per_unit = stretch * (1.0 / near + 1.0 / dist);
+                    out.stable = out.stable.min(clearance / per_unit);
+                }
+                runs.push((lo, hi, c, a, b));
+            }
+            out.edges_tested += runs.len() as u64;
+        }
+    }
     let pyramids_only = match how {
-        Subtraction::Auto => faces.len() < SILHOUETTE_MIN,
+        Subtraction::Auto => runs.is_empty() && faces.len() < SILHOUETTE_MIN,
         Subtraction::Pyramids => true,
         Subtraction::Silhouettes => false,
     };
@@ -289,8 +462,8 @@ pub fn trace_with<'a>(
         faces.clear();
         pyramids = all;
     }
-    if !out.visible.is_empty() && !faces.is_empty() {
-        let edges = uncancelled(&faces);
+    if !out.visible.is_empty() && (!faces.is_empty() || !runs.is_empty()) {
+        let edges = uncancelled_with(&faces, runs);
         out.silhouette_edges = edges.len() as u64;
         out.visible = uncovered(&out.visible[0].verts, &edges, sliver)
             .into_iter()

@@ -1,10 +1,10 @@
 //! Convex polygons in 3D and their exact split by a plane (Sutherland–Hodgman; the crossing
-//! points are the meets `(v_i ∨ v_{i+1}) ∧ π`, `DESIGN.md`, "The core primitive").
+//! points are the meets `(v_i ∨ v_{i+1}) ∧ π`, `docs/design.md`, "The core primitive").
 //!
 //! Every edge of a polygon carries the line it lies on, as two points in canonical order
 //! ([`EdgeLine`]). An edge of the original triangle keeps the triangle's two original
 //! vertices, however often it is cut, so that two triangles sharing an edge — and every
-//! fragment of them — build the bit-identical cutting edge (`DESIGN.md`, "Watertightness").
+//! fragment of them — build the bit-identical cutting edge (`docs/design.md`, "Watertightness").
 //! An edge made by a split carries its two crossing points, which the fragments on both sides
 //! of the split share.
 

@@ -1,5 +1,5 @@
 //! Direct light at a shading point (thesis §3, reflection; §4.2, Algorithm 2's finite sums;
-//! DESIGN.md, "Shading").
+//! docs/design.md, "Shading").
 //!
 //! For each light whose area bundle is not empty, the light bundle ([`crate::light_bundle`])
 //! leaves the exactly visible part of the light's silhouette polygon, and the reflected
@@ -24,7 +24,7 @@ use scene::{Bsdf, Rgb};
 
 use crate::area_bundle::{AreaBundle, AreaClass};
 use crate::coverage::for_each_cell;
-use crate::light_bundle::{cosine_integral, trace, LightFrame};
+use crate::light_bundle::{cosine_integral, trace, trace_shared, LightFrame, SharedEdges};
 use crate::prepared::PreparedScene;
 use crate::window::centroid;
 
@@ -226,6 +226,25 @@ impl<'a> Shading<'a> {
         bsdf: &Bsdf,
         bundles: &[AreaBundle],
     ) -> PointShade {
+        self.shade_point_shared(x, own, ng, ns, wo, bsdf, bundles, None)
+    }
+
+    /// [`Shading::shade_point_on`] with the occluders of a region prepared once
+    /// ([`SharedEdges`], one per light, for a region holding `x`): a bundle that is not
+    /// empty or fully lit takes its occluders from there.
+    #[must_use]
+    #[allow(clippy::too_many_arguments)]
+    pub fn shade_point_shared(
+        &self,
+        x: DVec3,
+        own: Option<u32>,
+        ng: DVec3,
+        ns: DVec3,
+        wo: DVec3,
+        bsdf: &Bsdf,
+        bundles: &[AreaBundle],
+        shared: Option<&[SharedEdges]>,
+    ) -> PointShade {
         let (shading, scene, quality) = (self, self.scene, &self.quality);
         let mut out = PointShade {
             radiance: Rgb::ZERO,
@@ -249,14 +268,26 @@ impl<'a> Shading<'a> {
             let to = light.center - x;
             let dist = to.length();
             let frame = LightFrame::new(x, to / dist);
-            let Some(vis) = trace(
-                &frame,
-                dist,
-                light.radius,
-                &shading.unit,
-                horizons,
-                b.candidates.iter().filter(|c| Some(c.id) != own),
-            ) else {
+            let traced = match shared {
+                Some(sh) if b.class == AreaClass::Penumbra => trace_shared(
+                    &frame,
+                    dist,
+                    light.radius,
+                    &shading.unit,
+                    horizons,
+                    &sh[b.light as usize],
+                    own,
+                ),
+                _ => trace(
+                    &frame,
+                    dist,
+                    light.radius,
+                    &shading.unit,
+                    horizons,
+                    b.candidates.iter().filter(|c| Some(c.id) != own),
+                ),
+            };
+            let Some(vis) = traced else {
                 continue;
             };
             out.edges_tested += vis.edges_tested;

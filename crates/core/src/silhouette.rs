@@ -56,8 +56,19 @@ pub struct Face {
 /// The edges of `faces` that do not cancel, each once, in a fixed order (by vertex ids).
 #[must_use]
 pub fn uncancelled(faces: &[Face]) -> Vec<Edge> {
+    uncancelled_with(faces, Vec::new())
+}
+
+/// An edge already summed over some occluders: lower vertex id, higher vertex id, its
+/// coefficient along lower → higher, and the two ends' projections.
+pub type Run = (u64, u64, i32, DVec2, DVec2);
+
+/// [`uncancelled`] over `faces` and the edges `runs` summed before (over occluders whose
+/// edges are known for a whole area bundle, [`crate::light_bundle::SharedEdges`]).
+#[must_use]
+pub fn uncancelled_with(faces: &[Face], mut runs: Vec<Run>) -> Vec<Edge> {
     // (lower id, higher id, coefficient along lower → higher, lower's point, higher's point)
-    let mut runs: Vec<(u64, u64, i32, DVec2, DVec2)> = Vec::with_capacity(faces.len() * 3);
+    runs.reserve(faces.len() * 3);
     for f in faces {
         // A projected triangle counter-clockwise covers with winding +1 inside.
         let o = f.o.signum();

@@ -6,7 +6,7 @@
 //! when `a u + b v + c > 0` for that line. So a point bundle from the eye is its window: a
 //! convex polygon in film coordinates, cut by lines. Which side a vertex lies on is decided
 //! by the exact sign of `a u + b v + c` for the stored doubles; a side with no vertex strictly
-//! inside is empty, exactly (DESIGN.md: "pieces of zero area are empty and dropped").
+//! inside is empty, exactly (docs/design.md: "pieces of zero area are empty and dropped").
 
 use glam::DVec2;
 use pga::predicates::line_side;

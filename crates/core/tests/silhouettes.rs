@@ -236,3 +236,71 @@ fn silhouettes_of_an_open_height_field_leave_what_sampling_leaves() {
     }
     assert!(tested >= 6, "only {tested} points in penumbra");
 }
+
+/// Occluders prepared once for a region ([`SharedEdges`]: the stable ones summed into their
+/// uncancelled edges) leave, at every point of the region, what the per-point subtraction
+/// leaves; and most of a mesh's faces are stable for a small region.
+#[test]
+fn edges_prepared_for_a_region_hide_what_each_point_finds() {
+    use bt_core::light_bundle::{trace_shared, SharedEdges};
+    let light = DVec3::new(0.3, 3.0, -0.2);
+    let mut ball = scene::shapes::icosphere("ball", 4);
+    ball.transform(
+        &(DMat4::from_translation(DVec3::new(0.0, 0.5, 0.0))
+            * DMat4::from_scale(DVec3::splat(0.8))),
+    );
+    let terrain = height_field(16, -0.6);
+    let unit = area_preserving_polygon(1.0, 48);
+    let mut rng = Lcg(3);
+    for (label, cands, radius) in [
+        ("closed ball", candidates(&ball, true, true), 0.9),
+        ("ball as a soup", candidates(&ball, false, false), 0.9),
+        ("height field", candidates(&terrain, true, false), 1.2),
+    ] {
+        let mut penumbra = 0;
+        for _ in 0..8 {
+            let centre = DVec3::new(rng.next() * 2.0 - 1.0, -1.5, rng.next() * 2.0 - 1.0);
+            let reach = 0.05;
+            let shared = SharedEdges::new(&cands, centre, reach, light, radius);
+            assert!(
+                shared.stable * 2 > cands.len(),
+                "{label}: only {} of {} stable",
+                shared.stable,
+                cands.len()
+            );
+            for _ in 0..6 {
+                let off = DVec3::new(rng.next() - 0.5, 0.0, rng.next() - 0.5) * (reach * 1.2);
+                let x = centre + off;
+                let to = light - x;
+                let dist = to.length();
+                let frame = LightFrame::new(x, to / dist);
+                let h = [DVec3::Y];
+                let a = trace_with(
+                    &frame,
+                    dist,
+                    radius,
+                    &unit,
+                    &h,
+                    &cands,
+                    Subtraction::Silhouettes,
+                )
+                .unwrap();
+                let b = trace_shared(&frame, dist, radius, &unit, &h, &shared, None).unwrap();
+                let whole: f64 = a
+                    .unoccluded
+                    .iter()
+                    .map(|w| solid_angle(&frame, &w.verts))
+                    .sum();
+                let (va, vb) = (visible(&a, &frame), visible(&b, &frame));
+                assert!(
+                    (va - vb).abs() <= 1e-9 * whole,
+                    "{label} at {x}: per point {va}, prepared {vb} of {whole}"
+                );
+                if va > 1e-3 * whole && va < 0.999 * whole {
+                    penumbra += 1;
+                }
+            }
+        }
+        assert!(penumbra >= 4, "{label}: only {penumbra} points in penumbra");
+    }
+}

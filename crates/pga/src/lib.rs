@@ -2,7 +2,7 @@
 //!
 //! The thesis (Zaaijer 2010, §2.2 and §2.5) builds its bundles in the conformal model of
 //! geometric algebra. bundletrace uses 3D *projective* geometric algebra, R(3,0,1), which has
-//! the same constructions for flat objects in far fewer components (see `DESIGN.md`).
+//! the same constructions for flat objects in far fewer components (see `docs/design.md`).
 //!
 //! ## Brief overview
 //!

@@ -4,7 +4,7 @@
 //! and ideal part, the moment, `m = p × d` (on `e01, e02, e03`). Every such pair satisfies the
 //! Plücker condition `d · m = 0`. The thesis's cutting edges (§2.5) are lines of this type,
 //! always built from the two vertices of the original triangle edge in a canonical order so
-//! that neighbouring triangles produce the bit-identical line (DESIGN.md, "Watertightness").
+//! that neighbouring triangles produce the bit-identical line (docs/design.md, "Watertightness").
 
 use glam::DVec3;
 

@@ -4,7 +4,7 @@
 //! * line ∧ plane = the point where the line pierces the plane (ideal when parallel);
 //! * three planes meet in a point.
 //!
-//! Sutherland–Hodgman clipping of a bundle's window (DESIGN.md, "The core primitive") is
+//! Sutherland–Hodgman clipping of a bundle's window (docs/design.md, "The core primitive") is
 //! `(v_i ∨ v_{i+1}) ∧ π`: the meet of an edge's line with a clipping plane.
 
 use std::ops::BitXor;

@@ -2,7 +2,7 @@
 //!
 //! `(x · n) n⁻¹`-style projections of PGA, given by their geometric result: the foot of the
 //! perpendicular from a point to a plane. Used to drop shading points onto their triangle and
-//! to find where a window lies on its window plane (DESIGN.md, "The core primitive").
+//! to find where a window lies on its window plane (docs/design.md, "The core primitive").
 
 use glam::DVec3;
 

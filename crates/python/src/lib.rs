@@ -382,6 +382,8 @@ fn render<'py>(
                     "area_bundles_empty": l.area_empty,
                     "shading_points": l.shading_points,
                     "pieces_refined": l.refined,
+                    "pixel_pieces": l.pieces,
+                    "pixel_groups": l.groups,
                     "bsp_nodes": prepared.bsp.stats.nodes,
                     "max_bounces": max_bounces,
                     "gathers_per_level": rs.gather.gathers,

@@ -1,6 +1,6 @@
 //! # bundletrace-reference: the oracle
 //!
-//! An ordinary Monte Carlo path tracer (`DESIGN.md`, "The oracle"): SAH BVH ([`bvh`]),
+//! An ordinary Monte Carlo path tracer (`docs/design.md`, "The oracle"): SAH BVH ([`bvh`]),
 //! watertight ray–triangle intersection ([`triangle`]), next-event estimation of sphere
 //! lights by uniform cone sampling, BSDF sampling for all four materials, multiple importance
 //! sampling ([`integrator`]). It exists to check the bundle tracer and to measure it against;

@@ -1,4 +1,4 @@
-//! Materials and their reflectance functions (thesis §3 and `DESIGN.md`, "Shading").
+//! Materials and their reflectance functions (thesis §3 and `docs/design.md`, "Shading").
 //!
 //! | material | BRDF `f(ωi, ωo)` | as in Mitsuba 3 |
 //! |---|---|---|

@@ -424,3 +424,48 @@ fn the_documented_example_loads() {
         .iter()
         .all(|p| (p.y - 0.01).abs() < 1e-12));
 }
+
+/// A Mitsuba `obj` without normals is smooth (angle-weighted vertex normals over the file's
+/// shared vertices, as Mitsuba 3 computes them); `face_normals="true"` keeps it flat; the
+/// same OBJ loaded on its own stays flat.
+#[test]
+fn mitsuba_meshes_without_normals_are_smoothed_unless_face_normals() {
+    let d = scratch("smooth");
+    // A roof: two faces meeting at a ridge along x at 90°.
+    write(
+        &d,
+        "roof.obj",
+        "v 0 0 0\nv 1 0 0\nv 1 1 1\nv 0 1 1\nv 0 0 2\nv 1 0 2\nf 1 3 2\nf 1 4 3\nf 4 6 3\nf 4 5 6\n",
+    );
+    let scene = |extra: &str| {
+        format!(
+            r#"<scene version="3.0.0"><sensor type="perspective"><float name="fov" value="40"/><transform name="to_world"><lookat origin="0.5, 3, 1" target="0.5, 0, 1" up="0, 0, 1"/></transform></sensor>
+            <shape type="obj"><string name="filename" value="roof.obj"/>{extra}</shape>
+            <shape type="sphere"><point name="center" x="0" y="5" z="0"/><float name="radius" value="0.5"/><emitter type="area"><rgb name="radiance" value="1"/></emitter></shape></scene>"#
+        )
+    };
+    let smooth = load_scene(&write(&d, "smooth.xml", &scene(""))).unwrap();
+    let m = &smooth.meshes[0];
+    let n = m.normals.as_ref().expect("vertex normals");
+    let at = |p: DVec3| n[m.positions.iter().position(|q| *q == p).unwrap()];
+    // The ridge vertices see both slopes at equal angles: the normal points up.
+    for p in [DVec3::new(1.0, 1.0, 1.0), DVec3::new(0.0, 1.0, 1.0)] {
+        assert!((at(p) - DVec3::Y).length() < 1e-12, "{p}: {}", at(p));
+    }
+    // The eaves see one slope only.
+    let slope = DVec3::new(0.0, 1.0, -1.0).normalize();
+    assert!(
+        (at(DVec3::ZERO) - slope).length() < 1e-12,
+        "{}",
+        at(DVec3::ZERO)
+    );
+    let flat = load_scene(&write(
+        &d,
+        "flat.xml",
+        &scene(r#"<boolean name="face_normals" value="true"/>"#),
+    ))
+    .unwrap();
+    assert!(flat.meshes[0].normals.is_none());
+    let own = load_scene(&d.join("roof.obj")).unwrap();
+    assert!(own.meshes.iter().all(|m| m.normals.is_none()));
+}

@@ -1,0 +1,249 @@
+#!/usr/bin/env python3
+"""Benchmark direct light on dense meshes (issue 12): a real 100k-triangle scan against
+Mitsuba 3 at equal error, and how the bundle integrator's cost grows when the same surfaces
+are cut into more triangles. Writes the section between the "scale" markers of
+docs/performance.md.
+
+usage: DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1 \\
+       bench/.venv/bin/python bench/scale_bench.py [--runs 3] [--max-subdivide 6] [--limit 600]
+
+Needs numpy and mitsuba (bench/setup_venv.sh) and libLLVM 19 (`apt-get install -y libllvm19`)
+for Mitsuba's fast CPU variant. Everything runs in this one invocation, one thing after another.
+
+* nefertiti (scenes/nefertiti, 99,938 triangles, smooth vertex normals computed as Mitsuba
+  does): the converged reference is Mitsuba 3 `llvm_ad_rgb` with the `stratified` sampler at
+  --ref-spp; the bundle integrator at its default quality, 256² (median of --runs) and --big²
+  (one run; --big sets the size); Mitsuba at 16…1024 spp (medians of --runs) gives its RMSE curve, from which the
+  time to reach the bundle image's RMSE is read (interpolated in 1/√spp between measured
+  points, extrapolated beyond them and marked so).
+* pillars subdivided 4^k (bench/make_pillars.py: every triangle split into 4^k, the same
+  surfaces), 256², low and default quality: time after the BSP build, BSP build time, peak
+  memory (the process's maximum resident set), shading points, cutting edges tested per
+  point, and the image's RMSE against k = 0. A level whose predicted time exceeds --limit
+  seconds is not run (said so in the table).
+"""
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from benchlib import machine, replace_section
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+EXE = os.path.join(ROOT, "target", "release", "bundletrace")
+sys.path.insert(0, os.path.join(ROOT, "bench"))
+import make_pillars  # noqa: E402
+
+
+def read_pfm(path):
+    with open(path, "rb") as f:
+        data = f.read()
+    parts = data.split(b"\n", 3)
+    w, h = map(int, parts[1].split())
+    scale = float(parts[2])
+    a = np.frombuffer(parts[3][: w * h * 12], dtype="<f4" if scale < 0 else ">f4").reshape(h, w, 3)
+    return a[::-1].astype(np.float64)
+
+
+def render(scene, out, args):
+    """(seconds of load + render, stats, peak resident KB) of one bundletrace run."""
+    stats = out + ".json"
+    cmd = ["/usr/bin/time", "-f", "%M", EXE, "render", scene, "-q", "-o", out, "--stats", stats] + args
+    p = subprocess.run(cmd, check=True, capture_output=True, text=True)
+    peak = int(p.stderr.strip().splitlines()[-1])
+    with open(stats) as f:
+        s = json.load(f)
+    return s["time_s"]["render"] + s["time_s"].get("load", 0.0), s, peak
+
+
+def stratified_xml(scene, size, tmp):
+    """A copy of a Mitsuba scene at size², with the stratified sampler and absolute paths."""
+    text = open(scene).read()
+    text = re.sub(r'(<integer name="width" value=")\d+', rf"\g<1>{size}", text)
+    text = re.sub(r'(<integer name="height" value=")\d+', rf"\g<1>{size}", text)
+    text = re.sub(r'<sampler type="\w+">', '<sampler type="stratified">', text)
+    text = text.replace('value="meshes/', f'value="{os.path.join(os.path.dirname(scene), "meshes")}/')
+    out = os.path.join(tmp, f"{os.path.basename(os.path.dirname(scene))}_{size}.xml")
+    with open(out, "w") as f:
+        f.write(text)
+    return out
+
+
+def mitsuba(xml, spp):
+    """Mitsuba 3's render time (loading excluded) and image, llvm_ad_rgb."""
+    import drjit as dr
+    import mitsuba as mi
+
+    mi.set_variant("llvm_ad_rgb")
+    sc = mi.load_file(xml)
+    t = time.perf_counter()
+    img = mi.render(sc, spp=spp, seed=spp)
+    dr.eval(img)
+    a = np.array(img, dtype=np.float64)
+    return time.perf_counter() - t, a
+
+
+def rmse(a, b):
+    return float(np.sqrt(((a - b) ** 2).mean()))
+
+
+def time_to(curve, target):
+    """(spp, seconds, measured?) for Mitsuba to reach RMSE `target`: its RMSE falls as
+    1/√spp, so between two measured points spp is interpolated in log-log; past the last,
+    extrapolated."""
+    for (s0, t0, e0), (s1, t1, e1) in zip(curve, curve[1:]):
+        if e1 <= target <= e0:
+            f = np.log(e0 / target) / np.log(e0 / e1) if e0 > e1 else 1.0
+            spp = s0 * (s1 / s0) ** f
+            return spp, t0 * (t1 / t0) ** f, True
+    s, t, e = curve[0] if target > curve[0][2] else curve[-1]
+    need = s * (e / target) ** 2
+    return need, t * need / s, False
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--ref-spp", type=int, default=16384)
+    ap.add_argument("--max-subdivide", type=int, default=6)
+    ap.add_argument("--limit", type=float, default=600.0, help="seconds one scaling render may take")
+    ap.add_argument("--big", type=int, default=1024, help="the larger image size (0: not run)")
+    a = ap.parse_args()
+    subprocess.run(["cargo", "build", "--release", "-q"], cwd=ROOT, check=True)
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        scene = os.path.join(ROOT, "scenes", "nefertiti", "scene.xml")
+        xml = stratified_xml(scene, 256, tmp)
+        t_ref, ref = mitsuba(xml, a.ref_spp)
+        print("reference", t_ref, file=sys.stderr)
+        path = os.path.join(tmp, "n.pfm")
+        runs = [render(scene, path, ["--width", "256", "--height", "256"]) for _ in range(a.runs)]
+        t_b = statistics.median(r[0] for r in runs)
+        img = read_pfm(path)
+        e_b = rmse(img, ref)
+        out["nefertiti"] = {
+            "time": t_b,
+            "rmse": e_b,
+            "stats": runs[-1][1],
+            "peak": runs[-1][2],
+            "mean": float(img.mean()),
+            "ref_mean": float(ref.mean()),
+            "ref_spp": a.ref_spp,
+            "ref_time": t_ref,
+        }
+        print("bundle 256", t_b, e_b, file=sys.stderr)
+        curve = []
+        for spp in [16, 64, 256, 1024]:
+            ts, last = [], None
+            for _ in range(a.runs):
+                dt, last = mitsuba(xml, spp)
+                ts.append(dt)
+            curve.append((spp, statistics.median(ts), rmse(last, ref)))
+            print("mitsuba", curve[-1], file=sys.stderr)
+        out["nefertiti"]["mitsuba"] = curve
+        if a.big:
+            path = os.path.join(tmp, "nbig.pfm")
+            t, s, peak = render(scene, path, ["--width", str(a.big), "--height", str(a.big)])
+            out["nefertiti"]["big"] = (a.big, t, s, peak)
+            print("bundle big", a.big, t, file=sys.stderr)
+        scaling = {}
+        for q in ["low", "default"]:
+            rows, base = [], None
+            for k in range(a.max_subdivide + 1):
+                d = os.path.join(tmp, f"pillars_{k}")
+                toml, count = make_pillars.write_toml(d, 5, k)
+                if len(rows) >= 2 and rows[-1]["time"] is not None:
+                    growth = rows[-1]["time"] / max(rows[-2]["time"], 1e-9)
+                    if rows[-1]["time"] * growth > a.limit:
+                        rows.append({"k": k, "triangles": count, "time": None,
+                                     "note": f"not run: k = {k - 1} took {rows[-1]['time']:.0f} s, growing "
+                                             f"{growth:.1f}× per level, so about {rows[-1]['time'] * growth:.0f} s "
+                                             f"(over the {a.limit:.0f} s limit)"})
+                        break
+                p = os.path.join(d, "b.pfm")
+                n = 1 if k >= 4 else a.runs
+                rs = [render(toml, p, ["--quality", q, "--width", "256", "--height", "256"]) for _ in range(n)]
+                t = statistics.median(r[0] for r in rs)
+                s = rs[-1][1]
+                im = read_pfm(p)
+                if base is None:
+                    base = im
+                rows.append({"k": k, "triangles": count, "time": t, "stats": s, "peak": rs[-1][2],
+                             "rmse": rmse(im, base), "runs": n})
+                print("pillars", q, k, count, t, file=sys.stderr)
+            scaling[q] = rows
+        out["scaling"] = scaling
+    write_section(out, a)
+
+
+def write_section(out, a):
+    n = out["nefertiti"]
+    s = n["stats"]
+    lb, ts = s["light_bundles"], s["time_s"]
+    spp, t_m, measured = time_to(n["mitsuba"], n["rmse"])
+    reach = f"{spp:,.0f} spp, {t_m:.2f} s" if measured else f"≈{spp:,.0f} spp, ≈{t_m:.1f} s (extrapolated)"
+    L = [
+        "<!-- scale: written by bench/scale_bench.py; do not edit by hand -->",
+        "## Dense meshes: direct light at 10⁵–10⁶ triangles (issue 12)",
+        "",
+        f"On {machine()}, all runs in one invocation. Mitsuba 3 runs its fast CPU variant, `llvm_ad_rgb`, "
+        "with the `stratified` sampler; its time excludes scene loading, ours includes loading and the BSP build.",
+        "",
+        f"**nefertiti** ({s['triangles']:,} triangles, a real scan; smooth vertex normals as Mitsuba computes them), "
+        f"256², default quality, median of {a.runs} runs. Reference: Mitsuba at {n['ref_spp']} spp "
+        f"({n['ref_time']:.1f} s). RMSE over every pixel.",
+        "",
+        "| renderer | time | RMSE | mean |",
+        "|---|---|---|---|",
+        f"| bundletrace, default | {n['time']:.1f} s | {n['rmse']:.2e} | {n['mean']:.5f} (reference {n['ref_mean']:.5f}, "
+        f"{(n['mean'] - n['ref_mean']) / n['ref_mean']:+.2%}) |",
+    ]
+    for sp, t, e in n["mitsuba"]:
+        L.append(f"| Mitsuba 3, {sp} spp | {t:.2f} s | {e:.2e} | |")
+    L += [
+        "",
+        f"Mitsuba reaches the bundle image's RMSE at {reach}: bundletrace takes "
+        f"**{n['time'] / t_m:.1f}×** Mitsuba's time at equal error. Peak memory {n['peak'] / 1024:.0f} MiB.",
+        "",
+        f"Its statistics: {s['camera_bundles']['confined']:,} confined bundles, {lb['area_bundles']:,} area bundles "
+        f"({lb['area_fully_lit']:,} fully lit, {lb['area_penumbra']:,} penumbra), candidates per area bundle "
+        f"{lb['candidates_mean']:.0f} (max {lb['candidates_max']:,}), {lb['shading_points']:,} shading points "
+        f"({lb.get('pixel_groups', 0):,} pixel groups of {lb.get('pixel_pieces', 0):,} pieces; {lb['pieces_refined']:,} refined), "
+        f"cutting-edge lines tested per point {lb['edges_tested_mean']:.0f}; CPU seconds: camera bundles "
+        f"{ts['camera_bundles_cpu']:.1f}, area bundles {ts['area_bundles_cpu']:.1f}, light bundles and shading "
+        f"{ts['light_bundles_and_shading_cpu']:.1f}; BSP build {s['bsp']['build_seconds']:.1f} s.",
+    ]
+    if "big" in n:
+        big, t, s2, peak = n["big"]
+        L += ["", f"At {big}² (one run): {t:.1f} s, {t / n['time']:.1f}× the 256² time "
+              f"({s2['light_bundles']['shading_points']:,} shading points), peak memory {peak / 1024:.0f} MiB."]
+    for q, rows in out["scaling"].items():
+        L += ["", f"**pillars subdivided 4^k** (the same surfaces), 256², `--quality {q}`; medians of {a.runs} runs "
+              "below k = 4, one run from k = 4:", "",
+              "| k | triangles | time after BSP (s) | BSP build (s) | peak memory (MiB) | shading points | pixel groups / pieces | edges tested per point | RMSE against k = 0 |",
+              "|---|---|---|---|---|---|---|---|---|"]
+        for r in rows:
+            if r["time"] is None:
+                L.append(f"| {r['k']} | {r['triangles']:,} | {r['note']} | | | | | | |")
+                continue
+            s = r["stats"]
+            lb = s["light_bundles"]
+            after = r["time"] - s["time_s"]["bsp"] - s["time_s"].get("load", 0.0)
+            L.append(f"| {r['k']} | {r['triangles']:,} | {after:.2f} | {s['bsp']['build_seconds']:.2f} | "
+                     f"{r['peak'] / 1024:.0f} | {lb['shading_points']:,} | {lb.get('pixel_groups', 0):,} / {lb.get('pixel_pieces', 0):,} | "
+                     f"{lb['edges_tested_mean']:.0f} | {r['rmse']:.1e} |")
+    L += ["", "<!-- /scale -->"]
+    path = os.path.join(ROOT, "docs", "performance.md")
+    replace_section(path, "scale", "\n".join(L) + "\n")
+    print(f"wrote {path}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
