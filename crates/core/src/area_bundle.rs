@@ -338,6 +338,11 @@ pub fn area_bundle_of_surface(
     collect(scene, &list, false, region, light)
 }
 
+thread_local! {
+    /// Per thread: a query's stamp, and per triangle the stamp of the last query that took it.
+    static SEEN: std::cell::RefCell<(u32, Vec<u32>)> = const { std::cell::RefCell::new((0, Vec::new())) };
+}
+
 /// A source triangle of an area bundle, with the side it is lit on.
 #[derive(Clone, Copy)]
 struct Source {
@@ -384,12 +389,23 @@ fn collect(
         .map(|s| s.normal.dot(scene.triangles[s.triangle as usize].v[0]))
         .collect();
     let is_source = |t: u32| sources.iter().any(|s| s.triangle == t);
+    // A triangle already taken through another of its fragments is not tested again.
+    SEEN.with_borrow_mut(|(stamp, seen)| {
+        *stamp = stamp.wrapping_add(1);
+        if *stamp == 0 || seen.len() < scene.triangles.len() {
+            seen.clear();
+            seen.resize(scene.triangles.len(), 0);
+            *stamp = 1;
+        }
+    });
     scene.bsp.query(
         |bounds| !hull.misses_box(bounds),
         |item| {
             if let Item::Fragment(f) = item {
                 let frag = &scene.bsp.fragments[f as usize];
-                if !(skip_sources && is_source(frag.triangle)) {
+                let taken =
+                    SEEN.with_borrow(|(stamp, seen)| seen[frag.triangle as usize] == *stamp);
+                if !(taken || (skip_sources && is_source(frag.triangle))) {
                     let t = &scene.triangles[frag.triangle as usize];
                     let rises = sources.iter().zip(&bases).any(|(s, base)| {
                         t.v.iter()
@@ -400,6 +416,7 @@ fn collect(
                     });
                     if rises && !hull.misses_polygon(&frag.polygon, Some(t.ng)) {
                         ids.push(frag.triangle);
+                        SEEN.with_borrow_mut(|(stamp, seen)| seen[frag.triangle as usize] = *stamp);
                     }
                 }
             }

@@ -257,11 +257,20 @@ impl Shader<'_> {
                     add(x, y, k, unlit_value(o, centre) * area);
                 }
             }
+            let ns = self.frame.on_plane(tri, centre).map_or(ng, |x| {
+                let n = tri.shading_normal(tri.barycentric(x));
+                if ng == tri.ng {
+                    n
+                } else {
+                    -n
+                }
+            });
             batch.push(Piece {
                 cell: (sy, sx),
                 surface: scene.connectivity.surface[tri_id as usize],
                 triangle: tri_id,
                 ng,
+                ns,
                 part,
                 area,
                 node: node.map(str::to_owned),
@@ -291,19 +300,71 @@ impl Shader<'_> {
         }
         let scene = self.scene;
         let eye = self.frame.lens.apex;
-        // Pieces per triangle: where there are several, the triangle's area bundles for the
-        // whole tile are found once and restricted to each group.
-        let mut per_triangle: std::collections::BTreeMap<u32, u32> = Default::default();
-        for p in batch.iter() {
-            *per_triangle.entry(p.triangle).or_insert(0) += 1;
-        }
-        let mut tile_bundles: std::collections::BTreeMap<u32, Vec<AreaBundle>> = Default::default();
         let region_of = |p: &Piece| {
             let tri = &scene.triangles[p.triangle as usize];
             self.frame
                 .region_on(tri, &p.part)
                 .unwrap_or_else(|| tri.v.to_vec())
         };
+        // The area bundles of each block of BLOCK × BLOCK shading cells and surface, from
+        // the union of its pieces' regions, with their occluders prepared for every point of
+        // that region ([`SharedEdges`]); the groups of the block use them.
+        let t0 = Instant::now();
+        let block_of = |p: &Piece| (p.cell.0 / BLOCK, p.cell.1 / BLOCK, p.surface);
+        let mut members: std::collections::BTreeMap<(u32, u32, u32), Vec<usize>> =
+            Default::default();
+        for (i, p) in batch.iter().enumerate() {
+            members.entry(block_of(p)).or_default().push(i);
+        }
+        let blocks: std::collections::BTreeMap<(u32, u32, u32), Block> = members
+            .into_iter()
+            .map(|(key, idx)| {
+                let region: Vec<DVec3> = idx.iter().flat_map(|&i| region_of(&batch[i])).collect();
+                let first = &batch[idx[0]];
+                let one_triangle = idx.iter().all(|&i| batch[i].triangle == first.triangle);
+                let bundles: Vec<AreaBundle> = if one_triangle {
+                    (0..scene.lights.len() as u32)
+                        .map(|l| area_bundle(scene, first.triangle, &region, eye, l))
+                        .collect()
+                } else {
+                    let sources: Vec<(u32, DVec3)> = idx
+                        .iter()
+                        .map(|&i| (batch[i].triangle, batch[i].ng))
+                        .collect();
+                    (0..scene.lights.len() as u32)
+                        .map(|l| area_bundle_of_surface(scene, &sources, &region, l))
+                        .collect()
+                };
+                for b in &bundles {
+                    stats.count(b);
+                }
+                let centre = region.iter().copied().sum::<DVec3>() / region.len() as f64;
+                let reach = region
+                    .iter()
+                    .map(|p| (*p - centre).length())
+                    .fold(0.0, f64::max)
+                    * (1.0 + 1e-9);
+                let shared = bundles
+                    .iter()
+                    .map(|b| {
+                        if b.class == AreaClass::Penumbra {
+                            let light = &scene.lights[b.light as usize];
+                            SharedEdges::new(
+                                &b.candidates,
+                                centre,
+                                reach,
+                                light.center,
+                                light.radius,
+                            )
+                        } else {
+                            SharedEdges::default()
+                        }
+                    })
+                    .collect();
+                (key, Block { bundles, shared })
+            })
+            .collect();
+        stats.area_seconds += t0.elapsed().as_secs_f64();
         // Stable: pieces of a cell and surface keep the order they were made in.
         batch.sort_by_key(|p| (p.cell, p.surface));
         let mut start = 0;
@@ -315,89 +376,36 @@ impl Shader<'_> {
                     .take_while(|p| (p.cell, p.surface) == key)
                     .count();
             let run = &batch[start..end];
-            let mut groups = touching_groups(&scene.connectivity, run);
-            // A group whose pieces' hull is much larger than their union (an occluder cuts
-            // into the cell) would sample its light where it is not seen: its pieces are
-            // shaded one by one instead.
-            let mut k = 0;
-            while k < groups.len() {
-                if groups[k].len() > 1 {
-                    let pts: Vec<DVec2> = groups[k]
-                        .iter()
-                        .flat_map(|&i| run[i].part.iter().copied())
-                        .collect();
-                    let hull = signed_area(&crate::window::convex_hull(&pts)).abs();
-                    let union: f64 = groups[k].iter().map(|&i| run[i].area).sum();
-                    if hull > union * (1.0 + GROUP_SLACK) {
-                        let g = groups.remove(k);
-                        for (j, i) in g.into_iter().enumerate() {
-                            groups.insert(k + j, vec![i]);
-                        }
-                    }
-                }
-                k += 1;
+            let mut groups = Vec::new();
+            for g in touching_groups(&scene.connectivity, run) {
+                split_group(run, g, &mut groups);
             }
             for group in groups {
                 let pieces: Vec<&Piece> = group.iter().map(|&i| &run[i]).collect();
                 let first = pieces[0];
-                let one_triangle = pieces.iter().all(|p| p.triangle == first.triangle);
-                let t0 = Instant::now();
-                let region: Vec<DVec3> = pieces.iter().flat_map(|p| region_of(p)).collect();
-                let bundles: Vec<AreaBundle> = if one_triangle && per_triangle[&first.triangle] >= 2
-                {
-                    let all = tile_bundles.entry(first.triangle).or_insert_with(|| {
-                        let pts: Vec<DVec3> = batch
-                            .iter()
-                            .filter(|p| p.triangle == first.triangle)
-                            .flat_map(&region_of)
-                            .collect();
-                        (0..scene.lights.len() as u32)
-                            .map(|l| area_bundle(scene, first.triangle, &pts, eye, l))
-                            .collect()
-                    });
-                    all.iter().map(|b| b.restrict(scene, &region)).collect()
-                } else if one_triangle {
-                    (0..scene.lights.len() as u32)
-                        .map(|l| area_bundle(scene, first.triangle, &region, eye, l))
-                        .collect()
-                } else {
-                    let sources: Vec<(u32, DVec3)> =
-                        pieces.iter().map(|p| (p.triangle, p.ng)).collect();
-                    (0..scene.lights.len() as u32)
-                        .map(|l| area_bundle_of_surface(scene, &sources, &region, l))
-                        .collect()
-                };
-                for b in &bundles {
-                    stats.count(b);
-                }
-                stats.area_seconds += t0.elapsed().as_secs_f64();
+                let block = &blocks[&block_of(first)];
                 stats.pieces += pieces.len() as u64;
                 stats.groups += 1;
-                // The occluders prepared once for the group's shading points (all within the
-                // ball around its region).
-                let t1 = Instant::now();
-                let centre = region.iter().copied().sum::<DVec3>() / region.len() as f64;
-                let reach = region
-                    .iter()
-                    .map(|p| (*p - centre).length())
-                    .fold(0.0, f64::max)
-                    * (1.0 + 1e-9);
-                let shared: Vec<SharedEdges> = (0..scene.lights.len())
-                    .map(|l| match bundles.iter().find(|b| b.light as usize == l) {
-                        Some(b) if b.class == AreaClass::Penumbra => {
-                            let light = &scene.lights[l];
-                            SharedEdges::new(
-                                &b.candidates,
-                                centre,
-                                reach,
-                                light.center,
-                                light.radius,
-                            )
-                        }
-                        _ => SharedEdges::default(),
-                    })
-                    .collect();
-                stats.area_seconds += t1.elapsed().as_secs_f64();
+                // The block's bundles, restricted to the group's region where that may leave
+                // out candidates (few enough to test).
+                let t0 = Instant::now();
+                let region: Vec<DVec3> = pieces.iter().flat_map(|p| region_of(p)).collect();
+                let bundles: std::borrow::Cow<[AreaBundle]> = if block.bundles.iter().all(|b| {
+                    b.class != AreaClass::Penumbra
+                        || b.candidates.len() > crate::area_bundle::RESTRICT_MAX
+                }) {
+                    std::borrow::Cow::Borrowed(&block.bundles)
+                } else {
+                    std::borrow::Cow::Owned(
+                        block
+                            .bundles
+                            .iter()
+                            .map(|b| b.restrict(scene, &region))
+                            .collect(),
+                    )
+                };
+                stats.area_seconds += t0.elapsed().as_secs_f64();
+                let shared = &block.shared;
                 let tri = &scene.triangles[first.triangle as usize];
                 let parts: Vec<GroupPiece> = pieces
                     .iter()
@@ -414,7 +422,7 @@ impl Shader<'_> {
                     ng: first.ng,
                     bsdf: &scene.materials[tri.material].bsdf,
                     group: (pieces.len() > 1).then_some(&parts[..]),
-                    shared: Some(&shared),
+                    shared: Some(shared),
                 };
                 let (poly, area) = if pieces.len() == 1 {
                     (first.part.clone(), first.area)
@@ -781,6 +789,20 @@ struct Surface<'a> {
     shared: Option<&'a [SharedEdges]>,
 }
 
+/// Pieces of a shading cell are shaded together only where every piece's shading normal is
+/// within this cosine of their mean (about 8°).
+pub const NORMALS_AGREE: f64 = 0.99;
+
+/// Shading cells per side of a block whose pieces on one surface share their area bundles.
+pub const BLOCK: u32 = 16;
+
+/// The area bundles of a block of shading cells on one surface, per light, with their
+/// occluders prepared for every point of the block's region.
+struct Block {
+    bundles: Vec<AreaBundle>,
+    shared: Vec<SharedEdges>,
+}
+
 /// A lit pixel piece waiting to be shaded with its pixel's group ([`Shader::shade_batch`]).
 struct Piece {
     /// The shading cell (row, column) at the shading grid's resolution.
@@ -790,6 +812,8 @@ struct Piece {
     triangle: u32,
     /// The geometric normal on the side the camera sees.
     ng: DVec3,
+    /// The shading normal at the piece's centroid, on that side.
+    ns: DVec3,
     /// The piece, in film coordinates.
     part: Vec<DVec2>,
     area: f64,
@@ -802,6 +826,43 @@ struct GroupPiece<'a> {
     triangle: u32,
     ng: DVec3,
     part: &'a [DVec2],
+}
+
+/// Adds `group` (pieces of `run` that touch on one surface) to `out` as the groups to shade:
+/// first split by shading normal — greedily, each piece joining the first part whose first
+/// piece's normal is within [`NORMALS_AGREE`] of its own (one point cannot stand for a crease
+/// smoothed across the cell: its light may be below one side's horizon) — then each part
+/// whose pieces' hull is much larger than their union (an occluder cuts into the cell, and
+/// the hull would sample light where it is not seen) or smaller (rounding on slivers along
+/// one line: no area to shade over) is split into single pieces.
+fn split_group(run: &[Piece], group: Vec<usize>, out: &mut Vec<Vec<usize>>) {
+    let mut parts: Vec<Vec<usize>> = Vec::new();
+    for i in group {
+        match parts
+            .iter_mut()
+            .find(|p| run[p[0]].ns.dot(run[i].ns) >= NORMALS_AGREE)
+        {
+            Some(p) => p.push(i),
+            None => parts.push(vec![i]),
+        }
+    }
+    for part in parts {
+        if part.len() == 1 {
+            out.push(part);
+            continue;
+        }
+        let pts: Vec<DVec2> = part
+            .iter()
+            .flat_map(|&i| run[i].part.iter().copied())
+            .collect();
+        let hull = signed_area(&crate::window::convex_hull(&pts)).abs();
+        let union: f64 = part.iter().map(|&i| run[i].area).sum();
+        if hull > union * (1.0 + GROUP_SLACK) || hull < union * (1.0 - 1e-6) {
+            out.extend(part.into_iter().map(|i| vec![i]));
+        } else {
+            out.push(part);
+        }
+    }
 }
 
 /// The piece of `group` that film point `p` falls in (within rounding), and `p`; else the
