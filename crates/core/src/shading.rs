@@ -230,8 +230,9 @@ impl<'a> Shading<'a> {
     }
 
     /// [`Shading::shade_point_on`] with the occluders of a region prepared once
-    /// ([`SharedEdges`], one per light, for a region holding `x`): a bundle that is not
-    /// empty or fully lit takes its occluders from there.
+    /// ([`SharedEdges`], one per light, for a region holding `x`, prepared from the same
+    /// candidates): a penumbra bundle with more than [`crate::area_bundle::RESTRICT_MAX`]
+    /// candidates (one not restricted to a part) takes its occluders from there.
     #[must_use]
     #[allow(clippy::too_many_arguments)]
     pub fn shade_point_shared(
@@ -269,15 +270,22 @@ impl<'a> Shading<'a> {
             let dist = to.length();
             let frame = LightFrame::new(x, to / dist);
             let traced = match shared {
-                Some(sh) if b.class == AreaClass::Penumbra => trace_shared(
-                    &frame,
-                    dist,
-                    light.radius,
-                    &shading.unit,
-                    horizons,
-                    &sh[b.light as usize],
-                    own,
-                ),
+                // A bundle with few candidates was restricted to the point's part: its own
+                // list is shorter than the region's prepared one.
+                Some(sh)
+                    if b.class == AreaClass::Penumbra
+                        && b.candidates.len() > crate::area_bundle::RESTRICT_MAX =>
+                {
+                    trace_shared(
+                        &frame,
+                        dist,
+                        light.radius,
+                        &shading.unit,
+                        horizons,
+                        &sh[b.light as usize],
+                        own,
+                    )
+                }
                 _ => trace(
                     &frame,
                     dist,
