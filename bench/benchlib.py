@@ -2,6 +2,8 @@
 import os
 import platform
 
+import numpy as np
+
 
 def cpu_name():
     """The processor's model name, for the tables' machine line."""
@@ -33,3 +35,14 @@ def replace_section(path, marker, section):
         text = text.rstrip("\n") + "\n\n" + section
     with open(path, "w") as f:
         f.write(text)
+
+
+def read_pfm(path):
+    """A PFM image (as bundletrace writes it) as a float64 array, row 0 at the top."""
+    with open(path, "rb") as f:
+        data = f.read()
+    parts = data.split(b"\n", 3)
+    w, h = map(int, parts[1].split())
+    scale = float(parts[2])
+    a = np.frombuffer(parts[3][: w * h * 12], dtype="<f4" if scale < 0 else ">f4").reshape(h, w, 3)
+    return a[::-1].astype(np.float64)

@@ -31,7 +31,7 @@ use pga::predicates::orient3d;
 use pga::Sign;
 
 use crate::area_bundle::Candidate;
-use crate::silhouette::{uncancelled_with, uncovered, Face};
+use crate::silhouette::{push_runs, sum_runs, uncancelled_with, uncovered, Face};
 use crate::window::{split, Line2, Window, BORDER};
 
 /// The frame of a light bundle: apex `x`, and the orthonormal `u, v, w` with `w` towards the
@@ -208,29 +208,9 @@ impl SharedEdges {
                 c.corners.map(u64::from)
             };
             // Seen from behind, a counter-clockwise face projects counter-clockwise.
-            let o = if back { 1 } else { -1 };
-            for i in 0..3 {
-                let j = (i + 1) % 3;
-                if ids[i] < ids[j] {
-                    runs.push((ids[i], ids[j], o, c.v[i], c.v[j]));
-                } else {
-                    runs.push((ids[j], ids[i], -o, c.v[j], c.v[i]));
-                }
-            }
+            push_runs(ids, c.v, if back { 1 } else { -1 }, &mut runs);
         }
-        runs.sort_unstable_by_key(|r| (r.0, r.1));
-        let mut k = 0;
-        while k < runs.len() {
-            let (lo, hi, _, p, q) = runs[k];
-            let mut c = 0;
-            while k < runs.len() && runs[k].0 == lo && runs[k].1 == hi {
-                c += runs[k].2;
-                k += 1;
-            }
-            if c != 0 {
-                out.edges.push((lo, hi, c, p, q));
-            }
-        }
+        out.edges = sum_runs(runs);
         out
     }
 

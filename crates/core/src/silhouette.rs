@@ -67,23 +67,39 @@ pub type Run = (u64, u64, i32, DVec2, DVec2);
 /// edges are known for a whole area bundle, [`crate::light_bundle::SharedEdges`]).
 #[must_use]
 pub fn uncancelled_with(faces: &[Face], mut runs: Vec<Run>) -> Vec<Edge> {
-    // (lower id, higher id, coefficient along lower → higher, lower's point, higher's point)
     runs.reserve(faces.len() * 3);
     for f in faces {
         // A projected triangle counter-clockwise covers with winding +1 inside.
-        let o = f.o.signum();
-        if o == 0 {
-            continue;
-        }
-        for k in 0..3 {
-            let (i, j) = (k, (k + 1) % 3);
-            if f.ids[i] < f.ids[j] {
-                runs.push((f.ids[i], f.ids[j], o, f.p[i], f.p[j]));
-            } else {
-                runs.push((f.ids[j], f.ids[i], -o, f.p[j], f.p[i]));
-            }
+        push_runs(f.ids, f.p, f.o.signum(), &mut runs);
+    }
+    sum_runs(runs)
+        .into_iter()
+        .filter(|r| r.3 != r.4)
+        .map(|(_, _, c, p, q)| Edge { p, q, c })
+        .collect()
+}
+
+/// Adds the three edges of a face with corner ids `ids` and points `p`, oriented `o` (±1;
+/// 0 adds nothing), to `runs` as (lower id, higher id, coefficient along lower → higher,
+/// lower's point, higher's point).
+pub fn push_runs<P: Copy>(ids: [u64; 3], p: [P; 3], o: i32, runs: &mut Vec<(u64, u64, i32, P, P)>) {
+    if o == 0 {
+        return;
+    }
+    for i in 0..3 {
+        let j = (i + 1) % 3;
+        if ids[i] < ids[j] {
+            runs.push((ids[i], ids[j], o, p[i], p[j]));
+        } else {
+            runs.push((ids[j], ids[i], -o, p[j], p[i]));
         }
     }
+}
+
+/// The edges of `runs` summed by their ids, those whose coefficients do not cancel, in order
+/// of their ids.
+#[must_use]
+pub fn sum_runs<P: Copy>(mut runs: Vec<(u64, u64, i32, P, P)>) -> Vec<(u64, u64, i32, P, P)> {
     runs.sort_unstable_by_key(|r| (r.0, r.1));
     let mut out = Vec::new();
     let mut k = 0;
@@ -94,8 +110,8 @@ pub fn uncancelled_with(faces: &[Face], mut runs: Vec<Run>) -> Vec<Edge> {
             c += runs[k].2;
             k += 1;
         }
-        if c != 0 && p != q {
-            out.push(Edge { p, q, c });
+        if c != 0 {
+            out.push((lo, hi, c, p, q));
         }
     }
     out
