@@ -33,7 +33,7 @@ import time
 
 import numpy as np
 
-from benchlib import machine, replace_section
+from benchlib import machine, read_pfm, replace_section
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.path.join(ROOT, "target", "release", "bundletrace")
@@ -41,16 +41,6 @@ sys.path.insert(0, os.path.join(ROOT, "bench"))
 import make_pillars  # noqa: E402
 
 REFERENCE_QUALITY = "2,128,8,5"
-
-
-def read_pfm(path):
-    with open(path, "rb") as f:
-        data = f.read()
-    parts = data.split(b"\n", 3)
-    w, h = map(int, parts[1].split())
-    scale = float(parts[2])
-    a = np.frombuffer(parts[3][: w * h * 12], dtype="<f4" if scale < 0 else ">f4").reshape(h, w, 3)
-    return a[::-1].astype(np.float64)
 
 
 def render(scene, out, args):
