@@ -751,7 +751,7 @@ impl Shader<'_> {
 }
 
 /// Pieces of a shading cell on one surface are shaded together when the convex hull of their
-/// union exceeds the union's area by at most this fraction ([`Shader::shade_batch`]).
+/// union exceeds the union's area by at most this fraction (see `split_group`).
 pub const GROUP_SLACK: f64 = 0.25;
 
 /// How the light may vary over a pixel piece.
