@@ -267,6 +267,28 @@ fn outline(points: &[DVec3], w: DVec3) -> Vec<DVec3> {
         .collect()
 }
 
+/// The area bundles `bundles` restricted to `region` ([`AreaBundle::restrict`]), lent as they
+/// are where restricting would change none of them (no penumbra bundle with at most
+/// [`RESTRICT_MAX`] candidates); `region` is only made then.
+#[must_use]
+pub fn restrict_all<'b>(
+    scene: &PreparedScene,
+    bundles: &'b [AreaBundle],
+    region: impl FnOnce() -> Option<Vec<DVec3>>,
+) -> std::borrow::Cow<'b, [AreaBundle]> {
+    use std::borrow::Cow;
+    if bundles
+        .iter()
+        .all(|b| b.class != AreaClass::Penumbra || b.candidates.len() > RESTRICT_MAX)
+    {
+        return Cow::Borrowed(bundles);
+    }
+    match region() {
+        Some(r) => Cow::Owned(bundles.iter().map(|b| b.restrict(scene, &r)).collect()),
+        None => Cow::Borrowed(bundles),
+    }
+}
+
 /// The area bundle from region `region` (a convex polygon on triangle `source`, in 3D) to
 /// light `light`, where the lit side of the source's plane is the side of point `viewer`
 /// (the eye that sees the region). `viewer` must not lie in the source's plane.
@@ -313,7 +335,7 @@ pub fn area_bundle(
 /// the side the camera sees: the triangles that can hide part of the light from a ray that
 /// leaves any of them on its lit side. The sources themselves are candidates (one may hide
 /// light from another's points); a light bundle skips a point's own triangle
-/// ([`crate::shading::Shading::shade_point_on`]).
+/// ([`crate::shading::Shading::shade_point_shared`]).
 #[must_use]
 pub fn area_bundle_of_surface(
     scene: &PreparedScene,

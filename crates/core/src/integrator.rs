@@ -20,7 +20,9 @@ use rayon::prelude::*;
 use scene::{Bsdf, Camera};
 
 use crate::aov::{bundle_colour, lit_colour, shadow_colour, tile_size, unlit, Aov, CameraStats};
-use crate::area_bundle::{area_bundle, area_bundle_of_surface, AreaBundle, AreaClass};
+use crate::area_bundle::{
+    area_bundle, area_bundle_of_surface, restrict_all, AreaBundle, AreaClass,
+};
 use crate::bundle::Target;
 use crate::bundle_graph::{BundleGraph, NodeKind};
 use crate::camera_bundles::{
@@ -391,21 +393,9 @@ impl Shader<'_> {
                 // The block's bundles, restricted to the group's region where that may leave
                 // out candidates (few enough to test).
                 let t0 = Instant::now();
-                let region: Vec<DVec3> = pieces.iter().flat_map(|p| region_of(p)).collect();
-                let bundles: std::borrow::Cow<[AreaBundle]> = if block.bundles.iter().all(|b| {
-                    b.class != AreaClass::Penumbra
-                        || b.candidates.len() > crate::area_bundle::RESTRICT_MAX
-                }) {
-                    std::borrow::Cow::Borrowed(&block.bundles)
-                } else {
-                    std::borrow::Cow::Owned(
-                        block
-                            .bundles
-                            .iter()
-                            .map(|b| b.restrict(scene, &region))
-                            .collect(),
-                    )
-                };
+                let bundles = restrict_all(scene, &block.bundles, || {
+                    Some(pieces.iter().flat_map(|p| region_of(p)).collect())
+                });
                 stats.area_seconds += t0.elapsed().as_secs_f64();
                 let shared = &block.shared;
                 let tri = &scene.triangles[first.triangle as usize];
@@ -569,29 +559,19 @@ impl Shader<'_> {
     /// The area bundles of the part of the surface seen through `poly`.
     /// A group's shading points may be moved onto its pieces ([`locate`]), out of `poly`:
     /// its bundles are kept whole.
-    /// Bundles that restricting would not change are lent, not copied.
+    /// Bundles that restricting would not change are lent, not copied; a group's shading
+    /// points may be moved onto its pieces ([`locate`]), out of `poly`: its bundles are kept
+    /// whole.
     fn restrict<'b>(
         &self,
         s: &Surface,
         bundles: &'b [AreaBundle],
         poly: &[DVec2],
     ) -> std::borrow::Cow<'b, [AreaBundle]> {
-        use std::borrow::Cow;
-        let unchanged = bundles.iter().all(|b| {
-            b.class != AreaClass::Penumbra || b.candidates.len() > crate::area_bundle::RESTRICT_MAX
-        });
-        if s.group.is_some() || unchanged {
-            return Cow::Borrowed(bundles);
+        if s.group.is_some() {
+            return std::borrow::Cow::Borrowed(bundles);
         }
-        match self.on_surface(s, poly) {
-            Some(region) => Cow::Owned(
-                bundles
-                    .iter()
-                    .map(|b| b.restrict(self.scene, &region))
-                    .collect(),
-            ),
-            None => Cow::Borrowed(bundles),
-        }
+        restrict_all(self.scene, bundles, || self.on_surface(s, poly))
     }
 
     /// The lit outputs at the shading point seen through film point `p`.

@@ -213,12 +213,6 @@ impl SharedEdges {
         out.edges = sum_runs(runs);
         out
     }
-
-    /// The uncancelled edges of the stable occluders.
-    #[must_use]
-    pub fn edge_count(&self) -> usize {
-        self.edges.len()
-    }
 }
 
 /// [`trace`] at a point of the region `shared` was prepared for: its stable occluders by

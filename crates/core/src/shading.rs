@@ -208,28 +208,12 @@ impl<'a> Shading<'a> {
         bsdf: &Bsdf,
         bundles: &[AreaBundle],
     ) -> PointShade {
-        self.shade_point_on(x, None, ng, ns, wo, bsdf, bundles)
+        self.shade_point_shared(x, None, ng, ns, wo, bsdf, bundles, None)
     }
 
     /// [`Shading::shade_point`] at a point `x` of scene triangle `own` (if given), which is
     /// not an occluder of its own points (it may be a candidate of bundles shared by several
-    /// triangles of one surface).
-    #[must_use]
-    #[allow(clippy::too_many_arguments)]
-    pub fn shade_point_on(
-        &self,
-        x: DVec3,
-        own: Option<u32>,
-        ng: DVec3,
-        ns: DVec3,
-        wo: DVec3,
-        bsdf: &Bsdf,
-        bundles: &[AreaBundle],
-    ) -> PointShade {
-        self.shade_point_shared(x, own, ng, ns, wo, bsdf, bundles, None)
-    }
-
-    /// [`Shading::shade_point_on`] with the occluders of a region prepared once
+    /// triangles of one surface), with the occluders of a region prepared once
     /// ([`SharedEdges`], one per light, for a region holding `x`, prepared from the same
     /// candidates): a penumbra bundle with more than [`crate::area_bundle::RESTRICT_MAX`]
     /// candidates (one not restricted to a part) takes its occluders from there.
