@@ -22,7 +22,7 @@ use glam::DVec3;
 use pga::predicates::orient3d;
 use pga::{Plane, Sign};
 
-use crate::polygon::{dominant_side, signs_are_convex, split, EdgeLine, Polygon};
+use crate::polygon::{split, EdgeLine, Polygon};
 
 /// An axis-aligned bounding box.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -358,13 +358,6 @@ impl Bsp {
                         let signs: Vec<Sign> = f.polygon.iter().map(|&p| plane.side(p)).collect();
                         let pl = plane.plane();
                         let values: Vec<f64> = f.polygon.iter().map(|&p| pl.eval_vec(p)).collect();
-                        if !signs_are_convex(&signs) {
-                            match dominant_side(&signs, &values) {
-                                Sign::Negative => back.push(f),
-                                _ => front.push(f),
-                            }
-                            continue;
-                        }
                         let poly = Polygon {
                             verts: f.polygon,
                             edges: f.edges,

@@ -547,7 +547,7 @@ fn clip_to_mirror(
     tri: &[DVec3; 3],
     mirror: &MirrorClip,
 ) -> Option<crate::polygon::Polygon> {
-    use crate::polygon::{signs_are_convex, split, Polygon};
+    use crate::polygon::{split, Polygon};
     let [a, b, c] = mirror.verts;
     if frag.triangle == mirror.triangle {
         return None;
@@ -573,9 +573,6 @@ fn clip_to_mirror(
     }
     if !signs.contains(&Sign::Negative) {
         return Some(poly);
-    }
-    if !signs_are_convex(&signs) {
-        return None;
     }
     let plane = pga::Plane::from_points(a, b, c);
     let plane = if mirror.side == Sign::Positive {

@@ -127,7 +127,9 @@ pub struct Split {
 /// floating-point values `values[i]` (used only to place crossing points). Vertices exactly
 /// on the plane go to both parts; a part with fewer than three vertices is empty. The new
 /// edge along the plane gets line `on_plane` (the meet of the polygon's plane and the
-/// splitting plane), or, when that is `None`, the line through its two ends.
+/// splitting plane), or, when that is `None`, the line through its two ends. A polygon
+/// convex only up to rounding, whose signs no convex polygon could have, is clipped the same
+/// way, edge by edge (see [`crate::window::split`]).
 #[must_use]
 pub fn split(poly: &Polygon, signs: &[Sign], values: &[f64], on_plane: Option<EdgeLine>) -> Split {
     Split {
@@ -206,37 +208,6 @@ pub fn dedup_ring<P: PartialEq + Copy, L: Copy>(verts: Vec<P>, labels: Vec<L>) -
         l.pop();
     }
     (v, l)
-}
-
-/// Whether the exact signs of a convex polygon's vertices against a plane (or line) can be
-/// those of a real convex polygon: around the polygon the non-zero signs change at most
-/// twice, and no edge lies on the plane while both sides are occupied. Vertices that splits
-/// computed lie only nearly on their plane, so a plane nearly parallel to it can give an
-/// impossible pattern; splitting by it would make overlapping pieces.
-#[must_use]
-pub fn signs_are_convex(signs: &[Sign]) -> bool {
-    let nonzero: Vec<Sign> = signs.iter().copied().filter(|&s| s != Sign::Zero).collect();
-    let changes = (0..nonzero.len())
-        .filter(|&i| nonzero[i] != nonzero[(i + 1) % nonzero.len()])
-        .count();
-    if changes > 2 {
-        return false;
-    }
-    let both = changes > 0;
-    let n = signs.len();
-    !(both && (0..n).any(|i| signs[i] == Sign::Zero && signs[(i + 1) % n] == Sign::Zero))
-}
-
-/// For an impossible sign pattern (see [`signs_are_convex`]): the side the polygon lies on as
-/// a whole, the side of the vertex farthest from the plane.
-#[must_use]
-pub fn dominant_side(signs: &[Sign], values: &[f64]) -> Sign {
-    signs
-        .iter()
-        .zip(values)
-        .filter(|(s, _)| **s != Sign::Zero)
-        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
-        .map_or(Sign::Zero, |(s, _)| *s)
 }
 
 /// The area of a planar convex polygon.

@@ -85,6 +85,14 @@ impl Window {
 /// strictly on its side. Crossing points are placed from the lexicographically smaller end of
 /// the edge, so the same segment cut by the same line, or by its flipped twin, always gives
 /// the same point and neighbouring pieces share their vertices.
+///
+/// A window whose vertices came from earlier splits is convex only up to their rounding:
+/// where many cut lines meet (the apex of a fan of needles), its vertices form a cluster a
+/// few ulps wide, and a line through the cluster can give a sign pattern that no convex
+/// polygon has (`+ − + −` around it). Such a window is clipped the same way, edge by edge
+/// (Sutherland–Hodgman), so each part is exactly the window's part on its side, with at most
+/// a zero-area spur along the line. (Giving the whole window to one side instead lost the
+/// part on the other — the dark wedge of `sliver_pyramid`, docs/reliability.md.)
 #[must_use]
 pub fn split(w: &Window, line: &Line2, id: u32) -> (Window, Window) {
     let signs: Vec<Sign> = w.verts.iter().map(|&p| line.side(p)).collect();
@@ -102,13 +110,6 @@ pub fn split(w: &Window, line: &Line2, id: u32) -> (Window, Window) {
     }
     if !has_pos {
         return (Window::default(), w.clone());
-    }
-    if !crate::polygon::signs_are_convex(&signs) {
-        let values: Vec<f64> = w.verts.iter().map(|&p| line.eval(p)).collect();
-        return match crate::polygon::dominant_side(&signs, &values) {
-            Sign::Negative => (Window::default(), w.clone()),
-            _ => (w.clone(), Window::default()),
-        };
     }
     (
         side(w, &signs, line, id, Sign::Positive),

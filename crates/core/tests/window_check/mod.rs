@@ -1,7 +1,8 @@
 //! The window kernel's invariants, shared by the property test
 //! (`crates/core/tests/window_split.rs`) and the fuzz target
 //! (`fuzz/fuzz_targets/window_split.rs`): a window cut by lines decoded from bytes keeps its
-//! area, and every piece is counter-clockwise, convex and inside it.
+//! area, each part of a split lies on its side of the line, and every piece is
+//! counter-clockwise, convex and inside it.
 
 use bt_core::window::{signed_area, split, Line2, Window};
 
@@ -33,6 +34,17 @@ pub fn check(data: &[u8]) {
         let mut next = Vec::new();
         for w in &pieces {
             let (p, n) = split(w, &line, i as u32);
+            // Each part lies on its side, up to the rounding of its crossing points (giving
+            // a whole window to one side broke this: issue 13, the sliver_pyramid wedge).
+            let tol = 1e-9 * (line.a.abs() * 4.0 + line.b.abs() * 5.0 + line.c.abs());
+            for (part, sign) in [(&p, 1.0), (&n, -1.0)] {
+                for v in &part.verts {
+                    assert!(
+                        sign * line.eval(*v) >= -tol,
+                        "a vertex {v} of the part on the {sign} side of {line:?} is beyond it"
+                    );
+                }
+            }
             next.extend([p, n].into_iter().filter(|x| !x.is_empty()));
         }
         if next.len() > 256 {
