@@ -17,10 +17,12 @@ import sys
 import tempfile
 import time
 
-from benchlib import machine
+os.environ.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1")
 
-import mitsuba as mi
-import numpy as np
+from benchlib import machine, replace_section  # noqa: E402
+
+import mitsuba as mi  # noqa: E402
+import numpy as np  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENES = ["cornell", "box_in_box"]
@@ -40,7 +42,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--spp", type=int, default=1024)
     a = ap.parse_args()
-    mi.set_variant("scalar_rgb")
+    mi.set_variant("llvm_ad_rgb")
     subprocess.run(["cargo", "build", "--release", "-q"], cwd=ROOT, check=True)
     exe = os.path.join(ROOT, "target", "release", "bundletrace")
     rows = []
@@ -49,9 +51,12 @@ def main():
             xml = os.path.join(ROOT, "scenes", s, "scene.xml")
             ours = os.path.join(tmp, f"{s}_ours.exr")
             stats = os.path.join(tmp, f"{s}.json")
-            subprocess.run([exe, "render", xml, "--spp", str(a.spp), "-q", "-o", ours, "--stats", stats], check=True)
+            subprocess.run([exe, "render", xml, "--integrator", "reference", "--spp", str(a.spp), "-q", "-o", ours, "--stats", stats], check=True)
             t_ours = json.load(open(stats))["time_s"]["render"]
-            scene = mi.load_file(xml)
+            # Mitsuba at its best: the stratified sampler, whatever the file says.
+            mi.file_resolver().append(os.path.dirname(xml))
+            text = open(xml).read().replace('<sampler type="independent">', '<sampler type="stratified">')
+            scene = mi.load_string(text)
             t = time.perf_counter()
             img = mi.render(scene, spp=a.spp)
             t_mts = time.perf_counter() - t
@@ -64,19 +69,24 @@ def main():
                          np.sqrt(((bx - by) ** 2).mean()) / m, t_ours, t_mts))
             print(rows[-1], file=sys.stderr)
     out = os.path.join(ROOT, "docs", "validation.md")
-    with open(out, "w") as f:
-        f.write("# The oracle against Mitsuba 3\n\n")
-        f.write("Written by `bench/oracle_vs_mitsuba.py`; do not edit by hand.\n\n")
-        f.write(f"Both renderers on the same Mitsuba XML files, {a.spp} samples per pixel, 256×256, "
-                f"`max_depth` 2 (direct light), in one run on {machine()}, "
-                f"Mitsuba {mi.__version__} `scalar_rgb` (its `llvm_ad_rgb` variant aborts in LLVM on this machine).\n\n")
-        f.write("| scene | mean: relative difference | per-pixel relative RMSE | 8×8-block relative RMSE | oracle time (s) | Mitsuba time (s) |\n")
-        f.write("|---|---|---|---|---|---|\n")
-        for s, dm, rm, br, to, tm in rows:
-            f.write(f"| {s} | {dm:+.2e} | {rm:.4f} | {br:.4f} | {to:.2f} | {tm:.2f} |\n")
-        f.write("\nThe per-pixel RMSE is the Monte Carlo noise of the two images together; averaging 8×8 "
-                "blocks divides pure noise by 8, so a block RMSE near an eighth of the per-pixel RMSE "
-                "means no measurable bias. Relative values are divided by the mean of the Mitsuba image.\n")
+    lines = ["<!-- scenes: written by bench/oracle_vs_mitsuba.py; do not edit by hand -->\n",
+             "## The public scenes\n\n",
+             f"Both renderers on the same Mitsuba XML files, {a.spp} samples per pixel, 256×256, "
+             f"`max_depth` 2 (direct light), in one run on {machine()}, "
+             f"Mitsuba {mi.__version__} `llvm_ad_rgb` with the `stratified` sampler.\n\n",
+             "| scene | mean: relative difference | per-pixel relative RMSE | 8×8-block relative RMSE | oracle time (s) | Mitsuba time (s) |\n",
+             "|---|---|---|---|---|---|\n"]
+    for s, dm, rm, br, to, tm in rows:
+        lines.append(f"| {s} | {dm:+.2e} | {rm:.4f} | {br:.4f} | {to:.2f} | {tm:.2f} |\n")
+    lines.append("\nThe per-pixel RMSE is the Monte Carlo noise of the two images together; averaging 8×8 "
+                 "blocks divides pure noise by 8, so a block RMSE near an eighth of the per-pixel RMSE "
+                 "means no measurable bias. Relative values are divided by the mean of the Mitsuba image.\n"
+                 "<!-- /scenes -->\n")
+    if not os.path.exists(out):
+        with open(out, "w") as f:
+            f.write("# The oracle against Mitsuba 3\n\nSections written by the scripts in `bench/` "
+                    "that each names.\n\n")
+    replace_section(out, "scenes", "".join(lines))
     print(f"wrote {out}", file=sys.stderr)
 
 

@@ -10,7 +10,7 @@
 use glam::DVec3;
 use scene::{Bsdf, Rgb};
 
-use crate::rng::Pcg32;
+use crate::sampler::Sampler;
 use crate::sampling::{
     beckmann_normal, cosine_hemisphere, one_minus_cos_cone, sphere_hit, uniform_cone,
     uniform_hemisphere,
@@ -75,8 +75,13 @@ pub struct BsdfSample {
 }
 
 /// Samples an incident direction for `bsdf` seen from `wo` about unit normal `ns`.
-pub fn sample_bsdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, rng: &mut Pcg32) -> Option<BsdfSample> {
-    let (u, v) = (rng.next_f64(), rng.next_f64());
+pub fn sample_bsdf(
+    bsdf: &Bsdf,
+    ns: DVec3,
+    wo: DVec3,
+    sampler: &mut impl Sampler,
+) -> Option<BsdfSample> {
+    let (u, v) = sampler.next_2d();
     let wi = match *bsdf {
         Bsdf::Mirror { reflectance } => {
             let wi = ns * (2.0 * ns.dot(wo)) - wo;
@@ -129,7 +134,7 @@ pub fn trace(
     dir: DVec3,
     max_bounces: u32,
     what: Quantity,
-    rng: &mut Pcg32,
+    sampler: &mut impl Sampler,
 ) -> Rgb {
     let mut radiance = Rgb::ZERO;
     let mut beta = Rgb::ONE;
@@ -179,7 +184,8 @@ pub fn trace(
                     continue;
                 }
                 let omc = one_minus_cos_cone(l.radius, dist);
-                let wi = uniform_cone(to / dist, omc, rng.next_f64(), rng.next_f64());
+                let (u, v) = sampler.next_2d();
+                let wi = uniform_cone(to / dist, omc, u, v);
                 if ng.dot(wi) <= 0.0 {
                     continue;
                 }
@@ -200,7 +206,7 @@ pub fn trace(
                 radiance += beta * f * l.radiance * (ns.dot(wi) * w / pdf_l);
             }
         }
-        let Some(bs) = sample_bsdf(&material.bsdf, ns, wo, rng) else {
+        let Some(bs) = sample_bsdf(&material.bsdf, ns, wo, sampler) else {
             return radiance;
         };
         if ng.dot(bs.wi) <= 0.0 {

@@ -10,10 +10,11 @@
 //!
 //! [`render`] builds a [`TracerScene`] from a validated `SceneDesc`, then renders tiles of
 //! 16×16 pixels in parallel (rayon). Each pixel has its own random stream, seeded from the
-//! render seed and the pixel's index, and its `spp` samples are stratified over the pixel in
-//! 2D ([`JitteredGrid`]: one sample per cell of a `√spp × √spp` grid, as Mitsuba's
-//! `stratified` sampler), so the image depends on the seed only, never on the number of
-//! threads, and two seeds give independent estimates. A box filter: every sample
+//! render seed and the pixel's index, and every 2D decision of its `spp` paths (the pixel
+//! position, light samples, BSDF samples) is stratified over a `√spp × √spp` jittered grid,
+//! each with its own permutation ([`sampler`], as Mitsuba's `stratified` sampler), so the
+//! image depends on the seed only, never on the number of threads, and two seeds give
+//! independent estimates. A box filter: every sample
 //! weighs the same, and samples never leave their pixel.
 
 #![warn(missing_docs)]
@@ -21,6 +22,7 @@
 pub mod bvh;
 pub mod integrator;
 pub mod rng;
+pub mod sampler;
 pub mod sampling;
 pub mod scene;
 pub mod triangle;
@@ -28,6 +30,7 @@ pub mod triangle;
 use film::Film;
 use glam::DVec3;
 use rayon::prelude::*;
+use sampler::Sampler;
 
 pub use integrator::Quantity;
 pub use scene::TracerScene;
@@ -133,10 +136,11 @@ fn pixel(
 ) -> [f32; 3] {
     let index = u64::from(y) * u64::from(camera.width) + u64::from(x);
     let mut rng = rng::Pcg32::new(settings.seed, index);
-    let grid = JitteredGrid::new(spp, &mut rng);
+    let strata = sampler::PixelStrata::new(spp, &mut rng);
     let mut sum = DVec3::ZERO;
     for k in 0..spp {
-        let (du, dv) = grid.sample(k, &mut rng);
+        let mut sample = strata.sample(k, &mut rng);
+        let (du, dv) = sample.next_2d();
         let (u, v) = (f64::from(x) + du, f64::from(y) + dv);
         let dir = camera.ray_direction(u, v).normalize();
         sum += integrator::trace(
@@ -145,55 +149,9 @@ fn pixel(
             dir,
             settings.max_bounces,
             settings.quantity,
-            &mut rng,
+            &mut sample,
         );
     }
     let m = sum / f64::from(spp);
     [m.x as f32, m.y as f32, m.z as f32]
-}
-
-/// The pixel positions of one pixel's samples: a jittered grid (stratified in 2D, as
-/// Mitsuba's `stratified` sampler), one sample in each of `spp` cells of an `m × n` grid over
-/// the pixel, `m = ⌈√spp⌉`, `n = ⌈spp / m⌉`, at a uniform random point of its cell. When
-/// `m n > spp`, the cells used are a uniform random subset (a partial Fisher–Yates shuffle),
-/// so every sample is still uniform over the pixel and the estimate unbiased. The cells and
-/// jitters come from the pixel's random stream, which depends on the seed: two seeds give
-/// independent estimates.
-#[derive(Clone, Debug)]
-pub struct JitteredGrid {
-    m: u32,
-    n: u32,
-    /// The cell of each sample, or empty when the grid has exactly `spp` cells (sample `k` in
-    /// cell `k`).
-    cells: Vec<u32>,
-}
-
-impl JitteredGrid {
-    /// The grid for `spp` samples (at least 1), its cells drawn from `rng`.
-    pub fn new(spp: u32, rng: &mut rng::Pcg32) -> Self {
-        let spp = spp.max(1);
-        let m = f64::from(spp).sqrt().ceil() as u32;
-        let n = spp.div_ceil(m);
-        let total = m * n;
-        let mut cells = Vec::new();
-        if total > spp {
-            cells = (0..total).collect();
-            for i in 0..spp {
-                let j = i + rng.below(total - i);
-                cells.swap(i as usize, j as usize);
-            }
-            cells.truncate(spp as usize);
-        }
-        Self { m, n, cells }
-    }
-
-    /// Sample `k`'s position in the pixel, in `[0, 1)²`.
-    pub fn sample(&self, k: u32, rng: &mut rng::Pcg32) -> (f64, f64) {
-        let c = self.cells.get(k as usize).copied().unwrap_or(k);
-        let (cx, cy) = (c % self.m, c / self.m);
-        (
-            (f64::from(cx) + rng.next_f64()) / f64::from(self.m),
-            (f64::from(cy) + rng.next_f64()) / f64::from(self.n),
-        )
-    }
 }
