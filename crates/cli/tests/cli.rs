@@ -361,7 +361,7 @@ fn a_mirror_scene_with_two_bounces_reports_its_gather_bundles() {
     let stats: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("m.json")).unwrap()).unwrap();
     let g = &stats["gather_bundles"];
-    assert_eq!(g["max_bounces"], 2, "{g}");
+    assert_eq!(stats["max_bounces"], 2, "{stats}");
     // The scene's max_bounces 2: one level of gathers, none deeper.
     let levels = g["gathers_per_level"].as_array().unwrap();
     assert_eq!(levels.len(), 1, "{g}");

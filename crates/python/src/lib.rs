@@ -9,8 +9,6 @@
 use std::path::{Path, PathBuf};
 
 use bt_core::aov::Aov;
-use bt_core::integrator::Output;
-use bt_core::prepared::PreparedScene;
 use bt_core::shading::Quality;
 use film::{Film, ToneMap};
 use glam::DVec3;
@@ -318,16 +316,18 @@ fn film_to_numpy<'py>(py: Python<'py>, f: &Film) -> Bound<'py, PyAny> {
 
 /// Renders `scene`. Returns the image, a float32 array of shape (H, W, 3) of linear
 /// radiance; with `aovs`, `(image, {name: array})`; with `return_stats`, a statistics dict is
-/// appended to what is returned.
+/// appended to what is returned. `spp` and `max_bounces` left as `None` take the scene file's
+/// (Mitsuba `sample_count`, `max_depth`), else 64 and 1 — the settings and the statistics of
+/// `bundletrace render` on the same file, through the same entry point (`bt_render`).
 #[pyfunction]
-#[pyo3(signature = (scene, integrator="bundle", spp=64, max_bounces=1, aovs=Vec::new(), threads=None, quality="default", seed=0, return_stats=false))]
+#[pyo3(signature = (scene, integrator="bundle", spp=None, max_bounces=None, aovs=Vec::new(), threads=None, quality="default", seed=0, return_stats=false))]
 #[allow(clippy::too_many_arguments)]
 fn render<'py>(
     py: Python<'py>,
     scene: &PyScene,
     integrator: &str,
-    spp: u32,
-    max_bounces: u32,
+    spp: Option<u32>,
+    max_bounces: Option<u32>,
     aovs: Vec<String>,
     threads: Option<usize>,
     quality: &str,
@@ -350,87 +350,23 @@ fn render<'py>(
             })
         })
         .collect::<PyResult<_>>()?;
-    let quality = Quality::parse(quality).map_err(value_error)?;
-    if spp == 0 {
-        return Err(value_error("spp 0: expected at least 1 sample per pixel"));
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(value_error)?;
-    let t0 = std::time::Instant::now();
-    let (films, mut stats) = match integrator {
-        "bundle" => py.detach(|| {
-            pool.install(|| {
-                let prepared = PreparedScene::new(&desc);
-                let mut outputs = vec![Output::Radiance];
-                outputs.extend(aov_kinds.iter().map(|&a| Output::Aov(a)));
-                let (films, rs) = bt_core::integrator::render_bounces(
-                    &prepared,
-                    &desc.camera,
-                    &outputs,
-                    &quality,
-                    max_bounces,
-                    &|_| {},
-                );
-                let l = &rs.light;
-                let stats = serde_json::json!({
-                    "integrator": "bundle",
-                    "confined_bundles": rs.camera.confined,
-                    "area_bundles_fully_lit": l.area_fully_lit,
-                    "area_bundles_penumbra": l.area_penumbra,
-                    "area_bundles_empty": l.area_empty,
-                    "shading_points": l.shading_points,
-                    "pieces_refined": l.refined,
-                    "pixel_pieces": l.pieces,
-                    "pixel_groups": l.groups,
-                    "bsp_nodes": prepared.bsp.stats.nodes,
-                    "max_bounces": max_bounces,
-                    "gathers_per_level": rs.gather.gathers,
-                    "gather_shading_points_per_level": rs.gather.shading_points,
-                });
-                (films, stats)
-            })
-        }),
-        "reference" => {
-            if let Some(a) = aov_kinds.iter().find(|&&a| a != Aov::Albedo) {
-                let name = Aov::ALL
-                    .iter()
-                    .find(|(_, x)| x == a)
-                    .map_or("?", |(n, _)| *n);
-                return Err(value_error(format!(
-                    "aov '{name}': the reference integrator renders only the albedo AOV"
-                )));
-            }
-            py.detach(|| {
-                pool.install(|| {
-                    let mut films = Vec::new();
-                    for q in std::iter::once(reference::Quantity::Radiance)
-                        .chain(aov_kinds.iter().map(|_| reference::Quantity::Albedo))
-                    {
-                        let s = reference::Settings {
-                            spp,
-                            max_bounces,
-                            seed,
-                            quantity: q,
-                        };
-                        films.push(reference::render(&desc, &s, &|_| {}));
-                    }
-                    let stats = serde_json::json!({"integrator": "reference", "spp": spp, "max_bounces": max_bounces, "seed": seed});
-                    (films, stats)
-                })
-            })
-        }
-        other => {
-            return Err(value_error(format!(
-                "integrator '{other}': expected 'bundle' or 'reference'"
-            )))
-        }
+    let request = bt_render::Request {
+        integrator: bt_render::Integrator::from_name(integrator).map_err(value_error)?,
+        outputs: std::iter::once(None)
+            .chain(aov_kinds.iter().map(|&a| Some(a)))
+            .collect(),
+        quality: Quality::parse(quality).map_err(value_error)?,
+        spp,
+        max_bounces,
+        seed,
+        threads,
     };
-    stats["seconds"] = t0.elapsed().as_secs_f64().into();
-    stats["triangles"] = desc.triangle_count().into();
-    stats["width"] = desc.camera.width.into();
-    stats["height"] = desc.camera.height.into();
+    bt_render::check_memory(&desc, &request, None).map_err(value_error)?;
+    let controls = bt_render::Controls::default();
+    let rendered = py
+        .detach(|| bt_render::render(&desc, &request, &controls))
+        .map_err(value_error)?;
+    let (films, stats) = (rendered.films, rendered.stats);
     let image = film_to_numpy(py, &films[0]);
     let mut out: Vec<Bound<'py, PyAny>> = vec![image];
     if !aovs.is_empty() {

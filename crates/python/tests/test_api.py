@@ -42,8 +42,8 @@ def test_a_scene_built_from_arrays_renders_alike_with_both_integrators():
     assert set(aovs) == {"albedo", "coverage", "lit"}
     for a in aovs.values():
         assert a.shape == (32, 32, 3) and a.dtype == np.float32
-    assert stats["integrator"] == "bundle" and stats["shading_points"] > 0
-    assert stats["area_bundles_penumbra"] > 0  # the box casts a soft shadow
+    assert stats["integrator"] == "bundle" and stats["light_bundles"]["shading_points"] > 0
+    assert stats["light_bundles"]["area_penumbra"] > 0  # the box casts a soft shadow
     r = bt.render(s, integrator="reference", spp=256, threads=2)
     assert r.shape == b.shape
     # Same image up to the path tracer's noise.
@@ -54,7 +54,7 @@ def test_max_bounces_adds_interreflection_like_the_reference_tracer():
     s = box_on_floor(16)
     one = bt.render(s, quality="low")
     two, stats = bt.render(s, quality="low", max_bounces=2, return_stats=True)
-    assert stats["max_bounces"] == 2 and stats["gathers_per_level"][0] > 0
+    assert stats["max_bounces"] == 2 and stats["gather_bundles"]["gathers_per_level"][0] > 0
     ref = bt.render(s, integrator="reference", spp=512, max_bounces=2, threads=2)
     # The floor and box light each other: more light, as much as the path tracer finds.
     assert float(two.mean()) > 1.01 * float(one.mean())
@@ -123,3 +123,57 @@ def test_files_that_cannot_be_read_are_os_errors_and_bad_contents_value_errors(t
         bt.load_scene(bad)
     with pytest.raises(OSError):
         bt.write(tmp_path / "no" / "such" / "dir.png", np.zeros((2, 2, 3), np.float32))
+
+
+def _cli():
+    """The `bundletrace` binary built by `cargo build --release` (CI builds it before these
+    tests), or $BUNDLETRACE_CLI."""
+    target = os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
+    exe = os.environ.get("BUNDLETRACE_CLI", os.path.join(target, "release", "bundletrace"))
+    if not os.path.exists(exe):
+        pytest.fail(f"{exe}: build the command line first (cargo build --release)")
+    return exe
+
+
+def _read_pfm(path):
+    with open(path, "rb") as f:
+        assert f.readline().strip() == b"PF"
+        w, h = map(int, f.readline().split())
+        scale = float(f.readline())
+        data = np.frombuffer(f.read(), dtype="<f4" if scale < 0 else ">f4")
+    return data.reshape(h, w, 3)[::-1]
+
+
+def _without_times(stats):
+    if isinstance(stats, dict):
+        return {k: _without_times(v) for k, v in stats.items()
+                if k != "time_s" and not k.endswith("seconds")}
+    return stats
+
+
+@pytest.mark.parametrize("integrator", ["reference", "bundle"])
+def test_python_and_the_cli_render_a_file_to_the_same_bits_and_stats(tmp_path, integrator):
+    # A Mitsuba file whose sampler and integrator say something other than the defaults
+    # (16 spp, max_depth 3 = two bounces): neither front end is told, both must follow it.
+    import json
+    import subprocess
+    src = open(os.path.join(ROOT, "scenes", "cornell", "scene.xml")).read()
+    meshes = os.path.abspath(os.path.join(ROOT, "scenes", "cornell", "meshes"))
+    xml = tmp_path / "cornell.xml"
+    xml.write_text(src.replace('value="meshes/', f'value="{meshes}/')
+                   .replace('name="max_depth" value="2"', 'name="max_depth" value="3"')
+                   .replace('name="width" value="256"', 'name="width" value="20"')
+                   .replace('name="height" value="256"', 'name="height" value="20"'))
+    out, stats_path = tmp_path / "cli.pfm", tmp_path / "cli.json"
+    subprocess.run([_cli(), "render", str(xml), "--integrator", integrator, "--quality", "low",
+                    "-q", "-o", str(out), "--stats", str(stats_path)], check=True)
+    cli_img = _read_pfm(out)
+    cli_stats = json.load(open(stats_path))
+    img, stats = bt.render(bt.load_scene(str(xml)), integrator=integrator, quality="low",
+                           return_stats=True)
+    assert img.shape == cli_img.shape
+    assert np.array_equal(img, cli_img), "the same file renders to other bits from Python"
+    assert stats["max_bounces"] == 2
+    if integrator == "reference":
+        assert stats["spp"] == 16
+    assert _without_times(stats) == _without_times(cli_stats)

@@ -92,7 +92,11 @@ fn permute(i: u32, len: u32, key: u64) -> u32 {
         return 0;
     }
     let bits = 32 - (len - 1).leading_zeros();
-    let mask = if bits == 32 { u32::MAX } else { (1 << bits) - 1 };
+    let mask = if bits == 32 {
+        u32::MAX
+    } else {
+        (1 << bits) - 1
+    };
     let half = bits.div_ceil(2);
     let (k0, k1) = (key as u32, (key >> 32) as u32);
     let mut x = i;

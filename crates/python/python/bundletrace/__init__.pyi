@@ -64,8 +64,8 @@ def load_scene(path: _Path) -> Scene:
 def render(
     scene: Scene,
     integrator: str = "bundle",
-    spp: int = 64,
-    max_bounces: int = 1,
+    spp: Optional[int] = None,
+    max_bounces: Optional[int] = None,
     aovs: Sequence[str] = (),
     threads: Optional[int] = None,
     quality: str = "default",
@@ -73,9 +73,11 @@ def render(
     return_stats: bool = False,
 ) -> Any:
     """Renders: the image (float32, (H, W, 3)); with aovs, (image, {name: array}); with
-    return_stats, a statistics dict appended. max_bounces: reflections per path for both
-    integrators (1 = direct light; mirrors, glossy and diffuse interreflection above);
-    quality: as the command's --quality, e.g. "low" or "1,32,4,2,8,16"."""
+    return_stats, a statistics dict appended (the layout of `bundletrace render --stats`).
+    spp: the reference tracer's samples per pixel; max_bounces: reflections per path for both
+    integrators (1 = direct light; mirrors, glossy and diffuse interreflection above); both
+    None take the scene file's (Mitsuba sample_count, max_depth), else 64 and 1, as the
+    command line does. quality: as the command's --quality, e.g. "low" or "1,32,4,2,8,16"."""
 
 def write(path: _Path, image: npt.ArrayLike, gamma: float = 2.2, exposure: float = 0.0) -> None:
     """Writes an (H, W, 3) image: .png (gamma), .exr or .pfm (linear)."""
