@@ -155,9 +155,10 @@ fn silhouettes_hide_what_the_triangles_hide() {
 
 /// An open, bumpy height field seen from below (its faces turned both ways, overlapping in
 /// projection): the silhouettes leave what a brute-force sampling of the projected triangles
-/// leaves, welded or as a soup. (The triangle-by-triangle subtraction is not the reference
-/// here: on such overlaps it was found to leave up to 0.7% too much light, a cut lost in a
-/// piece with nearly coincident vertices.)
+/// leaves, welded or as a soup; and so does the triangle-by-triangle subtraction. (On such
+/// overlaps that one was once seen to leave 0.7% too much light at one point, a cut lost in
+/// a piece with nearly coincident vertices: the class of the `window::split` fallback that
+/// issue 13 removed.)
 #[test]
 fn silhouettes_of_an_open_height_field_leave_what_sampling_leaves() {
     use bt_core::window::signed_area;
@@ -166,9 +167,13 @@ fn silhouettes_of_an_open_height_field_leave_what_sampling_leaves() {
     let radius = 1.2;
     let terrain = height_field(12, 0.0);
     let unit = area_preserving_polygon(1.0, 64);
-    let mut rng = Lcg(5);
     let mut tested = 0;
-    for weld in [true, false] {
+    for (weld, sub) in [
+        (true, Subtraction::Silhouettes),
+        (false, Subtraction::Silhouettes),
+        (false, Subtraction::Pyramids),
+    ] {
+        let mut rng = Lcg(5);
         let cands = candidates(&terrain, weld, false);
         for _ in 0..12 {
             let x = DVec3::new(rng.next() * 3.0 - 1.5, -1.5, rng.next() * 3.0 - 1.5);
@@ -182,7 +187,7 @@ fn silhouettes_of_an_open_height_field_leave_what_sampling_leaves() {
                 &unit,
                 &[DVec3::Y],
                 &cands,
-                Subtraction::Silhouettes,
+                sub,
             )
             .unwrap();
             let window = &v.unoccluded[0].verts;
@@ -229,7 +234,7 @@ fn silhouettes_of_an_open_height_field_leave_what_sampling_leaves() {
             }
             assert!(
                 (left / whole - sampled).abs() < 4e-3,
-                "weld {weld}, {x}: silhouettes leave {}, sampling {sampled}",
+                "weld {weld}, {sub:?}, {x}: the subtraction leaves {}, sampling {sampled}",
                 left / whole
             );
         }
