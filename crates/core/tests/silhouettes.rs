@@ -180,16 +180,7 @@ fn silhouettes_of_an_open_height_field_leave_what_sampling_leaves() {
             let to = light - x;
             let dist = to.length();
             let frame = LightFrame::new(x, to / dist);
-            let v = trace_with(
-                &frame,
-                dist,
-                radius,
-                &unit,
-                &[DVec3::Y],
-                &cands,
-                sub,
-            )
-            .unwrap();
+            let v = trace_with(&frame, dist, radius, &unit, &[DVec3::Y], &cands, sub).unwrap();
             let window = &v.unoccluded[0].verts;
             let whole = signed_area(window).abs();
             let left: f64 = v.visible.iter().map(|w| signed_area(&w.verts).abs()).sum();
