@@ -116,8 +116,10 @@ pub struct RenderArgs {
     /// Exposure in stops for PNG output (values are multiplied by 2^exposure).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub exposure: f64,
-    /// Stop starting image tiles after this many seconds of rendering: the outputs are still
-    /// written (the tiles not rendered are black), the command says so and exits with code 3.
+    /// Stop rendering after this many seconds: image tiles not finished by then are black
+    /// (the limit is heard inside tiles: per confined bundle, pixel group and gather face, or
+    /// per pixel for the reference tracer); the outputs are still written, the command says
+    /// so and exits with code 3.
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub time_limit: Option<f64>,
     /// Refuse, before allocating, a render estimated to need more memory than this many GiB

@@ -192,6 +192,9 @@ pub struct Gather<'a> {
     pub counters: GatherCounters,
     /// The bundle graph, when one is recorded.
     graph: Option<&'a BundleGraph>,
+    /// Polled before each gather face: once it returns `true` (a time limit), gathers return
+    /// at once with what they have (the render discards every tile still running).
+    stop: &'a (dyn Fn() -> bool + Sync),
 }
 
 /// The surface at a point: what a gather needs to know.
@@ -250,7 +253,16 @@ impl<'a> Gather<'a> {
             lattices,
             counters: GatherCounters::default(),
             graph: None,
+            stop: &|| false,
         }
+    }
+
+    /// Stops gathering once `stop` returns `true` (see [`Gather`]'s `stop`): the values
+    /// then returned are incomplete, and the tiles that read them are discarded.
+    #[must_use]
+    pub fn stopping(mut self, stop: &'a (dyn Fn() -> bool + Sync)) -> Self {
+        self.stop = stop;
+        self
     }
 
     /// Records the gather bundles in `graph`.
@@ -465,6 +477,9 @@ impl<'a> Gather<'a> {
         for (frame, window) in windows(p, g, lobe) {
             if window.is_empty() {
                 continue;
+            }
+            if (self.stop)() {
+                break;
             }
             bump(&self.counters.gathers, level, 1);
             let view = CameraView::lazy(self.scene, &frame);

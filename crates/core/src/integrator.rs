@@ -147,6 +147,9 @@ struct Shader<'a> {
     gather: &'a Gather<'a>,
     /// The bundle graph, when one is recorded.
     graph: Option<&'a BundleGraph>,
+    /// The render's stop signal, polled inside tiles too (per confined bundle and per pixel
+    /// group): a tile still running when it turns `true` is discarded.
+    stop: &'a (dyn Fn() -> bool + Sync),
 }
 
 /// For each mirror triangle, its slot in a list of lazily built views of the camera's frame
@@ -385,6 +388,9 @@ impl Shader<'_> {
                 split_group(run, g, &mut groups);
             }
             for group in groups {
+                if (self.stop)() {
+                    return;
+                }
                 let pieces: Vec<&Piece> = group.iter().map(|&i| &run[i]).collect();
                 let first = pieces[0];
                 let block = &blocks[&block_of(first)];
@@ -1015,8 +1021,9 @@ pub fn render_bounces(
     )
 }
 
-/// [`render_bounces`] that starts no more tiles once `stop` returns `true` (a time limit): the
-/// tiles not rendered stay black and are counted in [`RenderStats::tiles_skipped`].
+/// [`render_bounces`] that stops once `stop` returns `true` (a time limit, see
+/// [`Controls::stop`]): the tiles not finished stay black and are counted in
+/// [`RenderStats::tiles_skipped`].
 pub fn render_controlled(
     scene: &PreparedScene,
     camera: &Camera,
@@ -1035,12 +1042,14 @@ pub fn render_controlled(
 }
 
 /// What a caller can watch or steer in a render: progress (pixels finished, after each
-/// tile), a stop signal (no more tiles are started once it returns `true`), and a bundle
-/// graph to record.
+/// tile), a stop signal (a render stops within one confined bundle, pixel group or gather
+/// face of it returning `true`), and a bundle graph to record.
 pub struct Controls<'a> {
     /// Called with the number of pixels finished after each tile.
     pub progress: &'a (dyn Fn(u64) + Sync),
-    /// Polled before each tile.
+    /// Polled before each tile and inside tiles (per confined bundle, pixel group and gather
+    /// face); once it returns `true` no tile is started and every tile still running is
+    /// discarded (black, counted as skipped). It must stay `true` once it is (a deadline).
     pub stop: &'a (dyn Fn() -> bool + Sync),
     /// Records the bundle tree when given.
     pub graph: Option<&'a BundleGraph>,
@@ -1071,7 +1080,9 @@ pub fn render_with(
     let shading = Shading::new(scene, *quality);
     let mirror_views = MirrorViews::new(scene);
     let max_bounces = max_bounces.max(1);
-    let gather = Gather::new(scene, &shading, frame.lens.apex, max_bounces).recording(graph);
+    let gather = Gather::new(scene, &shading, frame.lens.apex, max_bounces)
+        .recording(graph)
+        .stopping(stop);
     let shader = Shader {
         scene,
         frame: &frame,
@@ -1084,6 +1095,7 @@ pub fn render_with(
         mirror_views: &mirror_views,
         gather: &gather,
         graph,
+        stop,
     };
     struct TileOut {
         x0: u32,
@@ -1128,6 +1140,9 @@ pub fn render_with(
                 id
             });
             for (k, c) in result.confined.iter().enumerate() {
+                if stop() {
+                    return None;
+                }
                 let colour = bundle_colour(ti as u64, k as u64);
                 let id = tile_id.as_ref().map(|t| format!("{t} #{k}"));
                 shader.record(id.as_deref(), tile_id.as_deref(), c);
@@ -1143,6 +1158,10 @@ pub fn render_with(
                 );
             }
             shader.shade_batch(&mut batch, (x0, y0, x1, y1), &mut values, &mut light);
+            // Stopped while it ran: what it computed may read incomplete gathers.
+            if stop() {
+                return None;
+            }
             let shade_s = t1.elapsed().as_secs_f64();
             progress(u64::from(tw * (y1 - y0)));
             Some(TileOut {

@@ -143,3 +143,42 @@ fn interreflection_is_the_same_on_one_and_two_threads() {
         .zip(&b.pixels)
         .all(|(x, y)| x.map(f32::to_bits) == y.map(f32::to_bits)));
 }
+
+/// A stop signal (a time limit) is heard inside a tile, not only between tiles (issue 15): a
+/// one-tile render whose signal turns on after its first polls is discarded whole, however
+/// long its gathers would run; and the polls reach the gathers themselves. Counted, not
+/// timed: the signal turns on after `after` polls.
+#[test]
+fn a_stop_signal_is_heard_inside_tiles_and_gathers() {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let d = load("scenes/cornell/scene.xml", 12, 12);
+    let p = PreparedScene::new(&d);
+    let q = Quality::LOW;
+    let run = |after: u64| {
+        let polls = AtomicU64::new(0);
+        let stop = || polls.fetch_add(1, Ordering::Relaxed) >= after;
+        let controls = bt_core::integrator::Controls {
+            progress: &|_| {},
+            stop: &stop,
+            graph: None,
+        };
+        let (films, stats) =
+            bt_core::integrator::render_with(&p, &d.camera, &[Output::Radiance], &q, 2, &controls);
+        (films, stats, polls.load(Ordering::Relaxed))
+    };
+    // Never stopped: count the polls of a whole render (one tile: 12² pixels).
+    let (whole, stats, polls) = run(u64::MAX);
+    assert_eq!(stats.tiles_skipped, 0);
+    assert_eq!(stats.camera.tiles, 1);
+    // One poll before the tile, then one per confined bundle, pixel group and gather face.
+    assert!(polls > 100, "only {polls} polls in a render with gathers");
+    // Turned on after the tile started: the tile is discarded, black.
+    let (films, stats, _) = run(2);
+    assert_eq!(stats.tiles_skipped, 1);
+    assert!(films[0].pixels.iter().all(|p| *p == [0.0; 3]));
+    // Turned on half way (inside the gathers): discarded too.
+    let (_, stats, _) = run(polls / 2);
+    assert_eq!(stats.tiles_skipped, 1);
+    // Never on: the image is the one rendered without a signal.
+    assert_eq!(whole[0].pixels, image(&d, &q, 2).pixels);
+}

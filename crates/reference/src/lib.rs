@@ -83,8 +83,9 @@ pub fn render_prepared(
     render_controlled(s, camera, settings, progress, &|| false).0
 }
 
-/// [`render_prepared`] that starts no more tiles once `stop` returns `true` (a time limit);
-/// also returns how many tiles it skipped (they stay black).
+/// [`render_prepared`] that stops once `stop` returns `true` (a time limit; polled before
+/// every pixel, and it must stay `true` once it is): tiles not finished are discarded and
+/// stay black; also returns how many tiles it skipped.
 pub fn render_controlled(
     s: &TracerScene,
     camera: &::scene::Camera,
@@ -109,6 +110,10 @@ pub fn render_controlled(
             let mut out = Vec::with_capacity((TILE * TILE) as usize);
             for y in ty * TILE..((ty + 1) * TILE).min(h) {
                 for x in tx * TILE..((tx + 1) * TILE).min(w) {
+                    // Heard inside the tile too: a tile still running is discarded.
+                    if stop() {
+                        return None;
+                    }
                     out.push((x, y, pixel(s, camera, settings, spp, x, y)));
                 }
             }
