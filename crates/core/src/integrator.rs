@@ -820,9 +820,7 @@ struct GroupPiece<'a> {
 /// first split by shading normal — greedily, each piece joining the first part whose first
 /// piece's normal is within [`NORMALS_AGREE`] of its own (one point cannot stand for a crease
 /// smoothed across the cell: its light may be below one side's horizon) — then each part
-/// whose pieces' hull is much larger than their union (an occluder cuts into the cell, and
-/// the hull would sample light where it is not seen) or smaller (rounding on slivers along
-/// one line: no area to shade over) is split into single pieces.
+/// is made hull-tight by [`bisect`].
 fn split_group(run: &[Piece], group: Vec<usize>, out: &mut Vec<Vec<usize>>) {
     let mut parts: Vec<Vec<usize>> = Vec::new();
     for i in group {
@@ -835,22 +833,48 @@ fn split_group(run: &[Piece], group: Vec<usize>, out: &mut Vec<Vec<usize>>) {
         }
     }
     for part in parts {
-        if part.len() == 1 {
-            out.push(part);
-            continue;
-        }
-        let pts: Vec<DVec2> = part
-            .iter()
-            .flat_map(|&i| run[i].part.iter().copied())
-            .collect();
-        let hull = signed_area(&crate::window::convex_hull(&pts)).abs();
-        let union: f64 = part.iter().map(|&i| run[i].area).sum();
-        if hull > union * (1.0 + GROUP_SLACK) || hull < union * (1.0 - 1e-6) {
-            out.extend(part.into_iter().map(|i| vec![i]));
-        } else {
-            out.push(part);
-        }
+        bisect(run, part, out);
     }
+}
+
+/// Adds `part` to `out` as one group when the convex hull of its pieces exceeds their union
+/// by at most [`GROUP_SLACK`]; when the hull is much larger (an occluder cuts into the cell,
+/// or the surface curves out of it, and the hull would sample light where the surface is not
+/// seen), halves it — by the median of the pieces' centroids along the longer side of their
+/// bounding box — and does the same with each half; when it is smaller (rounding on slivers
+/// along one line: no area to shade over), adds single pieces. Halving keeps the groups few
+/// where a dense mesh puts tens of pieces in one pixel: giving up on the whole part at once
+/// (single pieces) made 14 groups per pixel and surface on a 100k-triangle scan.
+fn bisect(run: &[Piece], mut part: Vec<usize>, out: &mut Vec<Vec<usize>>) {
+    if part.len() == 1 {
+        out.push(part);
+        return;
+    }
+    let pts: Vec<DVec2> = part
+        .iter()
+        .flat_map(|&i| run[i].part.iter().copied())
+        .collect();
+    let hull = signed_area(&crate::window::convex_hull(&pts)).abs();
+    let union: f64 = part.iter().map(|&i| run[i].area).sum();
+    if hull < union * (1.0 - 1e-6) {
+        out.extend(part.into_iter().map(|i| vec![i]));
+        return;
+    }
+    if hull <= union * (1.0 + GROUP_SLACK) {
+        out.push(part);
+        return;
+    }
+    let centre = |i: usize| centroid(&run[i].part);
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for &i in &part {
+        lo = lo.min(centre(i));
+        hi = hi.max(centre(i));
+    }
+    let axis = usize::from(hi.y - lo.y > hi.x - lo.x);
+    part.sort_by(|&a, &b| centre(a)[axis].total_cmp(&centre(b)[axis]).then(a.cmp(&b)));
+    let second = part.split_off(part.len() / 2);
+    bisect(run, part, out);
+    bisect(run, second, out);
 }
 
 /// The piece of `group` that film point `p` falls in (within rounding), and `p`; else the
