@@ -59,6 +59,7 @@ def main():
             scene = mi.load_string(text)
             t = time.perf_counter()
             img = mi.render(scene, spp=a.spp)
+            img = np.array(img)  # the LLVM variant evaluates lazily: wait for the pixels
             t_mts = time.perf_counter() - t
             theirs = os.path.join(tmp, f"{s}_mitsuba.exr")
             mi.Bitmap(img).write(theirs)
