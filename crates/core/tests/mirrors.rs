@@ -166,9 +166,8 @@ fn a_mirror_agrees_with_the_reference_tracer() {
         )
     };
     let (o1, o2) = (oracle(3), oracle(4));
-    // Leave out the light's reflection and 2 pixels around it: the oracle's estimate of a
-    // light's coverage of a pixel is nearly the same for every seed (see light_bundles.rs,
-    // `near_lights`), so two seeds do not measure its error.
+    // Leave out the light's reflection and 2 pixels around it: a few such pixels hold nearly
+    // all of the oracle's variance, which two seeds measure poorly (see `near_lights`).
     let bright: Vec<bool> = b.pixels.iter().map(|p| p[1] > 3.0).collect();
     let keep: Vec<bool> = (0..b.pixels.len())
         .map(|i| {

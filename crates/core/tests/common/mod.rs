@@ -6,9 +6,13 @@
 use film::Film;
 use scene::SceneDesc;
 
-/// Pixels within 2.5 pixels of a light seen directly. The oracle's estimate of a light's
-/// coverage of a pixel has nearly the same error for every seed (a Latin-hypercube
-/// pattern), so two seeds do not measure its error there.
+/// Pixels within 2.5 pixels of a light seen directly, left out of per-pixel comparisons
+/// with two oracle images: there a few pixels hold nearly all of the oracle's variance (a
+/// light of radiance 300 a pixel wide), so two seeds' difference is an estimate of it with
+/// a handful of degrees of freedom. On pillars at 48², seeds 11 and 12 put the RMS
+/// difference at 1.8× their own spread; 32 seeds agree with the bundle image there within
+/// 1.3 standard errors (issue 13). The oracle is unbiased at lights' silhouettes
+/// (`crates/reference/tests/stratification.rs`).
 pub fn near_lights(d: &SceneDesc) -> Vec<bool> {
     let cam = &d.camera;
     let pixel_angle = 2.0 * cam.tan_half_x() / f64::from(cam.width);
