@@ -46,3 +46,29 @@ def read_pfm(path):
     scale = float(parts[2])
     a = np.frombuffer(parts[3][: w * h * 12], dtype="<f4" if scale < 0 else ">f4").reshape(h, w, 3)
     return a[::-1].astype(np.float64)
+
+
+MITSUBA_VARIANT = "llvm_ad_rgb"
+os.environ.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1")
+_warm = set()
+
+
+def mitsuba_render(xml, spp, seed=0):
+    """Mitsuba 3 at its strongest on this machine: the LLVM variant with the `stratified`
+    sampler (whatever sampler the file names). Returns (seconds, image): the time runs from
+    the render call until the pixels exist (the LLVM variant evaluates lazily) and excludes
+    loading the scene and, per scene, compiling its kernels (one small render first)."""
+    import mitsuba as mi
+
+    mi.set_variant(MITSUBA_VARIANT)
+    mi.file_resolver().append(os.path.dirname(os.path.abspath(xml)))
+    text = open(xml).read().replace('<sampler type="independent">', '<sampler type="stratified">')
+    sc = mi.load_string(text)
+    if xml not in _warm:
+        np.array(mi.render(sc, spp=1, seed=seed))
+        _warm.add(xml)
+    import time
+
+    t = time.perf_counter()
+    img = np.array(mi.render(sc, spp=spp, seed=seed), dtype=np.float64)
+    return time.perf_counter() - t, img

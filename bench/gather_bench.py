@@ -34,7 +34,7 @@ import time
 
 import numpy as np
 
-from benchlib import machine, replace_section
+from benchlib import MITSUBA_VARIANT, machine, mitsuba_render, replace_section
 from light_bench import ROOT, light_mask, light_radiances, read_pfm, render, timed
 
 SCENES = ["cornell", "glossy"]
@@ -53,15 +53,6 @@ def mitsuba_xml(scene, size, bounces, tmp):
         f.write(text)
     return out
 
-
-def mitsuba_render(xml, spp, seed):
-    import mitsuba as mi
-
-    mi.set_variant("scalar_rgb")
-    sc = mi.load_file(xml)
-    t = time.perf_counter()
-    img = mi.render(sc, spp=spp, seed=seed)
-    return time.perf_counter() - t, np.array(img, dtype=np.float64)
 
 
 def noise_var(a, b, keep):
@@ -149,7 +140,8 @@ def write_section(rows, grids, a):
     L = ["<!-- gather-bundles: written by bench/gather_bench.py; do not edit by hand -->",
          "## Interreflection (gather bundles, issue 5)", "",
          f"Machine: {machine()}. {a.size}×{a.size}, medians of {a.runs} runs; the oracle at "
-         f"{a.ref_spp} spp with two seeds (its time is the median of the two).",
+         f"{a.ref_spp} spp with two seeds (its time is the median of the two); Mitsuba 3 "
+         f"`{MITSUBA_VARIANT}` with the `stratified` sampler (its strongest CPU configuration here).",
          "The truth is the oracle's (the gather grid's error is what is measured): bundle RMSE is "
          "the bias left after the reference's own noise; the path tracers' spp and time at equal "
          "error are extrapolated from their measured noise (RMSE ∝ 1/√spp; marked ≈).", ""]

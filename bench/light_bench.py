@@ -14,8 +14,8 @@ For each scene (cornell, box_in_box, pillars; all Mitsuba 3 XML):
   * the converged reference is the bundle integrator at quality 2,128,8,5 (which the test
     suite checks against the path tracer pixel by pixel);
   * the bundle integrator at --quality low and default: median time over --runs, RMSE;
-  * the path tracer (ours, and Mitsuba 3's `path`, max_depth 2, scalar_rgb: the llvm variant
-    aborts here) at a few spp: median time over --runs, RMSE. Both are unbiased, so their
+  * the path tracer (ours, and Mitsuba 3's `path`, max_depth 2, in its fast CPU variant
+    `llvm_ad_rgb` with the `stratified` sampler: benchlib.mitsuba_render) at a few spp: median time over --runs, RMSE. Both are unbiased, so their
     RMSE falls as 1/sqrt(spp): the spp and time they need to reach the bundle integrator's
     RMSE are extrapolated from the largest spp measured (and marked as such);
   * RMSE is over every pixel except those within 3 pixels of a light seen directly (a light's
@@ -33,7 +33,7 @@ import time
 
 import numpy as np
 
-from benchlib import machine, read_pfm, replace_section
+from benchlib import MITSUBA_VARIANT, machine, mitsuba_render, read_pfm, replace_section
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.path.join(ROOT, "target", "release", "bundletrace")
@@ -72,16 +72,6 @@ def light_mask(ref, scene_lights_max):
 def rmse(a, b, keep):
     return float(np.sqrt(((a - b)[keep] ** 2).mean()))
 
-
-def mitsuba_render(scene, spp):
-    """Mitsuba 3's render time (scene loading excluded) and image."""
-    import mitsuba as mi
-
-    mi.set_variant("scalar_rgb")
-    sc = mi.load_file(scene)
-    t = time.perf_counter()
-    img = mi.render(sc, spp=spp)
-    return time.perf_counter() - t, np.array(img, dtype=np.float64)
 
 
 def sized_xml(scene, size, tmp):
@@ -219,7 +209,8 @@ def write_section(rows, scaling, sizes, a):
         "<!-- light-bundles: written by bench/light_bench.py; do not edit by hand -->",
         "## Light bundles: direct light with soft shadows (issue 4)",
         "",
-        f"{a.size}×{a.size}, on {machine()}, all runs in one invocation, times are medians of {a.runs} runs and "
+        f"{a.size}×{a.size}, on {machine()}, all runs in one invocation, times are medians of {a.runs} runs, "
+        f"Mitsuba 3 runs `{MITSUBA_VARIANT}` with the `stratified` sampler; our times "
         "include scene loading and the BSP build. Reference: the bundle integrator at quality "
         f"`{REFERENCE_QUALITY}` (checked against the path tracer pixel by pixel in `crates/core/tests/light_bundles.rs`). "
         "RMSE over all pixels except those within 3 px of a light seen directly. The path tracers' spp and time to "
@@ -257,7 +248,7 @@ def write_section(rows, scaling, sizes, a):
         L.append(f"* {r['name']}, oracle: " + ", ".join(f"{s}: {t:.2f} s, {e:.1e}" for s, t, e in r["oracle"])
                  + f"; mean {r['oracle_mean_bias']:+.1e}")
         if "mitsuba" in r:
-            L.append(f"* {r['name']}, Mitsuba 3 scalar_rgb: " + ", ".join(f"{s}: {t:.2f} s, {e:.1e}" for s, t, e in r["mitsuba"])
+            L.append(f"* {r['name']}, Mitsuba 3 {MITSUBA_VARIANT} (stratified): " + ", ".join(f"{s}: {t:.2f} s, {e:.1e}" for s, t, e in r["mitsuba"])
                      + f"; mean {r['mitsuba_mean_bias']:+.1e}")
     L += ["", "Bundle statistics at the default quality:", "",
           "| scene | confined bundles | area bundles lit / penumbra / empty | candidates per area bundle (mean, max) | shading points | cutting edges tested per point (mean, max) | scene edges | camera / area / light+shading CPU s |",
