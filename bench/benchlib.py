@@ -50,25 +50,24 @@ def read_pfm(path):
 
 MITSUBA_VARIANT = "llvm_ad_rgb"
 os.environ.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1")
-_warm = set()
+_scenes = {}
 
 
 def mitsuba_render(xml, spp, seed=0):
     """Mitsuba 3 at its strongest on this machine: the LLVM variant with the `stratified`
     sampler (whatever sampler the file names). Returns (seconds, image): the time runs from
     the render call until the pixels exist (the LLVM variant evaluates lazily) and excludes
-    loading the scene and, per scene, compiling its kernels (one small render first)."""
+    loading the scene and compiling its kernels (a 1-spp render when it is first loaded)."""
+    import time
+
     import mitsuba as mi
 
     mi.set_variant(MITSUBA_VARIANT)
-    mi.file_resolver().append(os.path.dirname(os.path.abspath(xml)))
-    text = open(xml).read().replace('<sampler type="independent">', '<sampler type="stratified">')
-    sc = mi.load_string(text)
-    if xml not in _warm:
-        np.array(mi.render(sc, spp=1, seed=seed))
-        _warm.add(xml)
-    import time
-
+    if xml not in _scenes:
+        mi.file_resolver().append(os.path.dirname(os.path.abspath(xml)))
+        text = open(xml).read().replace('<sampler type="independent">', '<sampler type="stratified">')
+        _scenes[xml] = mi.load_string(text)
+        np.array(mi.render(_scenes[xml], spp=1, seed=seed))
     t = time.perf_counter()
-    img = np.array(mi.render(sc, spp=spp, seed=seed), dtype=np.float64)
+    img = np.array(mi.render(_scenes[xml], spp=spp, seed=seed), dtype=np.float64)
     return time.perf_counter() - t, img

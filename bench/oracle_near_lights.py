@@ -18,9 +18,7 @@ import sys
 import tempfile
 import time
 
-os.environ.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1")
-
-from benchlib import machine, read_pfm, replace_section  # noqa: E402
+from benchlib import MITSUBA_VARIANT, machine, mitsuba_render, read_pfm, replace_section  # noqa: E402
 
 import mitsuba as mi  # noqa: E402
 import numpy as np  # noqa: E402
@@ -54,14 +52,11 @@ def main():
     ap.add_argument("--before", help="another bundletrace binary (an older build) to measure "
                     "beside this one, e.g. the oracle before the jittered grid")
     a = ap.parse_args()
-    mi.set_variant("llvm_ad_rgb")
     subprocess.run(["cargo", "build", "--release", "-q"], cwd=ROOT, check=True)
     exe = os.path.join(ROOT, "target", "release", "bundletrace")
-    scene = mi.load_file(XML)
     t = time.perf_counter()
     passes = 32
-    truth = sum(np.array(mi.render(scene, spp=1024, seed=1000 + k), dtype=np.float64)
-                for k in range(passes)) / passes
+    truth = sum(mitsuba_render(XML, 1024, 1000 + k)[1] for k in range(passes)) / passes
     print(f"truth: {time.perf_counter() - t:.1f} s", file=sys.stderr)
     lum = truth.mean(axis=2)
     full = lum >= 0.999 * 200.0
@@ -75,7 +70,7 @@ def main():
             subprocess.run([exe, "render", XML, "--integrator", "reference", "--spp", str(a.spp),
                             "--seed", str(seed), "-q", "-o", out], check=True)
             ours = read_pfm(out)
-            theirs = np.array(mi.render(scene, spp=a.spp, seed=seed), dtype=np.float64)
+            theirs = mitsuba_render(XML, a.spp, seed)[1]
             imgs = [("oracle", ours), ("mitsuba", theirs)]
             if a.before:
                 subprocess.run([a.before, "render", XML, "--integrator", "reference", "--spp",
@@ -97,7 +92,7 @@ def main():
         "## Near lights: the silhouette of a light in view\n\n"
         f"`scenes/small_light` (128×128, a sphere light of radiance 200 in view, direct light), "
         f"{a.spp} samples per pixel, {a.seeds} seeds each, in one run on {machine()}. Truth: "
-        f"Mitsuba {mi.__version__} `llvm_ad_rgb`, stratified sampler, {passes}×1024 spp. "
+        f"Mitsuba {mi.__version__} `{MITSUBA_VARIANT}`, stratified sampler, {passes}×1024 spp. "
         f"Silhouette: {int(sil.sum())} pixels that see the light in part (or lie within a pixel of "
         f"it); 3 px away: {int(far.sum())} pixels. RMSE against the truth, median over the seeds.\n\n"
         "| | silhouette RMSE | silhouette max error | 3 px away RMSE |\n|---|---|---|---|\n"

@@ -17,9 +17,7 @@ import sys
 import tempfile
 import time
 
-os.environ.setdefault("DRJIT_LIBLLVM_PATH", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1")
-
-from benchlib import machine, replace_section  # noqa: E402
+from benchlib import MITSUBA_VARIANT, machine, mitsuba_render, replace_section  # noqa: E402
 
 import mitsuba as mi  # noqa: E402
 import numpy as np  # noqa: E402
@@ -42,7 +40,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--spp", type=int, default=1024)
     a = ap.parse_args()
-    mi.set_variant("llvm_ad_rgb")
+    mi.set_variant(MITSUBA_VARIANT)
     subprocess.run(["cargo", "build", "--release", "-q"], cwd=ROOT, check=True)
     exe = os.path.join(ROOT, "target", "release", "bundletrace")
     rows = []
@@ -53,16 +51,9 @@ def main():
             stats = os.path.join(tmp, f"{s}.json")
             subprocess.run([exe, "render", xml, "--integrator", "reference", "--spp", str(a.spp), "-q", "-o", ours, "--stats", stats], check=True)
             t_ours = json.load(open(stats))["time_s"]["render"]
-            # Mitsuba at its best: the stratified sampler, whatever the file says.
-            mi.file_resolver().append(os.path.dirname(xml))
-            text = open(xml).read().replace('<sampler type="independent">', '<sampler type="stratified">')
-            scene = mi.load_string(text)
-            t = time.perf_counter()
-            img = mi.render(scene, spp=a.spp)
-            img = np.array(img)  # the LLVM variant evaluates lazily: wait for the pixels
-            t_mts = time.perf_counter() - t
+            t_mts, img = mitsuba_render(xml, a.spp)
             theirs = os.path.join(tmp, f"{s}_mitsuba.exr")
-            mi.Bitmap(img).write(theirs)
+            mi.Bitmap(img.astype(np.float32)).write(theirs)
             x, y = load(ours), load(theirs)
             m = y.mean()
             bx, by = blocks(x, 8), blocks(y, 8)
@@ -74,7 +65,7 @@ def main():
              "## The public scenes\n\n",
              f"Both renderers on the same Mitsuba XML files, {a.spp} samples per pixel, 256×256, "
              f"`max_depth` 2 (direct light), in one run on {machine()}, "
-             f"Mitsuba {mi.__version__} `llvm_ad_rgb` with the `stratified` sampler.\n\n",
+             f"Mitsuba {mi.__version__} `{MITSUBA_VARIANT}` with the `stratified` sampler.\n\n",
              "| scene | mean: relative difference | per-pixel relative RMSE | 8×8-block relative RMSE | oracle time (s) | Mitsuba time (s) |\n",
              "|---|---|---|---|---|---|\n"]
     for s, dm, rm, br, to, tm in rows:

@@ -65,16 +65,13 @@ fn targets(a: &RenderArgs) -> anyhow::Result<Vec<Target>> {
     }
     let mut out = Vec::new();
     for (k, o) in a.outputs.iter().enumerate() {
-        let aov = match a.aovs.get(k) {
-            None => None,
-            Some(name) => Some(Aov::from_name(name).ok_or_else(|| {
-                let names: Vec<&str> = Aov::ALL.iter().map(|(n, _)| *n).collect();
-                user(format!(
-                    "--aov {name}: expected one of {}",
-                    names.join(", ")
-                ))
-            })?),
-        };
+        let aov =
+            match a.aovs.get(k) {
+                None => None,
+                Some(name) => Some(Aov::from_name(name).ok_or_else(|| {
+                    user(format!("--aov {name}: expected one of {}", Aov::names()))
+                })?),
+            };
         out.push((o.clone(), aov));
     }
     Ok(out)

@@ -51,6 +51,21 @@ impl Aov {
         ("lit", Aov::Lit),
     ];
 
+    /// Its name (as `--aov` and Python's `aovs` take it).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(_, a)| *a == self)
+            .map_or("?", |(n, _)| *n)
+    }
+
+    /// Every AOV's name, comma-separated (for messages).
+    #[must_use]
+    pub fn names() -> String {
+        Self::ALL.map(|(n, _)| n).join(", ")
+    }
+
     /// Whether the AOV needs the light bundles.
     #[must_use]
     pub fn needs_light(self) -> bool {

@@ -864,14 +864,16 @@ fn bisect(run: &[Piece], mut part: Vec<usize>, out: &mut Vec<Vec<usize>>) {
         out.push(part);
         return;
     }
-    let centre = |i: usize| centroid(&run[i].part);
+    let mut by_centre: Vec<(DVec2, usize)> =
+        part.iter().map(|&i| (centroid(&run[i].part), i)).collect();
     let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-    for &i in &part {
-        lo = lo.min(centre(i));
-        hi = hi.max(centre(i));
+    for (c, _) in &by_centre {
+        lo = lo.min(*c);
+        hi = hi.max(*c);
     }
     let axis = usize::from(hi.y - lo.y > hi.x - lo.x);
-    part.sort_by(|&a, &b| centre(a)[axis].total_cmp(&centre(b)[axis]).then(a.cmp(&b)));
+    by_centre.sort_by(|a, b| a.0[axis].total_cmp(&b.0[axis]).then(a.1.cmp(&b.1)));
+    part = by_centre.into_iter().map(|(_, i)| i).collect();
     let second = part.split_off(part.len() / 2);
     bisect(run, part, out);
     bisect(run, second, out);

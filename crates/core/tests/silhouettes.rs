@@ -70,6 +70,22 @@ fn visible(v: &VisibleLight, frame: &LightFrame) -> f64 {
     v.visible.iter().map(|w| solid_angle(frame, &w.verts)).sum()
 }
 
+/// Asserts that `a` and `b` leave the same solid angle of the light (to 1e-9 of what the
+/// horizon leaves, `a`'s unoccluded window); returns whether the point is in penumbra.
+fn same_light(a: &VisibleLight, b: &VisibleLight, frame: &LightFrame, what: &str) -> bool {
+    let whole: f64 = a
+        .unoccluded
+        .iter()
+        .map(|w| solid_angle(frame, &w.verts))
+        .sum();
+    let (va, vb) = (visible(a, frame), visible(b, frame));
+    assert!(
+        (va - vb).abs() <= 1e-9 * whole,
+        "{what}: {va} against {vb} of {whole}"
+    );
+    va > 1e-3 * whole && va < 0.999 * whole
+}
+
 /// Points under an occluder, looking at a sphere light above it, chosen so that some see the
 /// light partly: both subtractions leave the same solid angle.
 fn agree(occluder: &[Candidate], light: DVec3, radius: f64, label: &str) -> (u64, u64) {
@@ -103,17 +119,8 @@ fn agree(occluder: &[Candidate], light: DVec3, radius: f64, label: &str) -> (u64
             Subtraction::Silhouettes,
         )
         .unwrap();
-        let whole: f64 = a
-            .unoccluded
-            .iter()
-            .map(|w| solid_angle(&frame, &w.verts))
-            .sum();
-        let (va, vb) = (visible(&a, &frame), visible(&b, &frame));
-        assert!(
-            (va - vb).abs() <= 1e-9 * whole,
-            "{label} at {x}: pyramids leave {va}, silhouettes {vb} of {whole}"
-        );
-        if va > 1e-3 * whole && va < 0.999 * whole {
+        let what = format!("{label} at {x}: pyramids, silhouettes");
+        if same_light(&a, &b, &frame, &what) {
             penumbra += 1;
             edges += b.silhouette_edges;
             faces += a.edges_tested / 3;
@@ -282,17 +289,8 @@ fn edges_prepared_for_a_region_hide_what_each_point_finds() {
                 )
                 .unwrap();
                 let b = trace_shared(&frame, dist, radius, &unit, &h, &shared, None).unwrap();
-                let whole: f64 = a
-                    .unoccluded
-                    .iter()
-                    .map(|w| solid_angle(&frame, &w.verts))
-                    .sum();
-                let (va, vb) = (visible(&a, &frame), visible(&b, &frame));
-                assert!(
-                    (va - vb).abs() <= 1e-9 * whole,
-                    "{label} at {x}: per point {va}, prepared {vb} of {whole}"
-                );
-                if va > 1e-3 * whole && va < 0.999 * whole {
+                let what = format!("{label} at {x}: per point, prepared");
+                if same_light(&a, &b, &frame, &what) {
                     penumbra += 1;
                 }
             }

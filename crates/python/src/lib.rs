@@ -344,10 +344,8 @@ fn render<'py>(
     let aov_kinds: Vec<Aov> = aovs
         .iter()
         .map(|n| {
-            Aov::from_name(n).ok_or_else(|| {
-                let names: Vec<&str> = Aov::ALL.iter().map(|(n, _)| *n).collect();
-                value_error(format!("aov '{n}': expected one of {}", names.join(", ")))
-            })
+            Aov::from_name(n)
+                .ok_or_else(|| value_error(format!("aov '{n}': expected one of {}", Aov::names())))
         })
         .collect::<PyResult<_>>()?;
     let request = bt_render::Request {

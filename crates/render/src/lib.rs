@@ -162,12 +162,9 @@ pub struct Rendered {
 pub fn check(req: &Request, controls: &Controls) -> Result<(), Error> {
     if req.integrator == Integrator::Reference {
         if let Some(a) = req.outputs.iter().flatten().find(|&&a| a != Aov::Albedo) {
-            let name = Aov::ALL
-                .iter()
-                .find(|(_, x)| x == a)
-                .map_or("?", |(n, _)| *n);
             return Err(Error(format!(
-                "aov '{name}': the reference integrator renders only the albedo AOV; use the bundle integrator for the others"
+                "aov '{}': the reference integrator renders only the albedo AOV; use the bundle integrator for the others",
+                a.name()
             )));
         }
         if controls.graph.is_some() {
