@@ -233,7 +233,8 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         let detail = match integrator {
             Integrator::Reference => format!("{spp} spp, max_bounces {max_bounces}"),
             Integrator::Bundle => format!(
-                "{} confined bundles, area bundles {} fully lit / {} penumbra / {} empty, {} shading points testing {:.1} cutting edges each (max {}), BSP {} nodes depth {}",
+                "{} triangles rendered (flat regions merged), {} confined bundles, area bundles {} fully lit / {} penumbra / {} empty, {} shading points testing {:.1} cutting edges each (max {}), BSP {} nodes depth {}",
+                stats["remesh"]["triangles_out"],
                 stats["camera_bundles"]["confined"],
                 stats["light_bundles"]["area_fully_lit"], stats["light_bundles"]["area_penumbra"], stats["light_bundles"]["area_empty"],
                 stats["light_bundles"]["shading_points"],

@@ -8,6 +8,7 @@
 //! |---|---|
 //! | BSP tree over the triangles, lights at its leaves | [`bsp`] |
 //! | welded mesh connectivity: shared edges, smooth and flat surfaces | [`connectivity`] |
+//! | flat regions merged into polygons, triangulated minimally | [`remesh`] |
 //! | camera bundles, subdivided front to back | [`camera_bundles`], [`window`], [`polygon`] |
 //! | area bundles to the lights: candidate occluders | [`area_bundle`] |
 //! | light bundles per shading point: the visible part of a light | [`light_bundle`], [`silhouette`] |
@@ -34,6 +35,7 @@ pub mod integrator;
 pub mod light_bundle;
 pub mod polygon;
 pub mod prepared;
+pub mod remesh;
 pub mod shading;
 pub mod silhouette;
 pub mod window;

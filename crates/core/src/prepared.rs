@@ -1,19 +1,21 @@
-//! The render-time scene: the validated `SceneDesc` flattened into triangles, and the BSP
-//! tree over them (thesis §4: "for a static scene, the BSP tree needs to be created only
-//! once"). Built once, read by every tile, never changed.
+//! The render-time scene: the validated `SceneDesc` flattened into triangles, flat regions
+//! merged into polygons ([`crate::remesh`]), and the BSP tree over them (thesis §4: "for a
+//! static scene, the BSP tree needs to be created only once"). Built once, read by every tile,
+//! never changed.
 
 use glam::DVec3;
 use scene::{Material, SceneDesc, SphereLight};
 
 use crate::bsp::Bsp;
 use crate::connectivity::Connectivity;
+use crate::remesh::{merge_flat, RemeshStats};
 
 pub use scene::flat::Triangle;
 
 /// Triangles, materials, lights and the BSP tree.
 #[derive(Clone, Debug)]
 pub struct PreparedScene {
-    /// Triangles in mesh order.
+    /// Triangles in mesh order (after merging flat regions).
     pub triangles: Vec<Triangle>,
     /// Materials by index.
     pub materials: Vec<Material>,
@@ -28,17 +30,38 @@ pub struct PreparedScene {
     pub closed: Vec<bool>,
     /// The triangles' welded connectivity: shared edges and smooth-or-flat surfaces.
     pub connectivity: Connectivity,
+    /// What merging the flat regions did.
+    pub remesh: RemeshStats,
 }
 
 impl PreparedScene {
-    /// Flattens a validated scene and builds its BSP tree.
+    /// Flattens a validated scene, merges its flat regions and builds its BSP tree.
     #[must_use]
     pub fn new(desc: &SceneDesc) -> Self {
-        let triangles = scene::flat::triangles(desc);
+        Self::with_merging(desc, true)
+    }
+
+    /// [`PreparedScene::new`], merging flat regions or not (`false`: the triangles as the
+    /// scene gives them, for comparisons).
+    #[must_use]
+    pub fn with_merging(desc: &SceneDesc, merge: bool) -> Self {
+        let given = scene::flat::triangles(desc);
+        let sizes: Vec<usize> = desc.meshes.iter().map(|m| m.triangles.len()).collect();
+        let (triangles, sizes, remesh) = if merge {
+            let r = merge_flat(&given, &sizes);
+            (r.triangles, r.mesh_sizes, r.stats)
+        } else {
+            let n = given.len();
+            let stats = RemeshStats {
+                input: n,
+                output: n,
+                ..RemeshStats::default()
+            };
+            (given, sizes, stats)
+        };
         let verts: Vec<[DVec3; 3]> = triangles.iter().map(|t| t.v).collect();
         let spheres: Vec<(DVec3, f64)> = desc.lights.iter().map(|l| (l.center, l.radius)).collect();
         let bsp = Bsp::build(&verts, &spheres);
-        let sizes: Vec<usize> = desc.meshes.iter().map(|m| m.triangles.len()).collect();
         let connectivity = Connectivity::new(&triangles, &sizes);
         Self {
             closed: connectivity.closed.clone(),
@@ -47,6 +70,7 @@ impl PreparedScene {
             lights: desc.lights.clone(),
             bsp,
             connectivity,
+            remesh,
         }
     }
 }

@@ -204,11 +204,18 @@ fn room(seed: u64) -> SceneDesc {
     d
 }
 
-/// What went wrong in one scene, if anything.
+/// What went wrong in one scene, if anything: with its triangles as given (the fans and
+/// strips of slivers the camera bundles must confine) and with its flat regions merged
+/// ([`bt_core::remesh`]: the merged room must stay closed, and its pieces on the surfaces the
+/// rays hit).
 fn check(d: &SceneDesc, tile: u32) -> Result<(), String> {
-    let ps = PreparedScene::new(d);
+    check_prepared(d, &PreparedScene::with_merging(d, false), tile)?;
+    check_prepared(d, &PreparedScene::new(d), tile).map_err(|e| format!("merged: {e}"))
+}
+
+fn check_prepared(d: &SceneDesc, ps: &PreparedScene, tile: u32) -> Result<(), String> {
     let frame = Frame::new(&d.camera);
-    let view = CameraView::new(&ps, &frame);
+    let view = CameraView::new(ps, &frame);
     let verts: Vec<[DVec3; 3]> = ps.triangles.iter().map(|t| t.v).collect();
     let bvh = Bvh::build(&verts);
     let (w, h) = (d.camera.width, d.camera.height);
@@ -217,7 +224,7 @@ fn check(d: &SceneDesc, tile: u32) -> Result<(), String> {
         for x0 in (0..w).step_by(tile as usize) {
             let (x1, y1) = ((x0 + tile).min(w), (y0 + tile).min(h));
             let r = subdivide_tile(
-                &ps,
+                ps,
                 &frame,
                 &view,
                 f64::from(x0),

@@ -307,6 +307,11 @@ fn bundle_stats(
         "edges_tested_max": ls.edges_tested_max,
         "scene_triangle_edges": 3 * prepared.triangles.len(),
     });
+    let m = &prepared.remesh;
+    stats["remesh"] = serde_json::json!({
+        "triangles_in": m.input, "triangles_out": m.output, "flat_regions": m.regions,
+        "regions_left_as_triangles": m.rejected, "seconds": m.seconds,
+    });
     let b = &prepared.bsp.stats;
     stats["bsp"] = serde_json::json!({
         "nodes": b.nodes, "triangles": b.triangles, "fragments": b.fragments,

@@ -1,0 +1,672 @@
+//! Flat is flat: adjacent coplanar triangles of one mesh become one polygon, triangulated
+//! with as few triangles as its corners allow, once at load (docs/design.md, "Cost follows
+//! silhouettes, not triangles"; thesis §1.2, the scene as triangles that share corners).
+//!
+//! A flat face cut into many triangles (a subdivided box, a CAD export, a tessellated floor)
+//! is the same surface as the face itself: every bundle — camera, light, mirror, gather —
+//! sees the same polygon, so it should cost the same. This pass makes it so before the BSP is
+//! built:
+//!
+//! 1. **Regions**: triangles of one mesh, one material and one orientation joined across
+//!    their shared edges (welded as [`crate::connectivity`] welds: equal coordinates) where
+//!    the edge is manifold (exactly two triangles, running it opposite ways) and the two are
+//!    coplanar (the far corner within [`TOLERANCE`] of the other's plane, relative to the
+//!    coordinates) with flat shading (no vertex normals, or normals equal to the face's).
+//!    A region is kept only if all its corners lie on one plane (the same tolerance: a slowly
+//!    curving surface does not chain into a "flat" one), its boundary is one simple loop (no
+//!    holes, no pinched corners), and each of its edges inside is run by its two triangles
+//!    only (an edge another triangle also has keeps the region as triangles). Otherwise its
+//!    triangles stay as they are. An interior vertex another mesh touches (a box standing on
+//!    a floor) is simply no longer a vertex of the floor: no edge is shared there, so no
+//!    crack can open.
+//! 2. **Corners**: a boundary vertex is dropped when it is a straight-through point of the
+//!    outline — its two neighbours on the loop are collinear with it — and nothing else needs
+//!    it: no triangle outside the merged regions uses it, and every region whose outline
+//!    passes it has the same two neighbours there (a crease between two merged faces drops
+//!    the same points on both sides, so no T-junction appears). Each run of dropped points is
+//!    checked against its chord once, so tolerance cannot accumulate along a gentle curve.
+//! 3. **Triangles**: each loop of kept corners is cut into `n − 2` triangles by ear clipping
+//!    with exact orientation tests (an ear holds no other corner, not even on its border). A
+//!    loop that cannot be cut leaves its region unmerged, and the corners are decided again.
+//!
+//! The surface is unchanged (the same points, to the tolerance), so the image is unchanged up
+//! to where shading points fall; a closed mesh stays closed. The reference tracer does not use
+//! this pass: it sees the triangles as given, which is what makes it a check of this one.
+
+use std::collections::HashMap;
+
+use glam::{DVec2, DVec3};
+use pga::predicates::orient2d;
+use pga::Sign;
+
+use crate::prepared::Triangle;
+
+/// How far off its plane (or off the line of its neighbours) a point may lie and still count as
+/// on it, relative to the largest coordinate involved: rounding in the files' own arithmetic
+/// (midpoints of subdivision, transforms) is ~1e-16; a real bend is far above 1e-12.
+pub const TOLERANCE: f64 = 1e-12;
+
+/// Loops with more kept corners than this are left as triangles (ear clipping is quadratic).
+pub const MAX_LOOP: usize = 20_000;
+
+/// What [`merge_flat`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RemeshStats {
+    /// Triangles given.
+    pub input: usize,
+    /// Triangles after merging.
+    pub output: usize,
+    /// Flat regions of two or more triangles that were merged.
+    pub regions: usize,
+    /// Flat regions left as triangles (holes, pinched or non-planar outlines, loops that could
+    /// not be cut).
+    pub rejected: usize,
+    /// Time taken, in seconds.
+    pub seconds: f64,
+}
+
+/// The merged triangles, with the meshes' new sizes (each mesh's triangles stay together, in
+/// the order of the meshes).
+#[derive(Clone, Debug, Default)]
+pub struct Remeshed {
+    /// The triangles after merging.
+    pub triangles: Vec<Triangle>,
+    /// Triangles per mesh after merging.
+    pub mesh_sizes: Vec<usize>,
+    /// What was merged.
+    pub stats: RemeshStats,
+}
+
+/// The exact key of a coordinate triple: its bits, with `-0.0` read as `0.0`.
+fn key(p: DVec3) -> [u64; 3] {
+    [p.x, p.y, p.z].map(|c| if c == 0.0 { 0 } else { c.to_bits() })
+}
+
+fn scale_of(ps: impl IntoIterator<Item = DVec3>) -> f64 {
+    ps.into_iter()
+        .map(|p| p.abs().max_element())
+        .fold(0.0, f64::max)
+}
+
+/// Merges the flat regions of `triangles` (meshes of `mesh_sizes` triangles each, in order).
+#[must_use]
+pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
+    let t0 = std::time::Instant::now();
+    let n = triangles.len();
+    let mut ids: HashMap<[u64; 3], u32> = HashMap::with_capacity(n);
+    let mut points: Vec<DVec3> = Vec::with_capacity(n);
+    let corners: Vec<[u32; 3]> = triangles
+        .iter()
+        .map(|t| {
+            t.v.map(|p| {
+                *ids.entry(key(p)).or_insert_with(|| {
+                    points.push(p);
+                    points.len() as u32 - 1
+                })
+            })
+        })
+        .collect();
+    let mut mesh_of = Vec::with_capacity(n);
+    for (m, &k) in mesh_sizes.iter().enumerate() {
+        mesh_of.extend(std::iter::repeat_n(m as u32, k));
+    }
+    // Each undirected edge with the triangles that run it (forward = from the smaller id).
+    let mut runs: HashMap<(u32, u32), Vec<(u32, bool)>> = HashMap::with_capacity(n * 3 / 2);
+    for (t, c) in corners.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (c[k], c[(k + 1) % 3]);
+            if a != b {
+                runs.entry((a.min(b), a.max(b)))
+                    .or_default()
+                    .push((t as u32, a < b));
+            }
+        }
+    }
+    let flat_shaded = |t: &Triangle| {
+        t.ng.is_finite()
+            && t.n
+                .is_none_or(|ns| ns.iter().all(|m| m.dot(t.ng) >= 1.0 - TOLERANCE))
+    };
+    let joins = |s: usize, t: usize| {
+        let (a, b) = (&triangles[s], &triangles[t]);
+        if mesh_of[s] != mesh_of[t]
+            || a.material != b.material
+            || a.n.is_some() != b.n.is_some()
+            || !flat_shaded(a)
+            || !flat_shaded(b)
+            || a.ng.dot(b.ng) <= 0.0
+        {
+            return false;
+        }
+        let tol = TOLERANCE * scale_of(a.v.into_iter().chain(b.v));
+        b.v.iter().all(|&p| a.ng.dot(p - a.v[0]).abs() <= tol)
+            && a.v.iter().all(|&p| b.ng.dot(p - b.v[0]).abs() <= tol)
+    };
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(parent: &mut [u32], mut i: u32) -> u32 {
+        while parent[i as usize] != i {
+            parent[i as usize] = parent[parent[i as usize] as usize];
+            i = parent[i as usize];
+        }
+        i
+    }
+    // Sorted, so that the regions do not depend on hashing.
+    let mut edges: Vec<&(u32, u32)> = runs.keys().collect();
+    edges.sort_unstable();
+    for e in edges {
+        if let [(s, fs), (t, ft)] = runs[e][..] {
+            if fs != ft && joins(s as usize, t as usize) {
+                let (a, b) = (find(&mut parent, s), find(&mut parent, t));
+                if a != b {
+                    parent[a.max(b) as usize] = a.min(b);
+                }
+            }
+        }
+    }
+    let root: Vec<u32> = (0..n as u32).map(|t| find(&mut parent, t)).collect();
+    let mut members: HashMap<u32, Vec<u32>> = HashMap::new();
+    for (t, &r) in root.iter().enumerate() {
+        members.entry(r).or_default().push(t as u32);
+    }
+    let mut regions: Vec<Vec<u32>> = members.into_values().filter(|m| m.len() >= 2).collect();
+    regions.sort_unstable_by_key(|m| m[0]);
+    // Step 1: regions and their loops.
+    let mut loops: Vec<Option<Vec<u32>>> = regions
+        .iter()
+        .map(|m| region_loop(m, &corners, &runs, &root, triangles, &points))
+        .collect();
+    let mut stats = RemeshStats {
+        input: n,
+        ..RemeshStats::default()
+    };
+    // Steps 2 and 3, until every accepted loop can be cut.
+    let cut: Vec<Option<Vec<[u32; 3]>>> = loop {
+        let merged: Vec<bool> = {
+            let mut m = vec![false; n];
+            for (r, l) in regions.iter().zip(&loops) {
+                if l.is_some() {
+                    for &t in r {
+                        m[t as usize] = true;
+                    }
+                }
+            }
+            m
+        };
+        let kept = kept_corners(&loops, &corners, &merged, &points);
+        let cuts: Vec<Option<Vec<[u32; 3]>>> = regions
+            .iter()
+            .zip(&loops)
+            .map(|(r, l)| {
+                let l = l.as_ref()?;
+                let outline: Vec<u32> = l.iter().copied().filter(|&v| kept[v as usize]).collect();
+                ear_clip(&outline, &points, triangles[r[0] as usize].ng)
+            })
+            .collect();
+        let mut failed = false;
+        for (l, c) in loops.iter_mut().zip(&cuts) {
+            if l.is_some() && c.is_none() {
+                *l = None;
+                failed = true;
+            }
+        }
+        if !failed {
+            break cuts;
+        }
+    };
+    // The output: each mesh's unmerged triangles in order, each region's new triangles where
+    // its first triangle was.
+    let mut first_of: HashMap<u32, usize> = HashMap::new();
+    let mut merged = vec![false; n];
+    for (k, (r, c)) in regions.iter().zip(&cut).enumerate() {
+        if c.is_some() {
+            stats.regions += 1;
+            first_of.insert(r[0], k);
+            for &t in r {
+                merged[t as usize] = true;
+            }
+        } else {
+            stats.rejected += 1;
+        }
+    }
+    let mut out = Vec::with_capacity(n);
+    let mut sizes = vec![0usize; mesh_sizes.len()];
+    for t in 0..n {
+        let src = &triangles[t];
+        if !merged[t] {
+            out.push(canonical(src.clone()));
+            sizes[mesh_of[t] as usize] += 1;
+            continue;
+        }
+        let Some(&k) = first_of.get(&(t as u32)) else {
+            continue;
+        };
+        for tri in cut[k].as_ref().expect("a merged region is cut") {
+            let v = tri.map(|i| points[i as usize]);
+            let ng = (v[1] - v[0]).cross(v[2] - v[0]).normalize();
+            out.push(canonical(Triangle {
+                v,
+                n: src.n.map(|_| [ng; 3]),
+                ng,
+                material: src.material,
+            }));
+            sizes[mesh_of[t] as usize] += 1;
+        }
+    }
+    stats.output = out.len();
+    stats.seconds = t0.elapsed().as_secs_f64();
+    Remeshed {
+        triangles: out,
+        mesh_sizes: sizes,
+        stats,
+    }
+}
+
+/// `t` with its corners turned (not reordered) so that the least by coordinates comes first,
+/// and its normal computed from them: the same triangle, whichever corner it was given from.
+fn canonical(mut t: Triangle) -> Triangle {
+    let less = |p: DVec3, q: DVec3| {
+        p.x.total_cmp(&q.x)
+            .then(p.y.total_cmp(&q.y))
+            .then(p.z.total_cmp(&q.z))
+            .is_lt()
+    };
+    let k = (0..3).fold(0, |k, i| if less(t.v[i], t.v[k]) { i } else { k });
+    t.v.rotate_left(k);
+    if let Some(n) = &mut t.n {
+        n.rotate_left(k);
+    }
+    let ng = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]).normalize();
+    if ng.is_finite() {
+        t.ng = ng;
+    }
+    t
+}
+
+/// The boundary loop of the region `members` (vertex ids in the order the triangles run
+/// them), or `None` when the region is not one flat polygon without holes.
+fn region_loop(
+    members: &[u32],
+    corners: &[[u32; 3]],
+    runs: &HashMap<(u32, u32), Vec<(u32, bool)>>,
+    root: &[u32],
+    triangles: &[Triangle],
+    points: &[DVec3],
+) -> Option<Vec<u32>> {
+    let r = root[members[0] as usize];
+    // All corners on the plane of the largest triangle.
+    let area = |t: u32| {
+        let v = &triangles[t as usize].v;
+        (v[1] - v[0]).cross(v[2] - v[0]).length()
+    };
+    let big = *members
+        .iter()
+        .max_by(|&&a, &&b| area(a).total_cmp(&area(b)))?;
+    let plane = &triangles[big as usize];
+    let verts = members.iter().flat_map(|&t| triangles[t as usize].v);
+    let tol = TOLERANCE * scale_of(verts.clone());
+    if verts
+        .clone()
+        .any(|p| plane.ng.dot(p - plane.v[0]).abs() > tol)
+    {
+        return None;
+    }
+    // Directed boundary edges, one leaving each boundary vertex.
+    let mut next: HashMap<u32, u32> = HashMap::new();
+    for &t in members {
+        let c = corners[t as usize];
+        for k in 0..3 {
+            let (a, b) = (c[k], c[(k + 1) % 3]);
+            let faces = &runs[&(a.min(b), a.max(b))];
+            let own = faces.iter().filter(|f| root[f.0 as usize] == r).count();
+            match own {
+                1 => {
+                    if next.insert(a, b).is_some() {
+                        return None; // pinched: two boundary edges leave one corner
+                    }
+                }
+                2 if faces.len() == 2 && faces[0].1 != faces[1].1 => {}
+                _ => return None,
+            }
+        }
+    }
+    // Start at the least point (by coordinates, not ids), so that the cut depends on the
+    // polygon alone, not on the order its triangles came in.
+    let &start = next.keys().min_by(|a, b| {
+        let (p, q) = (points[**a as usize], points[**b as usize]);
+        p.x.total_cmp(&q.x)
+            .then(p.y.total_cmp(&q.y))
+            .then(p.z.total_cmp(&q.z))
+    })?;
+    let mut outline = vec![start];
+    let mut v = next[&start];
+    while v != start {
+        if outline.len() > next.len() {
+            return None;
+        }
+        outline.push(v);
+        v = *next.get(&v)?;
+    }
+    // One loop: every boundary vertex on it (otherwise the region has holes).
+    if outline.len() != next.len() {
+        return None;
+    }
+    Some(outline)
+}
+
+/// Which vertices stay corners of the merged outlines (see the module doc, step 2).
+fn kept_corners(
+    loops: &[Option<Vec<u32>>],
+    corners: &[[u32; 3]],
+    merged: &[bool],
+    points: &[DVec3],
+) -> Vec<bool> {
+    let mut pinned = vec![false; points.len()];
+    for (t, c) in corners.iter().enumerate() {
+        if !merged[t] {
+            for &v in c {
+                pinned[v as usize] = true;
+            }
+        }
+    }
+    // Per vertex, its neighbours on each accepted loop through it.
+    let mut seen: Vec<Vec<(u32, u32)>> = vec![Vec::new(); points.len()];
+    for l in loops.iter().flatten() {
+        let m = l.len();
+        for i in 0..m {
+            seen[l[i] as usize].push((l[(i + m - 1) % m], l[(i + 1) % m]));
+        }
+    }
+    let straight = |p: DVec3, v: DVec3, q: DVec3| {
+        let tol = TOLERANCE * scale_of([p, v, q]);
+        let d = q - p;
+        let len = d.length();
+        len > 0.0 && d.cross(v - p).length() / len <= tol && (v - p).dot(q - v) > 0.0
+    };
+    let mut keep: Vec<bool> = (0..points.len())
+        .map(|v| {
+            let s = &seen[v];
+            if pinned[v] || s.is_empty() || s.len() > 2 {
+                return true;
+            }
+            let (p, q) = s[0];
+            if s.len() == 2 && !(s[1] == (q, p) || s[1] == (p, q)) {
+                return true;
+            }
+            !straight(points[p as usize], points[v], points[q as usize])
+        })
+        .collect();
+    // Each run of dropped points against its chord.
+    for l in loops.iter().flatten() {
+        let m = l.len();
+        let Some(first) = (0..m).find(|&i| keep[l[i] as usize]) else {
+            // No corner at all: not a polygon; keep everything.
+            for &v in l {
+                keep[v as usize] = true;
+            }
+            continue;
+        };
+        let mut i = first;
+        loop {
+            let mut j = (i + 1) % m;
+            while !keep[l[j] as usize] {
+                j = (j + 1) % m;
+            }
+            let (a, b) = (points[l[i] as usize], points[l[j] as usize]);
+            let mut k = (i + 1) % m;
+            let mut ok = true;
+            while k != j {
+                ok &= straight(a, points[l[k] as usize], b);
+                k = (k + 1) % m;
+            }
+            if !ok {
+                let mut k = (i + 1) % m;
+                while k != j {
+                    keep[l[k] as usize] = true;
+                    k = (k + 1) % m;
+                }
+            }
+            i = j;
+            if i == first {
+                break;
+            }
+        }
+    }
+    keep
+}
+
+/// Cuts the simple polygon `outline` (vertex ids, running counter-clockwise seen from the
+/// side `normal` points to) into triangles of the same orientation, by ear clipping with exact
+/// orientation tests; `None` when it cannot (not simple, or too large).
+fn ear_clip(outline: &[u32], points: &[DVec3], normal: DVec3) -> Option<Vec<[u32; 3]>> {
+    let m = outline.len();
+    if !(3..=MAX_LOOP).contains(&m) {
+        return None;
+    }
+    // Project along the normal's largest axis, keeping the orientation.
+    let axis = normal.abs().max_position();
+    let flip = normal[axis] < 0.0;
+    let p2: Vec<DVec2> = outline
+        .iter()
+        .map(|&v| {
+            let p = points[v as usize];
+            let (x, y) = match axis {
+                0 => (p.y, p.z),
+                1 => (p.z, p.x),
+                _ => (p.x, p.y),
+            };
+            DVec2::new(x, if flip { -y } else { y })
+        })
+        .collect();
+    let o = |a: usize, b: usize, c: usize| {
+        orient2d(p2[a].to_array(), p2[b].to_array(), p2[c].to_array())
+    };
+    let mut prev: Vec<usize> = (0..m).map(|i| (i + m - 1) % m).collect();
+    let mut next: Vec<usize> = (0..m).map(|i| (i + 1) % m).collect();
+    let mut left = m;
+    let mut out = Vec::with_capacity(m - 2);
+    let convex =
+        |prev: &[usize], next: &[usize], i: usize| o(prev[i], i, next[i]) == Sign::Positive;
+    let mut i = 0;
+    let mut since = 0;
+    while left > 3 {
+        if since > left {
+            return None; // no ear found in a full turn
+        }
+        let (a, c) = (prev[i], next[i]);
+        let ear = convex(&prev, &next, i) && {
+            // No other remaining corner that is not strictly convex inside or on the ear.
+            let mut k = next[c];
+            let mut clear = true;
+            while k != a {
+                if !convex(&prev, &next, k)
+                    && o(a, i, k) != Sign::Negative
+                    && o(i, c, k) != Sign::Negative
+                    && o(c, a, k) != Sign::Negative
+                {
+                    clear = false;
+                    break;
+                }
+                k = next[k];
+            }
+            clear
+        };
+        if ear {
+            out.push([outline[a], outline[i], outline[c]]);
+            next[a] = c;
+            prev[c] = a;
+            left -= 1;
+            since = 0;
+            i = a;
+        } else {
+            i = c;
+            since += 1;
+        }
+    }
+    let (a, c) = (prev[i], next[i]);
+    if o(a, i, c) != Sign::Positive {
+        return None;
+    }
+    out.push([outline[a], outline[i], outline[c]]);
+    // The polygon's area is the triangles' (a self-overlapping outline would not add up).
+    let area = |t: &[usize; 3]| (p2[t[1]] - p2[t[0]]).perp_dot(p2[t[2]] - p2[t[0]]);
+    let index: HashMap<u32, usize> = outline.iter().enumerate().map(|(i, &v)| (v, i)).collect();
+    let total: f64 = out.iter().map(|t| area(&t.map(|v| index[&v]))).sum();
+    let poly: f64 = (0..m).map(|i| p2[i].perp_dot(p2[(i + 1) % m])).sum();
+    if (total - poly).abs() > 1e-9 * poly.abs() || poly <= 0.0 {
+        return None;
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri(v: [DVec3; 3], material: usize) -> Triangle {
+        let ng = (v[1] - v[0]).cross(v[2] - v[0]).normalize();
+        Triangle {
+            v,
+            n: None,
+            ng,
+            material,
+        }
+    }
+
+    /// Every triangle split into four at its edges' midpoints, `k` times.
+    fn subdivide(tris: &[Triangle], k: u32) -> Vec<Triangle> {
+        let mut out = tris.to_vec();
+        for _ in 0..k {
+            out = out
+                .iter()
+                .flat_map(|t| {
+                    let [a, b, c] = t.v;
+                    let (ab, bc, ca) = ((a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5);
+                    [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
+                        .map(|v| tri(v, t.material))
+                })
+                .collect();
+        }
+        out
+    }
+
+    fn unit_cube() -> Vec<Triangle> {
+        let p = |x: f64, y: f64, z: f64| DVec3::new(x, y, z);
+        let quads = [
+            [p(0., 0., 0.), p(0., 1., 0.), p(1., 1., 0.), p(1., 0., 0.)],
+            [p(0., 0., 1.), p(1., 0., 1.), p(1., 1., 1.), p(0., 1., 1.)],
+            [p(0., 0., 0.), p(1., 0., 0.), p(1., 0., 1.), p(0., 0., 1.)],
+            [p(0., 1., 0.), p(0., 1., 1.), p(1., 1., 1.), p(1., 1., 0.)],
+            [p(0., 0., 0.), p(0., 0., 1.), p(0., 1., 1.), p(0., 1., 0.)],
+            [p(1., 0., 0.), p(1., 1., 0.), p(1., 1., 1.), p(1., 0., 1.)],
+        ];
+        quads
+            .iter()
+            .flat_map(|q| [tri([q[0], q[1], q[2]], 0), tri([q[0], q[2], q[3]], 0)])
+            .collect()
+    }
+
+    fn area(tris: &[Triangle]) -> f64 {
+        tris.iter()
+            .map(|t| 0.5 * (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]).length())
+            .sum()
+    }
+
+    /// A cube subdivided 4^k times merges back to two triangles a face, closed, with its area
+    /// and its faces' orientations.
+    #[test]
+    fn a_subdivided_cube_merges_back_to_its_faces() {
+        let cube = unit_cube();
+        for k in 0..5 {
+            let fine = subdivide(&cube, k);
+            let r = merge_flat(&fine, &[fine.len()]);
+            assert_eq!(r.triangles.len(), 12, "k = {k}");
+            assert_eq!(r.mesh_sizes, vec![12]);
+            assert!((area(&r.triangles) - 6.0).abs() < 1e-12);
+            let c = crate::connectivity::Connectivity::new(&r.triangles, &r.mesh_sizes);
+            assert!(c.closed.iter().all(|&b| b), "k = {k}: not closed");
+            assert_eq!(c.open_edges, 0);
+            for t in &r.triangles {
+                // Outward: the normal points away from the cube's centre.
+                let centre = (t.v[0] + t.v[1] + t.v[2]) / 3.0;
+                assert!(t.ng.dot(centre - DVec3::splat(0.5)) > 0.0);
+            }
+        }
+    }
+
+    /// What is not one flat polygon stays: another material, a bend, a region with a hole,
+    /// a vertex another mesh uses (kept as a corner, so no T-junction appears).
+    #[test]
+    fn what_is_not_flat_or_not_simple_stays() {
+        let p = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+        let quad = |x0: f64, y0: f64, x1: f64, y1: f64, m: usize| {
+            vec![
+                tri([p(x0, y0), p(x1, y0), p(x1, y1)], m),
+                tri([p(x0, y0), p(x1, y1), p(x0, y1)], m),
+            ]
+        };
+        // Two materials: nothing merges across, each quad is already minimal.
+        let mut two = quad(0., 0., 1., 1., 0);
+        two.extend(quad(1., 0., 2., 1., 1));
+        let r = merge_flat(&two, &[4]);
+        assert_eq!(r.triangles.len(), 4);
+        // A ring of 8 quads around a hole: one region with two loops, left alone.
+        let mut ring = Vec::new();
+        for (i, j) in [
+            (0, 0),
+            (1, 0),
+            (2, 0),
+            (0, 1),
+            (2, 1),
+            (0, 2),
+            (1, 2),
+            (2, 2),
+        ] {
+            ring.extend(quad(i as f64, j as f64, i as f64 + 1., j as f64 + 1., 0));
+        }
+        let r = merge_flat(&ring, &[16]);
+        assert_eq!((r.triangles.len(), r.stats.rejected), (16, 1));
+        // Bent by 1e-6 along x = 0.5: two regions, two triangles each, sharing the crease
+        // (one edge: no T-junction).
+        let mut bent = subdivide(&quad(0., 0., 1., 1., 0), 2);
+        let lift =
+            |v: DVec3| DVec3::new(v.x, v.y, if v.x > 0.5 { 1e-6 * (v.x - 0.5) } else { 0.0 });
+        for t in &mut bent {
+            *t = tri(t.v.map(lift), 0);
+        }
+        let r = merge_flat(&bent, &[bent.len()]);
+        assert_eq!((r.triangles.len(), r.stats.regions), (4, 2));
+        let c = crate::connectivity::Connectivity::new(&r.triangles, &r.mesh_sizes);
+        assert_eq!(c.open_edges, 6);
+        assert!((area(&r.triangles) - area(&bent)).abs() < 1e-12);
+        // A second mesh touching the subdivided quad's edge midpoint (a triangle standing on
+        // it): the midpoint stays a corner of the merged quad.
+        let fine = subdivide(&quad(0., 0., 1., 1., 0), 1);
+        let mut both = fine.clone();
+        both.push(tri(
+            [p(0.5, 0.0), DVec3::new(0.5, 0.0, 1.0), p(0.4, -0.5)],
+            0,
+        ));
+        let r = merge_flat(&both, &[fine.len(), 1]);
+        assert_eq!(r.mesh_sizes[1], 1);
+        let merged = &r.triangles[..r.mesh_sizes[0]];
+        assert!(merged.iter().any(|t| t.v.contains(&p(0.5, 0.0))));
+        assert!((area(merged) - 1.0).abs() < 1e-12);
+    }
+
+    /// An L-shaped face (non-convex) cut into many triangles becomes four (six corners), with
+    /// its area.
+    #[test]
+    fn a_non_convex_face_is_cut_into_n_minus_two() {
+        let p = |x: f64, y: f64| DVec3::new(x, 0.0, y);
+        let mut l = Vec::new();
+        for (x, y) in [(0., 0.), (1., 0.), (0., 1.)] {
+            l.push(tri([p(x, y), p(x, y + 1.), p(x + 1., y + 1.)], 0));
+            l.push(tri([p(x, y), p(x + 1., y + 1.), p(x + 1., y)], 0));
+        }
+        let fine = subdivide(&l, 3);
+        let r = merge_flat(&fine, &[fine.len()]);
+        assert_eq!(r.triangles.len(), 4);
+        assert!((area(&r.triangles) - 3.0).abs() < 1e-12);
+        assert!(r.triangles.iter().all(|t| t.ng.dot(l[0].ng) > 0.999));
+    }
+}
