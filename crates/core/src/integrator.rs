@@ -435,7 +435,13 @@ impl Shader<'_> {
                     (hull, a)
                 };
                 // The bundles are those of the pieces' region already.
-                let v0 = self.eval(&surface, centroid(&poly), &bundles, stats);
+                // Refinement compares the light's stable margin with the piece's size.
+                let need = if self.shading.quality.max_refine > 0 {
+                    self.size_on(&surface, &poly)
+                } else {
+                    0.0
+                };
+                let v0 = self.eval(&surface, centroid(&poly), need, &bundles, stats);
                 let lit = self.refine(&surface, &poly, area, v0, &bundles, 0, stats) * (1.0 / area);
                 let n = self.shading.quality.shading_grid;
                 for p in &pieces {
@@ -580,8 +586,31 @@ impl Shader<'_> {
         restrict_all(self.scene, bundles, || self.on_surface(s, poly))
     }
 
-    /// The lit outputs at the shading point seen through film point `p`.
-    fn eval(&self, s: &Surface, p: DVec2, bundles: &[AreaBundle], stats: &mut LightStats) -> Lit {
+    /// The largest distance between two points of the surface seen through film polygon
+    /// `poly` (0 if none is seen).
+    fn size_on(&self, s: &Surface, poly: &[DVec2]) -> f64 {
+        let Some(region) = self.on_surface(s, poly) else {
+            return 0.0;
+        };
+        let mut size: f64 = 0.0;
+        for (i, a) in region.iter().enumerate() {
+            for b in &region[i + 1..] {
+                size = size.max((*a - *b).length());
+            }
+        }
+        size
+    }
+
+    /// The lit outputs at the shading point seen through film point `p`, for a piece of size
+    /// `need` (the stable margin that matters, [`crate::light_bundle::trace_shared`]).
+    fn eval(
+        &self,
+        s: &Surface,
+        p: DVec2,
+        need: f64,
+        bundles: &[AreaBundle],
+        stats: &mut LightStats,
+    ) -> Lit {
         let located;
         let (s, p) = match s.group {
             Some(g) => {
@@ -603,9 +632,17 @@ impl Shader<'_> {
         let ns = s.tri.shading_normal(s.tri.barycentric(x));
         let ns = if s.ng == s.tri.ng { ns } else { -ns };
         let wo = (self.frame.lens.apex - x).normalize();
-        let r =
-            self.shading
-                .shade_point_shared(x, Some(s.id), s.ng, ns, wo, s.bsdf, bundles, s.shared);
+        let r = self.shading.shade_point_shared(
+            x,
+            Some(s.id),
+            s.ng,
+            ns,
+            wo,
+            s.bsdf,
+            bundles,
+            s.shared,
+            need,
+        );
         // Light reflected before: `max_bounces − depth − 1` reflections may precede this one.
         let before = self.max_bounces.saturating_sub(self.depth + 1);
         let indirect = if before >= 1 && self.outputs.contains(&Output::Radiance) {
@@ -644,12 +681,7 @@ impl Shader<'_> {
         let Some(region) = self.on_surface(s, poly) else {
             return Variation::Smooth;
         };
-        let mut size: f64 = 0.0;
-        for (i, a) in region.iter().enumerate() {
-            for b in &region[i + 1..] {
-                size = size.max((*a - *b).length());
-            }
-        }
+        let size = self.size_on(s, poly);
         if bundles.iter().any(|b| b.class == AreaClass::Penumbra) {
             if v0.stable > 0.0 && size >= v0.stable {
                 // Wholly lit (or hidden) at the centroid, but an occluder may begin to hide
@@ -713,7 +745,7 @@ impl Shader<'_> {
                 let a = signed_area(&q).abs();
                 if a >= SLIVER_PIXELS {
                     let b = self.restrict(s, bundles, &q);
-                    let v = self.eval(s, centroid(&q), &b, stats);
+                    let v = self.eval(s, centroid(&q), self.size_on(s, &q), &b, stats);
                     parts.push((q, a, v, b));
                 }
             }

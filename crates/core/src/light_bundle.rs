@@ -151,11 +151,82 @@ pub struct SharedEdges {
     /// Uncancelled edges of the stable occluders: vertex ids (lower, higher), coefficient
     /// along lower → higher, and the two ends.
     edges: Vec<(u64, u64, i32, DVec3, DVec3)>,
-    /// The occluders each light bundle tests itself.
+    /// The occluders each light bundle tests itself, in spatial order (a Morton curve over
+    /// their centroids), so that [`SharedEdges::clusters`] are compact.
     pub varying: Vec<Candidate>,
+    /// Runs of [`CLUSTER`] consecutive `varying` occluders with a sphere around each run: a
+    /// light bundle skips a run whose sphere lies wholly below its horizon or outside its cone
+    /// to the light, without testing its occluders one by one.
+    pub clusters: Vec<Cluster>,
     /// Stable occluders (summed into `edges`, or skipped: a closed mesh's faces turned
     /// away from the whole region), for the statistics.
     pub stable: usize,
+}
+
+/// A run of occluders with a bounding sphere ([`SharedEdges::clusters`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Cluster {
+    /// First occluder of the run in [`SharedEdges::varying`].
+    pub start: u32,
+    /// One past its last.
+    pub end: u32,
+    /// The sphere's centre.
+    pub centre: DVec3,
+    /// Its radius (enlarged by a relative 1e-9, for rounding).
+    pub radius: f64,
+}
+
+/// Occluders per [`Cluster`].
+pub const CLUSTER: usize = 16;
+
+/// `varying` sorted along a Morton curve over the occluders' centroids, and its clusters.
+fn clustered(mut varying: Vec<Candidate>) -> (Vec<Candidate>, Vec<Cluster>) {
+    let centroid = |c: &Candidate| (c.v[0] + c.v[1] + c.v[2]) / 3.0;
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for c in &varying {
+        lo = lo.min(centroid(c));
+        hi = hi.max(centroid(c));
+    }
+    let extent = (hi - lo).max(DVec3::splat(1e-300));
+    let spread = |x: u64| {
+        // 21 bits to every third bit.
+        let mut x = x & 0x1f_ffff;
+        x = (x | x << 32) & 0x1f_0000_0000_ffff;
+        x = (x | x << 16) & 0x1f_0000_ff00_00ff;
+        x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+        x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+        (x | x << 2) & 0x1249_2492_4924_9249
+    };
+    let code = |c: &Candidate| {
+        let q = ((centroid(c) - lo) / extent * 2_097_151.0)
+            .clamp(DVec3::ZERO, DVec3::splat(2_097_151.0));
+        spread(q.x as u64) | spread(q.y as u64) << 1 | spread(q.z as u64) << 2
+    };
+    varying.sort_by_cached_key(code);
+    let clusters = varying
+        .chunks(CLUSTER)
+        .enumerate()
+        .map(|(k, run)| {
+            let (mut a, mut b) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+            for p in run.iter().flat_map(|c| c.v) {
+                a = a.min(p);
+                b = b.max(p);
+            }
+            let centre = (a + b) * 0.5;
+            let radius = run
+                .iter()
+                .flat_map(|c| c.v)
+                .map(|p| (p - centre).length())
+                .fold(0.0, f64::max);
+            Cluster {
+                start: (k * CLUSTER) as u32,
+                end: (k * CLUSTER + run.len()) as u32,
+                centre,
+                radius: radius * (1.0 + 1e-9) + 1e-12 * centre.abs().max_element(),
+            }
+        })
+        .collect();
+    (varying, clusters)
 }
 
 impl SharedEdges {
@@ -173,7 +244,7 @@ impl SharedEdges {
         let dmin = dq - reach;
         let mut out = SharedEdges::default();
         if dmin <= radius * (1.0 + 1e-9) || candidates.len() < SILHOUETTE_MIN {
-            out.varying = candidates.to_vec();
+            (out.varying, out.clusters) = clustered(candidates.to_vec());
             return out;
         }
         // Every point within `reach`: its silhouette plane lies at least this deep.
@@ -211,12 +282,18 @@ impl SharedEdges {
             push_runs(ids, c.v, if back { 1 } else { -1 }, &mut runs);
         }
         out.edges = sum_runs(runs);
+        let varying = std::mem::take(&mut out.varying);
+        (out.varying, out.clusters) = clustered(varying);
         out
     }
 }
 
 /// [`trace`] at a point of the region `shared` was prepared for: its stable occluders by
-/// their edges, the varying ones tested here.
+/// their edges, the varying ones tested here, cluster by cluster. `need`: the stable margin
+/// that matters to the caller (the size of the piece the point stands for; 0 when the margin
+/// is not used) — a cluster outside the light's cone is skipped whole when its own margin is
+/// at least that, and tested occluder by occluder otherwise (their margins are tighter).
+#[allow(clippy::too_many_arguments)]
 pub fn trace_shared(
     frame: &LightFrame,
     dist: f64,
@@ -225,16 +302,53 @@ pub fn trace_shared(
     horizons: &[DVec3],
     shared: &SharedEdges,
     skip: Option<u32>,
+    need: f64,
 ) -> Option<VisibleLight> {
+    if dist <= radius {
+        return None;
+    }
+    // The clusters that may matter: not wholly below a horizon (each of their occluders
+    // would be skipped for that), not wholly outside the cone from the apex around the
+    // window's circumcircle (none of their occluders could reach the window). A skipped
+    // cluster bounds the stable margin by how far the apex must move for its sphere to
+    // touch the cone: its directions turn by at most 1/(distance to the sphere) per unit,
+    // the cone's axis by 1/dist.
+    let tan_alpha = radius / (dist * dist - radius * radius).sqrt();
+    let cone = (unit[0].length() * tan_alpha).atan();
+    let mut stable = f64::INFINITY;
+    let mut runs: Vec<&[Candidate]> = Vec::with_capacity(shared.clusters.len());
+    for c in &shared.clusters {
+        let q = c.centre - frame.apex;
+        let below = horizons
+            .iter()
+            .any(|n| n.dot(q) < -c.radius * n.length() * (1.0 + 1e-9));
+        if below {
+            continue;
+        }
+        let l = q.length();
+        if l > c.radius * (1.0 + 1e-9) {
+            let off_axis = (q.dot(frame.w) / l).clamp(-1.0, 1.0).acos();
+            let clearance = off_axis - (c.radius / l).asin() - cone;
+            if clearance > 1e-9 {
+                let margin = clearance / (2.0 * (1.0 / (l - c.radius) + 1.0 / dist));
+                if margin >= need {
+                    stable = stable.min(margin);
+                    continue;
+                }
+            }
+        }
+        runs.push(&shared.varying[c.start as usize..c.end as usize]);
+    }
     trace_inner(
         frame,
         dist,
         radius,
         unit,
         horizons,
-        shared.varying.iter().filter(|c| Some(c.id) != skip),
+        runs.into_iter().flatten().filter(|c| Some(c.id) != skip),
         Subtraction::Auto,
         Some(shared),
+        stable,
     )
 }
 
@@ -260,7 +374,17 @@ pub fn trace_with<'a>(
     occluders: impl IntoIterator<Item = &'a Candidate>,
     how: Subtraction,
 ) -> Option<VisibleLight> {
-    trace_inner(frame, dist, radius, unit, horizons, occluders, how, None)
+    trace_inner(
+        frame,
+        dist,
+        radius,
+        unit,
+        horizons,
+        occluders,
+        how,
+        None,
+        f64::INFINITY,
+    )
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -273,6 +397,7 @@ fn trace_inner<'a>(
     occluders: impl IntoIterator<Item = &'a Candidate>,
     how: Subtraction,
     shared: Option<&SharedEdges>,
+    stable: f64,
 ) -> Option<VisibleLight> {
     if dist <= radius {
         return None;
@@ -302,7 +427,7 @@ fn trace_inner<'a>(
         edges_tested: 0,
         silhouette_edges: 0,
         cut: false,
-        stable: f64::INFINITY,
+        stable,
     };
     // The silhouette's plane: the tangent circle lies at depth (d² − r²)/d along w.
     let depth = (dist * dist - radius * radius) / dist;

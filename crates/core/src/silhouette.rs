@@ -127,16 +127,28 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
     if edges.is_empty() {
         return vec![window.to_vec()];
     }
-    let (mut xlo, mut xhi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for p in window {
-        xlo = xlo.min(p.x);
-        xhi = xhi.max(p.x);
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for &p in window {
+        lo = lo.min(p);
+        hi = hi.max(p);
     }
+    let (xlo, xhi) = (lo.x, hi.x);
+    // Only edges over the window's x-range and not wholly above it can cross it or lie below
+    // a point of it (the depth is counted along vertical rays down).
+    let edges: Vec<Edge> = edges
+        .iter()
+        .filter(|e| e.p.x.max(e.q.x) >= xlo && e.p.x.min(e.q.x) <= xhi && e.p.y.min(e.q.y) <= hi.y)
+        .copied()
+        .collect();
+    let edges = &edges[..];
     // Slab boundaries: the window's corners, and the edges' ends, crossings with the
     // border and with each other, inside the window.
     let mut xs: Vec<f64> = window.iter().map(|p| p.x).collect();
     let mut inside: Vec<(DVec2, DVec2)> = Vec::new();
     for e in edges {
+        if e.p.y.max(e.q.y) < lo.y {
+            continue;
+        }
         if let Some((a, b)) = clip(window, e.p, e.q) {
             xs.push(a.x);
             xs.push(b.x);

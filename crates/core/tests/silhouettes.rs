@@ -288,10 +288,15 @@ fn edges_prepared_for_a_region_hide_what_each_point_finds() {
                     Subtraction::Silhouettes,
                 )
                 .unwrap();
-                let b = trace_shared(&frame, dist, radius, &unit, &h, &shared, None).unwrap();
-                let what = format!("{label} at {x}: per point, prepared");
-                if same_light(&a, &b, &frame, &what) {
-                    penumbra += 1;
+                // Clusters skipped whole (need 0) or tested one by one (need ∞): the same
+                // light.
+                for need in [0.0, f64::INFINITY] {
+                    let b =
+                        trace_shared(&frame, dist, radius, &unit, &h, &shared, None, need).unwrap();
+                    let what = format!("{label} at {x}: per point, prepared (need {need})");
+                    if same_light(&a, &b, &frame, &what) && need == 0.0 {
+                        penumbra += 1;
+                    }
                 }
             }
         }
