@@ -303,3 +303,69 @@ fn edges_prepared_for_a_region_hide_what_each_point_finds() {
         assert!(penumbra >= 4, "{label}: only {penumbra} points in penumbra");
     }
 }
+
+/// The stable margin a light bundle reports holds: moving the apex by less than it never makes
+/// an occluder start (or stop) hiding the light — with the region's occluders prepared and
+/// their clusters skipped whole (need 0), as with every occluder tested.
+#[test]
+fn the_stable_margin_holds_with_clusters_skipped() {
+    let mut ball = scene::shapes::icosphere("ball", 3);
+    ball.transform(
+        &(DMat4::from_translation(DVec3::new(0.1, 0.9, -0.2))
+            * DMat4::from_scale(DVec3::splat(0.6))),
+    );
+    let light = DVec3::new(0.3, 3.0, 0.1);
+    let terrain = height_field(24, -0.9);
+    let unit = area_preserving_polygon(1.0, 32);
+    let mut rng = Lcg(11);
+    let (mut checked, mut lit) = (0, 0);
+    for (label, cands, radius) in [
+        (
+            "ball over terrain",
+            [
+                candidates(&ball, true, true),
+                candidates(&terrain, true, false),
+            ]
+            .concat(),
+            0.4,
+        ),
+        ("terrain", candidates(&terrain, true, false), 0.8),
+    ] {
+        for _ in 0..300 {
+            let centre = DVec3::new(rng.next() * 1.6 - 0.8, -0.9, rng.next() * 1.6 - 0.8);
+            let centre = centre + DVec3::Y * (0.15 + 0.3 * rng.next());
+            let reach = 0.3;
+            let shared =
+                bt_core::light_bundle::SharedEdges::new(&cands, centre, reach, light, radius);
+            let at = |x: DVec3| {
+                let to = light - x;
+                let dist = to.length();
+                let frame = LightFrame::new(x, to / dist);
+                let h = [DVec3::Y];
+                let v = bt_core::light_bundle::trace_shared(
+                    &frame, dist, radius, &unit, &h, &shared, None, 0.0,
+                )
+                .unwrap();
+                (v.cut, v.stable)
+            };
+            let x = centre;
+            let (cut, stable) = at(x);
+            if cut || !stable.is_finite() || stable <= 0.0 {
+                continue;
+            }
+            lit += 1;
+            for _ in 0..10 {
+                let d =
+                    DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5).normalize();
+                let y = x + d * (stable * 0.999 * rng.next().sqrt()).min(reach);
+                checked += 1;
+                assert!(
+                    !at(y).0,
+                    "{label}: lit at {x} with margin {stable}, cut at {y}"
+                );
+            }
+        }
+    }
+    eprintln!("{lit} wholly lit points, {checked} moves within their margins");
+    assert!(lit >= 10, "only {lit} wholly lit points");
+}
