@@ -121,7 +121,7 @@ pub const RESTRICT_MAX: usize = 256;
 const MAX_RING_AXES: usize = 12;
 
 /// The hull of a region and a sphere, by its exact extent along a set of axes.
-struct Hull<'a> {
+pub(crate) struct Hull<'a> {
     region: &'a [DVec3],
     /// A ball holding the region: centre and radius.
     ball: (DVec3, f64),
@@ -132,7 +132,9 @@ struct Hull<'a> {
 }
 
 impl<'a> Hull<'a> {
-    fn new(region: &'a [DVec3], centre: DVec3, radius: f64, normal: DVec3) -> Self {
+    /// The hull of `region` (points) and the sphere at `centre` of `radius`; `normal` is one
+    /// more separating axis (any is sound).
+    pub(crate) fn new(region: &'a [DVec3], centre: DVec3, radius: f64, normal: DVec3) -> Self {
         let qc = region.iter().copied().sum::<DVec3>() / region.len() as f64;
         let reach = region
             .iter()
@@ -215,6 +217,11 @@ impl<'a> Hull<'a> {
         hi < h_lo - self.margin || lo > h_hi + self.margin
     }
 
+    /// Whether the hull misses the box from `lo` to `hi` (soundly: `false` when unsure).
+    pub(crate) fn misses_bounds(&self, lo: DVec3, hi: DVec3) -> bool {
+        self.misses_box(&Aabb { lo, hi })
+    }
+
     fn misses_box(&self, b: &Aabb) -> bool {
         if b.lo.x > b.hi.x {
             return true;
@@ -226,7 +233,9 @@ impl<'a> Hull<'a> {
         })
     }
 
-    fn misses_polygon(&self, poly: &[DVec3], normal: Option<DVec3>) -> bool {
+    /// Whether the hull misses the convex polygon `poly` (with its unit `normal`, if known;
+    /// soundly: `false` when unsure).
+    pub(crate) fn misses_polygon(&self, poly: &[DVec3], normal: Option<DVec3>) -> bool {
         let range = |a: DVec3| {
             poly.iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {

@@ -436,12 +436,8 @@ impl Shader<'_> {
                 };
                 // The bundles are those of the pieces' region already.
                 // Refinement compares the light's stable margin with the piece's size.
-                let need = if self.shading.quality.max_refine > 0 {
-                    self.size_on(&surface, &poly)
-                } else {
-                    0.0
-                };
-                let v0 = self.eval(&surface, centroid(&poly), need, &bundles, stats);
+                let refines = self.shading.quality.max_refine > 0;
+                let v0 = self.eval(&surface, &poly, refines, &bundles, stats);
                 let lit = self.refine(&surface, &poly, area, v0, &bundles, 0, stats) * (1.0 / area);
                 let n = self.shading.quality.shading_grid;
                 for p in &pieces {
@@ -601,16 +597,51 @@ impl Shader<'_> {
         size
     }
 
-    /// The lit outputs at the shading point seen through film point `p`, for a piece of size
-    /// `need` (the stable margin that matters, [`crate::light_bundle::trace_shared`]).
+    /// Points whose hull holds the part of the surface seen through film polygon `poly`: its
+    /// corners on the surface's plane, or, for a group, on each of its pieces' planes.
+    fn hull_points(&self, s: &Surface, poly: &[DVec2]) -> Vec<DVec3> {
+        match s.group {
+            None => self.on_surface(s, poly).unwrap_or_default(),
+            Some(g) => {
+                let mut seen: Vec<u32> = Vec::new();
+                let mut out = Vec::new();
+                for gp in g {
+                    if seen.contains(&gp.triangle) {
+                        continue;
+                    }
+                    seen.push(gp.triangle);
+                    let tri = &self.scene.triangles[gp.triangle as usize];
+                    match self.frame.region_on(tri, poly) {
+                        Some(r) => out.extend(r),
+                        None => return Vec::new(),
+                    }
+                }
+                out
+            }
+        }
+    }
+
+    /// The lit outputs at the shading point seen through the centroid of film polygon
+    /// `poly`; `refines`: whether its light's stable margin will be compared with the
+    /// piece's size ([`crate::light_bundle::trace_shared`]).
     fn eval(
         &self,
         s: &Surface,
-        p: DVec2,
-        need: f64,
+        poly: &[DVec2],
+        refines: bool,
         bundles: &[AreaBundle],
         stats: &mut LightStats,
     ) -> Lit {
+        let p = centroid(poly);
+        let region = if refines {
+            self.hull_points(s, poly)
+        } else {
+            Vec::new()
+        };
+        let piece = (!region.is_empty()).then(|| crate::light_bundle::Piece {
+            size: self.size_on(s, poly),
+            region: &region,
+        });
         let located;
         let (s, p) = match s.group {
             Some(g) => {
@@ -641,7 +672,7 @@ impl Shader<'_> {
             s.bsdf,
             bundles,
             s.shared,
-            need,
+            piece,
         );
         // Light reflected before: `max_bounces − depth − 1` reflections may precede this one.
         let before = self.max_bounces.saturating_sub(self.depth + 1);
@@ -745,7 +776,7 @@ impl Shader<'_> {
                 let a = signed_area(&q).abs();
                 if a >= SLIVER_PIXELS {
                     let b = self.restrict(s, bundles, &q);
-                    let v = self.eval(s, centroid(&q), self.size_on(s, &q), &b, stats);
+                    let v = self.eval(s, &q, true, &b, stats);
                     parts.push((q, a, v, b));
                 }
             }

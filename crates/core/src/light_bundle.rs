@@ -30,7 +30,7 @@ use glam::{DVec2, DVec3};
 use pga::predicates::orient3d;
 use pga::Sign;
 
-use crate::area_bundle::Candidate;
+use crate::area_bundle::{Candidate, Hull};
 use crate::silhouette::{push_runs, sum_runs, uncancelled_with, uncovered, Face};
 use crate::window::{split, Line2, Window, BORDER};
 
@@ -288,11 +288,26 @@ impl SharedEdges {
     }
 }
 
+/// The part of a surface a light bundle's apex stands for (a pixel piece, or a quarter of
+/// one), so that the bundle's stable margin can say whether any occluder may begin to hide
+/// the light anywhere on it.
+#[derive(Clone, Copy, Debug)]
+pub struct Piece<'a> {
+    /// Its size: the largest distance between two of its points.
+    pub size: f64,
+    /// Points whose convex hull holds it.
+    pub region: &'a [DVec3],
+}
+
 /// [`trace`] at a point of the region `shared` was prepared for: its stable occluders by
-/// their edges, the varying ones tested here, cluster by cluster. `need`: the stable margin
-/// that matters to the caller (the size of the piece the point stands for; 0 when the margin
-/// is not used) — a cluster outside the light's cone is skipped whole when its own margin is
-/// at least that, and tested occluder by occluder otherwise (their margins are tighter).
+/// their edges, the varying ones tested here, cluster by cluster.
+///
+/// `piece`: what the point stands for, when the caller compares the stable margin with its
+/// size (`None`: the margin is not used). An occluder (or a cluster, or a stable edge) whose
+/// margin is below the piece's size but which misses the hull of the piece and the light
+/// cannot hide the light from any point of the piece: it does not lower the margin. A
+/// cluster outside the light's cone is skipped whole when its own margin is at least the
+/// size, and tested occluder by occluder otherwise (their margins are tighter).
 #[allow(clippy::too_many_arguments)]
 pub fn trace_shared(
     frame: &LightFrame,
@@ -302,11 +317,17 @@ pub fn trace_shared(
     horizons: &[DVec3],
     shared: &SharedEdges,
     skip: Option<u32>,
-    need: f64,
+    piece: Option<Piece>,
 ) -> Option<VisibleLight> {
     if dist <= radius {
         return None;
     }
+    let light = frame.apex + frame.w * dist;
+    let axis = horizons.first().copied().unwrap_or(frame.w);
+    let hull = piece
+        .filter(|p| p.size > 0.0 && p.region.len() >= 3)
+        .map(|p| (p.size, Hull::new(p.region, light, radius, axis)));
+    let need = hull.as_ref().map_or(0.0, |h| h.0);
     // The clusters that may matter: not wholly below a horizon (each of their occluders
     // would be skipped for that), not wholly outside the cone from the apex around the
     // window's circumcircle (none of their occluders could reach the window). A skipped
@@ -335,6 +356,13 @@ pub fn trace_shared(
                     stable = stable.min(margin);
                     continue;
                 }
+                let r = DVec3::splat(c.radius);
+                if hull
+                    .as_ref()
+                    .is_some_and(|(_, h)| h.misses_bounds(c.centre - r, c.centre + r))
+                {
+                    continue;
+                }
             }
         }
         runs.push(&shared.varying[c.start as usize..c.end as usize]);
@@ -349,6 +377,7 @@ pub fn trace_shared(
         Subtraction::Auto,
         Some(shared),
         stable,
+        hull.as_ref().map(|(n, h)| (*n, h)),
     )
 }
 
@@ -384,6 +413,7 @@ pub fn trace_with<'a>(
         how,
         None,
         f64::INFINITY,
+        None,
     )
 }
 
@@ -398,7 +428,13 @@ fn trace_inner<'a>(
     how: Subtraction,
     shared: Option<&SharedEdges>,
     stable: f64,
+    piece: Option<(f64, &Hull)>,
 ) -> Option<VisibleLight> {
+    // A margin below the piece's size from an occluder that cannot reach the hull of the piece
+    // and the light does not count.
+    let counts = |margin: f64, poly: &[DVec3], normal: Option<DVec3>| {
+        !piece.is_some_and(|(need, h)| margin < need && h.misses_polygon(poly, normal))
+    };
     if dist <= radius {
         return None;
     }
@@ -480,7 +516,10 @@ fn trace_inner<'a>(
             inside = inside.min((l.c - reach - margin) / norm);
         }
         if outside > 0.0 {
-            out.stable = out.stable.min(outside / per_unit);
+            let margin = outside / per_unit;
+            if counts(margin, tri, Some(candidate.normal)) {
+                out.stable = out.stable.min(margin);
+            }
             continue;
         }
         out.cut = true;
@@ -544,7 +583,10 @@ fn trace_inner<'a>(
                 } else if out.stable > 0.0 {
                     let near = (p - frame.apex).length().min((q - frame.apex).length());
                     let per_unit = stretch * (1.0 / near + 1.0 / dist);
-                    out.stable = out.stable.min(clearance / per_unit);
+                    let margin = clearance / per_unit;
+                    if counts(margin, &[p, q], None) {
+                        out.stable = out.stable.min(margin);
+                    }
                 }
                 runs.push((lo, hi, c, a, b));
             }

@@ -11,7 +11,8 @@
 //!    their shared edges (welded as [`crate::connectivity`] welds: equal coordinates) where
 //!    the edge is manifold (exactly two triangles, running it opposite ways) and the two are
 //!    coplanar (the far corner within [`TOLERANCE`] of the other's plane, relative to the
-//!    coordinates) with flat shading (no vertex normals, or normals equal to the face's).
+//!    coordinates) with the same constant shading normal (no vertex normals, or one vector at
+//!    every corner, which the merged triangles then carry: the shading is unchanged).
 //!    A region is kept only if all its corners lie on one plane (the same tolerance: a slowly
 //!    curving surface does not chain into a "flat" one), its boundary is one simple loop (no
 //!    holes, no pinched corners), and each of its edges inside is run by its two triangles
@@ -122,21 +123,30 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
             }
         }
     }
-    let flat_shaded = |t: &Triangle| {
+    // Shading is unchanged by merging where every vertex normal of the region is the same
+    // vector (or there are none): the merged triangles carry it.
+    let same_normal = |a: DVec3, b: DVec3| {
+        a.dot(b) >= (1.0 - TOLERANCE) * a.length() * b.length() && a.length() > 0.0
+    };
+    let constant = |t: &Triangle| {
         t.ng.is_finite()
             && t.n
-                .is_none_or(|ns| ns.iter().all(|m| m.dot(t.ng) >= 1.0 - TOLERANCE))
+                .is_none_or(|ns| ns.iter().all(|&m| same_normal(m, ns[0])))
     };
     let joins = |s: usize, t: usize| {
         let (a, b) = (&triangles[s], &triangles[t]);
         if mesh_of[s] != mesh_of[t]
             || a.material != b.material
-            || a.n.is_some() != b.n.is_some()
-            || !flat_shaded(a)
-            || !flat_shaded(b)
+            || !constant(a)
+            || !constant(b)
             || a.ng.dot(b.ng) <= 0.0
         {
             return false;
+        }
+        match (a.n, b.n) {
+            (None, None) => {}
+            (Some(na), Some(nb)) if same_normal(na[0], nb[0]) => {}
+            _ => return false,
         }
         let tol = TOLERANCE * scale_of(a.v.into_iter().chain(b.v));
         b.v.iter().all(|&p| a.ng.dot(p - a.v[0]).abs() <= tol)
@@ -245,7 +255,7 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
             let ng = (v[1] - v[0]).cross(v[2] - v[0]).normalize();
             out.push(canonical(Triangle {
                 v,
-                n: src.n.map(|_| [ng; 3]),
+                n: src.n.map(|ns| [ns[0]; 3]),
                 ng,
                 material: src.material,
             }));
@@ -651,6 +661,37 @@ mod tests {
         let merged = &r.triangles[..r.mesh_sizes[0]];
         assert!(merged.iter().any(|t| t.v.contains(&p(0.5, 0.0))));
         assert!((area(merged) - 1.0).abs() < 1e-12);
+    }
+
+    /// Vertex normals: one vector at every corner (here tilted off the face, as a file with
+    /// rounded normals has them) merges and is carried; a corner with another normal keeps
+    /// its triangles.
+    #[test]
+    fn constant_vertex_normals_are_carried() {
+        let p = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+        let quad = vec![
+            tri([p(0., 0.), p(1., 0.), p(1., 1.)], 0),
+            tri([p(0., 0.), p(1., 1.), p(0., 1.)], 0),
+        ];
+        let tilt = DVec3::new(1e-4, 0.0, 1.0).normalize();
+        let mut fine = subdivide(&quad, 2);
+        for t in &mut fine {
+            t.n = Some([tilt; 3]);
+        }
+        let r = merge_flat(&fine, &[fine.len()]);
+        assert_eq!(r.triangles.len(), 2);
+        assert!(r.triangles.iter().all(|t| t.n == Some([tilt; 3])));
+        let centre = p(0.5, 0.5);
+        for t in &mut fine {
+            for (k, v) in t.v.iter().enumerate() {
+                if *v == centre {
+                    t.n.as_mut().unwrap()[k] = DVec3::Z;
+                }
+            }
+        }
+        let r = merge_flat(&fine, &[fine.len()]);
+        assert!(r.triangles.len() > 2);
+        assert!((area(&r.triangles) - 1.0).abs() < 1e-12);
     }
 
     /// An L-shaped face (non-convex) cut into many triangles becomes four (six corners), with

@@ -24,7 +24,7 @@ use scene::{Bsdf, Rgb};
 
 use crate::area_bundle::{AreaBundle, AreaClass};
 use crate::coverage::for_each_cell;
-use crate::light_bundle::{cosine_integral, trace, trace_shared, LightFrame, SharedEdges};
+use crate::light_bundle::{cosine_integral, trace, trace_shared, LightFrame, Piece, SharedEdges};
 use crate::prepared::PreparedScene;
 use crate::window::centroid;
 
@@ -208,7 +208,7 @@ impl<'a> Shading<'a> {
         bsdf: &Bsdf,
         bundles: &[AreaBundle],
     ) -> PointShade {
-        self.shade_point_shared(x, None, ng, ns, wo, bsdf, bundles, None, 0.0)
+        self.shade_point_shared(x, None, ng, ns, wo, bsdf, bundles, None, None)
     }
 
     /// [`Shading::shade_point`] at a point `x` of scene triangle `own` (if given), which is
@@ -216,8 +216,8 @@ impl<'a> Shading<'a> {
     /// triangles of one surface), with the occluders of a region prepared once
     /// ([`SharedEdges`], one per light, for a region holding `x`, prepared from the same
     /// candidates): a penumbra bundle with more than [`crate::area_bundle::RESTRICT_MAX`]
-    /// candidates (one not restricted to a part) takes its occluders from there. `need`: the
-    /// stable margin that matters ([`crate::light_bundle::trace_shared`]).
+    /// candidates (one not restricted to a part) takes its occluders from there. `piece`: what
+    /// the point stands for, where its stable margin is used ([`trace_shared`]).
     #[must_use]
     #[allow(clippy::too_many_arguments)]
     pub fn shade_point_shared(
@@ -230,7 +230,7 @@ impl<'a> Shading<'a> {
         bsdf: &Bsdf,
         bundles: &[AreaBundle],
         shared: Option<&[SharedEdges]>,
-        need: f64,
+        piece: Option<Piece>,
     ) -> PointShade {
         let (shading, scene, quality) = (self, self.scene, &self.quality);
         let mut out = PointShade {
@@ -270,7 +270,7 @@ impl<'a> Shading<'a> {
                         horizons,
                         &sh[b.light as usize],
                         own,
-                        need,
+                        piece,
                     )
                 }
                 _ => trace(

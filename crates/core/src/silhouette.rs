@@ -183,6 +183,7 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
     xs.retain(|&x| x >= xlo && x <= xhi);
     xs.sort_by(f64::total_cmp);
     xs.dedup();
+    let chains = Chains::new(window);
     let mut out = Vec::new();
     let mut active: Vec<(f64, usize)> = Vec::new();
     // The edges by their left end; those spanning the current slab's middle, as it moves
@@ -204,7 +205,7 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
             next += 1;
         }
         spanning.retain(|&k| right(&edges[k]) > xm);
-        let (lo, hi) = span(window, xm);
+        let (lo, hi) = chains.span(xm);
         if hi <= lo {
             continue;
         }
@@ -220,8 +221,8 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
             }
         }
         active.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let (b0, t0) = span(window, x0);
-        let (b1, t1) = span(window, x1);
+        let (b0, t0) = chains.span(x0);
+        let (b1, t1) = chains.span(x1);
         // The curves bounding the trapezoids, at both ends of the slab, clamped into the
         // window and kept in order.
         let mut prev = (b0, b1);
@@ -300,6 +301,77 @@ fn depth_below(edges: &[Edge], x: f64, y: f64) -> i32 {
         .iter()
         .filter_map(|e| at(e, x).filter(|&h| h < y).map(|_| e.c * dir(e)))
         .sum()
+}
+
+/// A convex window as its lower and upper chains, each by increasing x, for [`span`]'s
+/// extent in O(log n).
+struct Chains {
+    lower: Vec<DVec2>,
+    upper: Vec<DVec2>,
+}
+
+impl Chains {
+    /// The chains of the convex counter-clockwise polygon `window` (at least 3 corners).
+    fn new(window: &[DVec2]) -> Self {
+        let n = window.len();
+        let key = |i: usize, hi: bool| {
+            let p = window[i];
+            (p.x, if hi { p.y } else { -p.y })
+        };
+        // The lowest of the leftmost corners and the highest of the rightmost: the lower
+        // chain runs between them counter-clockwise, the upper one back.
+        let left = (0..n)
+            .min_by(|&a, &b| {
+                key(a, false)
+                    .partial_cmp(&key(b, false))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            })
+            .unwrap_or(0);
+        let right = (0..n)
+            .max_by(|&a, &b| {
+                key(a, true)
+                    .partial_cmp(&key(b, true))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            })
+            .unwrap_or(0);
+        let mut lower = vec![window[left]];
+        let mut i = left;
+        while i != right {
+            i = (i + 1) % n;
+            lower.push(window[i]);
+        }
+        let mut upper = vec![window[right]];
+        while i != left {
+            i = (i + 1) % n;
+            upper.push(window[i]);
+        }
+        upper.reverse();
+        Self { lower, upper }
+    }
+
+    /// The window's extent in y along the vertical line at `x`: what [`span`] gives, from the
+    /// chains' edges that hold `x` only.
+    fn span(&self, x: f64) -> (f64, f64) {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for chain in [&self.lower, &self.upper] {
+            let mut k = chain.partition_point(|v| v.x < x).saturating_sub(1);
+            while k + 1 < chain.len() && chain[k].x <= x {
+                let (l, r) = (chain[k], chain[k + 1]);
+                if x <= r.x {
+                    if r.x > l.x {
+                        let y = l.y + (r.y - l.y) * ((x - l.x) / (r.x - l.x));
+                        lo = lo.min(y);
+                        hi = hi.max(y);
+                    } else {
+                        lo = lo.min(l.y.min(r.y));
+                        hi = hi.max(l.y.max(r.y));
+                    }
+                }
+                k += 1;
+            }
+        }
+        (lo, hi)
+    }
 }
 
 /// The window's extent in y along the vertical line at `x`.
@@ -487,6 +559,34 @@ mod tests {
             [9, 10, 11],
         );
         assert!((area(&uncovered(&w, &uncancelled(&[away]), 0.0)) - 16.0).abs() < 1e-12);
+    }
+
+    /// The chains give the window's extent exactly as the edge-by-edge scan does, at corners,
+    /// on vertical sides and between.
+    #[test]
+    fn chains_span_as_the_window_does() {
+        let mut windows = vec![rect(-1.0, -0.5, 2.0, 1.5)];
+        for n in [3usize, 5, 17, 32] {
+            let w: Vec<DVec2> = (0..n)
+                .map(|k| {
+                    let t = 0.3 + std::f64::consts::TAU * k as f64 / n as f64;
+                    DVec2::new(0.7 * t.cos() + 0.1, 0.4 * t.sin() - 0.2)
+                })
+                .collect();
+            windows.push(w);
+        }
+        for w in &windows {
+            let c = Chains::new(w);
+            let xs: Vec<f64> = w
+                .iter()
+                .map(|p| p.x)
+                .chain((0..=50).map(|k| -1.2 + 3.4 * f64::from(k) / 50.0))
+                .collect();
+            for x in xs {
+                let (a, b) = (c.span(x), span(w, x));
+                assert!(a == b || (a.0 > a.1 && b.0 > b.1), "at {x}: {a:?} vs {b:?}");
+            }
+        }
     }
 
     /// A fan of 200 thin triangles around a point, sharing its spokes, hides its outline: the

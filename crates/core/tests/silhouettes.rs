@@ -288,13 +288,18 @@ fn edges_prepared_for_a_region_hide_what_each_point_finds() {
                     Subtraction::Silhouettes,
                 )
                 .unwrap();
-                // Clusters skipped whole (need 0) or tested one by one (need ∞): the same
-                // light.
-                for need in [0.0, f64::INFINITY] {
-                    let b =
-                        trace_shared(&frame, dist, radius, &unit, &h, &shared, None, need).unwrap();
-                    let what = format!("{label} at {x}: per point, prepared (need {need})");
-                    if same_light(&a, &b, &frame, &what) && need == 0.0 {
+                // Clusters skipped whole (no piece) or each tested against a piece's hull
+                // (a piece of unbounded size): the same light.
+                let region = [x, x + DVec3::X * 0.01, x + DVec3::Z * 0.01];
+                let big = bt_core::light_bundle::Piece {
+                    size: f64::INFINITY,
+                    region: &region,
+                };
+                for piece in [None, Some(big)] {
+                    let b = trace_shared(&frame, dist, radius, &unit, &h, &shared, None, piece)
+                        .unwrap();
+                    let what = format!("{label} at {x}: per point, prepared ({piece:?})");
+                    if same_light(&a, &b, &frame, &what) && piece.is_none() {
                         penumbra += 1;
                     }
                 }
@@ -305,8 +310,9 @@ fn edges_prepared_for_a_region_hide_what_each_point_finds() {
 }
 
 /// The stable margin a light bundle reports holds: moving the apex by less than it never makes
-/// an occluder start (or stop) hiding the light — with the region's occluders prepared and
-/// their clusters skipped whole (need 0), as with every occluder tested.
+/// an occluder start hiding the light — with the region's occluders prepared and their
+/// clusters skipped whole. And with a piece given (a square around the apex), a margin of
+/// at least the piece's size means the light is whole from every point of the piece.
 #[test]
 fn the_stable_margin_holds_with_clusters_skipped() {
     let mut ball = scene::shapes::icosphere("ball", 3);
@@ -318,7 +324,7 @@ fn the_stable_margin_holds_with_clusters_skipped() {
     let terrain = height_field(24, -0.9);
     let unit = area_preserving_polygon(1.0, 32);
     let mut rng = Lcg(11);
-    let (mut checked, mut lit) = (0, 0);
+    let (mut checked, mut lit, mut pieces) = (0, 0, 0);
     for (label, cands, radius) in [
         (
             "ball over terrain",
@@ -337,18 +343,43 @@ fn the_stable_margin_holds_with_clusters_skipped() {
             let reach = 0.3;
             let shared =
                 bt_core::light_bundle::SharedEdges::new(&cands, centre, reach, light, radius);
-            let at = |x: DVec3| {
+            let half = 0.02 + 0.08 * rng.next();
+            let square = [
+                centre + DVec3::new(-half, 0.0, -half),
+                centre + DVec3::new(half, 0.0, -half),
+                centre + DVec3::new(half, 0.0, half),
+                centre + DVec3::new(-half, 0.0, half),
+            ];
+            let piece = bt_core::light_bundle::Piece {
+                size: 2.0 * half * 2f64.sqrt(),
+                region: &square,
+            };
+            let trace_at = |x: DVec3, piece| {
                 let to = light - x;
                 let dist = to.length();
                 let frame = LightFrame::new(x, to / dist);
                 let h = [DVec3::Y];
                 let v = bt_core::light_bundle::trace_shared(
-                    &frame, dist, radius, &unit, &h, &shared, None, 0.0,
+                    &frame, dist, radius, &unit, &h, &shared, None, piece,
                 )
                 .unwrap();
                 (v.cut, v.stable)
             };
+            let at = |x: DVec3| trace_at(x, None);
             let x = centre;
+            let (cut, margin) = trace_at(x, Some(piece));
+            if !cut && margin >= piece.size {
+                pieces += 1;
+                for _ in 0..10 {
+                    let (u, v) = (rng.next() * 2.0 - 1.0, rng.next() * 2.0 - 1.0);
+                    let y = centre + DVec3::new(u * half, 0.0, v * half);
+                    assert!(
+                        !at(y).0,
+                        "{label}: lit over the piece of {half} around {x} by its margin \
+                         {margin}, cut at {y}"
+                    );
+                }
+            }
             let (cut, stable) = at(x);
             if cut || !stable.is_finite() || stable <= 0.0 {
                 continue;
@@ -366,6 +397,12 @@ fn the_stable_margin_holds_with_clusters_skipped() {
             }
         }
     }
-    eprintln!("{lit} wholly lit points, {checked} moves within their margins");
+    eprintln!(
+        "{lit} wholly lit points, {checked} moves within their margins; {pieces} pieces lit whole"
+    );
     assert!(lit >= 10, "only {lit} wholly lit points");
+    assert!(
+        pieces >= 10,
+        "only {pieces} pieces lit whole by their margins"
+    );
 }
