@@ -17,10 +17,11 @@ for Mitsuba's fast CPU variant. Everything runs in this one invocation, one thin
   time to reach the bundle image's RMSE is read (interpolated in 1/√spp between measured
   points, extrapolated beyond them and marked so).
 * pillars subdivided 4^k (bench/make_pillars.py: every triangle split into 4^k, the same
-  surfaces), 256², low and default quality: time after the BSP build, BSP build time, peak
-  memory (the process's maximum resident set), shading points, cutting edges tested per
-  point, and the image's RMSE against k = 0. A level whose predicted time exceeds --limit
-  seconds is not run (said so in the table).
+  surfaces), 256², low and default quality: time after the scene's preparation, the
+  preparation (flattening, merging flat regions, connectivity, BSP build) and the BSP build
+  alone, the triangles left after merging, peak memory (the process's maximum resident set),
+  shading points, cutting edges tested per point, and the image's RMSE against k = 0. A level
+  whose predicted time exceeds --limit seconds is not run (said so in the table).
 """
 import argparse
 import json
@@ -34,7 +35,7 @@ import time
 
 import numpy as np
 
-from benchlib import machine, read_pfm, replace_section
+from benchlib import machine, mitsuba_render, read_pfm, replace_section
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.path.join(ROOT, "target", "release", "bundletrace")
@@ -67,17 +68,9 @@ def stratified_xml(scene, size, tmp):
 
 
 def mitsuba(xml, spp):
-    """Mitsuba 3's render time (loading excluded) and image, llvm_ad_rgb."""
-    import drjit as dr
-    import mitsuba as mi
-
-    mi.set_variant("llvm_ad_rgb")
-    sc = mi.load_file(xml)
-    t = time.perf_counter()
-    img = mi.render(sc, spp=spp, seed=spp)
-    dr.eval(img)
-    a = np.array(img, dtype=np.float64)
-    return time.perf_counter() - t, a
+    """Mitsuba 3's render time (loading and kernel compilation excluded) and image:
+    benchlib.mitsuba_render (llvm_ad_rgb, stratified)."""
+    return mitsuba_render(xml, spp, seed=spp)
 
 
 def rmse(a, b):
@@ -217,18 +210,25 @@ def write_section(out, a):
     for q, rows in out["scaling"].items():
         L += ["", f"**pillars subdivided 4^k** (the same surfaces), 256², `--quality {q}`; medians of {a.runs} runs "
               "below k = 4, one run from k = 4:", "",
-              "| k | triangles | time after BSP (s) | BSP build (s) | peak memory (MiB) | shading points | pixel groups / pieces | edges tested per point | RMSE against k = 0 |",
-              "|---|---|---|---|---|---|---|---|---|"]
+              "| k | triangles | after merging | time after preparation (s) | preparation (s) | BSP build (s) | peak memory (MiB) | shading points | pixel groups / pieces | edges tested per point | RMSE against k = 0 |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             if r["time"] is None:
-                L.append(f"| {r['k']} | {r['triangles']:,} | {r['note']} | | | | | | |")
+                L.append(f"| {r['k']} | {r['triangles']:,} | | {r['note']} | | | | | | | |")
                 continue
             s = r["stats"]
             lb = s["light_bundles"]
             after = r["time"] - s["time_s"]["bsp"] - s["time_s"].get("load", 0.0)
-            L.append(f"| {r['k']} | {r['triangles']:,} | {after:.2f} | {s['bsp']['build_seconds']:.2f} | "
+            merged = s.get("remesh", {}).get("triangles_out", s["triangles"])
+            L.append(f"| {r['k']} | {r['triangles']:,} | {merged:,} | {after:.2f} | {s['time_s']['bsp']:.2f} | {s['bsp']['build_seconds']:.2f} | "
                      f"{r['peak'] / 1024:.0f} | {lb['shading_points']:,} | {lb.get('pixel_groups', 0):,} / {lb.get('pixel_pieces', 0):,} | "
                      f"{lb['edges_tested_mean']:.0f} | {r['rmse']:.1e} |")
+        done = [r for r in rows if r["time"] is not None]
+        if len(done) > 1:
+            def after(r):
+                return r["time"] - r["stats"]["time_s"]["bsp"] - r["stats"]["time_s"].get("load", 0.0)
+            L += ["", f"At k = {done[-1]['k']} ({done[-1]['triangles']:,} triangles) the time after preparation is "
+                  f"{after(done[-1]) / max(after(done[0]), 1e-9):.2f}× that at k = 0."]
     L += ["", "<!-- /scale -->"]
     path = os.path.join(ROOT, "docs", "performance.md")
     replace_section(path, "scale", "\n".join(L) + "\n")

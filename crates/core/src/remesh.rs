@@ -43,9 +43,13 @@ use pga::Sign;
 use crate::prepared::Triangle;
 
 /// How far off its plane (or off the line of its neighbours) a point may lie and still count as
-/// on it, relative to the largest coordinate involved: rounding in the files' own arithmetic
-/// (midpoints of subdivision, transforms) is ~1e-16; a real bend is far above 1e-12.
-pub const TOLERANCE: f64 = 1e-12;
+/// on it, relative to the largest coordinate involved: rounding in arithmetic (midpoints of
+/// subdivision, transforms) is ~1e-16, and files that print 9 or more significant digits stay
+/// within it. Coordinates printed with fewer digits leave their flat faces as triangles.
+pub const TOLERANCE: f64 = 1e-9;
+
+/// How far apart (1 − cosine) two vertex normals may be and still count as one.
+pub const NORMAL_TOLERANCE: f64 = 1e-12;
 
 /// Loops with more kept corners than this are left as triangles (ear clipping is quadratic).
 pub const MAX_LOOP: usize = 20_000;
@@ -126,7 +130,7 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
     // Shading is unchanged by merging where every vertex normal of the region is the same
     // vector (or there are none): the merged triangles carry it.
     let same_normal = |a: DVec3, b: DVec3| {
-        a.dot(b) >= (1.0 - TOLERANCE) * a.length() * b.length() && a.length() > 0.0
+        a.dot(b) >= (1.0 - NORMAL_TOLERANCE) * a.length() * b.length() && a.length() > 0.0
     };
     let constant = |t: &Triangle| {
         t.ng.is_finite()
