@@ -104,6 +104,17 @@ pub struct RenderArgs {
     /// Worker threads [default: all cores]. The image does not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Render only the window X,Y,W,H of the image (columns X..X+W, rows Y..Y+H, in pixels of
+    /// the whole image): the outputs are W×H and equal those pixels of the whole render bit
+    /// for bit, so windows rendered apart stitch into the whole image.
+    #[arg(long, value_name = "X,Y,W,H")]
+    pub crop: Option<String>,
+    /// Render one frame per camera of this camera path (.toml or .json: [[camera]] tables with
+    /// position, look_at and optionally up and fov; docs/scene-format.md): each -o is a
+    /// pattern (`frame_%04d.exr`; without a %d, `_NNNN` is added before the extension). The
+    /// scene is prepared once for all frames.
+    #[arg(long, value_name = "FILE")]
+    pub cameras: Option<PathBuf>,
     /// Random seed of the reference tracer.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

@@ -51,6 +51,24 @@ fn resolve_size(desc: &SceneDesc, w: Option<u32>, h: Option<u32>) -> anyhow::Res
     Ok((w, h))
 }
 
+/// `--crop X,Y,W,H` checked against the `w × h` image.
+fn parse_crop(text: &str, w: u32, h: u32) -> anyhow::Result<film::Crop> {
+    let v: Vec<Option<u32>> = text.split(',').map(|p| p.trim().parse().ok()).collect();
+    let [Some(x), Some(y), Some(width), Some(height)] = v[..] else {
+        return Err(user(format!(
+            "--crop {text}: expected X,Y,W,H (four whole numbers of pixels)"
+        )));
+    };
+    let c = film::Crop {
+        x,
+        y,
+        width,
+        height,
+    };
+    c.check(w, h).map_err(|e| user(format!("--{e}")))?;
+    Ok(c)
+}
+
 /// What one `-o` receives: the shaded image or an AOV.
 type Target = (std::path::PathBuf, Option<Aov>);
 
@@ -122,6 +140,13 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
     let (w, h) = resolve_size(&desc, a.width, a.height)?;
     desc.camera.width = w;
     desc.camera.height = h;
+    let crop = a.crop.as_deref().map(|c| parse_crop(c, w, h)).transpose()?;
+    let cameras = match &a.cameras {
+        Some(p) => scene::camera_path::load(p, &desc.camera).map_err(|e| user(e.to_string()))?,
+        None => vec![desc.camera.clone()],
+    };
+    let frames = a.cameras.is_some();
+    let (ow, oh) = crop.map_or((w, h), |c| (c.width, c.height));
     if !a.quiet {
         for warning in &desc.warnings {
             eprintln!("warning: {warning}");
@@ -148,13 +173,16 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         max_bounces: a.max_bounces,
         seed: a.seed,
         threads: a.threads,
+        crop,
     };
     let passes = match integrator {
         Integrator::Bundle => 1,
         Integrator::Reference => kinds.len() as u64,
     };
     let bar = if !a.quiet && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(u64::from(w) * u64::from(h) * passes);
+        let b = indicatif::ProgressBar::new(
+            u64::from(ow) * u64::from(oh) * passes * cameras.len() as u64,
+        );
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "{elapsed_precise} [{bar:40}] {percent}% eta {eta}",
@@ -187,45 +215,71 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         stop: &stop,
         graph: graph.as_ref(),
     };
-    let rendered = bt_render::render(&desc, &request, &controls).map_err(|e| user(e.0))?;
-    let mut stats = rendered.stats;
-    if let (Some(path), Some(g)) = (&a.bundle_graph, &graph) {
-        std::fs::write(path, g.to_dot())
-            .map_err(|e| user(format!("{}: cannot write: {e}", path.display())))?;
-        if g.truncated() && !a.quiet {
-            eprintln!("warning: {}: the bundle graph holds the first {GRAPH_LIMIT} bundles only; use a smaller image or scene for the whole tree", path.display());
-        }
-        let counts: serde_json::Map<String, serde_json::Value> = g
-            .counts()
-            .into_iter()
-            .map(|(k, n)| (format!("{k:?}").to_lowercase(), n.into()))
-            .collect();
-        stats["bundle_graph"] = counts.into();
-    }
-    let films = rendered.films;
-    let skipped = rendered.tiles_skipped;
-    let (spp, max_bounces) = (rendered.settings.spp, rendered.settings.max_bounces);
-    bar.finish_and_clear();
-    let render_s = t_render.elapsed().as_secs_f64();
-    let t_out = Instant::now();
     let tone = ToneMap {
         exposure: a.exposure,
         gamma: a.gamma,
         srgb: a.srgb,
     };
-    for (path, kind) in &targets {
-        let k = kinds
-            .iter()
-            .position(|x| x == kind)
-            .expect("every target kind was rendered");
-        write_image(&films[k], path, &tone).map_err(|e| user(e.to_string()))?;
+    let prepared = bt_render::Prepared::new(desc);
+    let mut all_stats = Vec::with_capacity(cameras.len());
+    let (mut skipped, mut output_s) = (0, 0.0);
+    let mut settings = None;
+    for (frame, camera) in cameras.iter().enumerate() {
+        let rendered = prepared
+            .render(camera, &request, &controls)
+            .map_err(|e| user(e.0))?;
+        let mut stats = rendered.stats;
+        if let (Some(path), Some(g)) = (&a.bundle_graph, &graph) {
+            std::fs::write(path, g.to_dot())
+                .map_err(|e| user(format!("{}: cannot write: {e}", path.display())))?;
+            if g.truncated() && !a.quiet {
+                eprintln!("warning: {}: the bundle graph holds the first {GRAPH_LIMIT} bundles only; use a smaller image or scene for the whole tree", path.display());
+            }
+            let counts: serde_json::Map<String, serde_json::Value> = g
+                .counts()
+                .into_iter()
+                .map(|(k, n)| (format!("{k:?}").to_lowercase(), n.into()))
+                .collect();
+            stats["bundle_graph"] = counts.into();
+        }
+        skipped += rendered.tiles_skipped;
+        settings = Some(rendered.settings);
+        let t_out = Instant::now();
+        for (path, kind) in &targets {
+            let k = kinds
+                .iter()
+                .position(|x| x == kind)
+                .expect("every target kind was rendered");
+            let path = if frames {
+                scene::camera_path::frame_file(path, frame)
+            } else {
+                path.clone()
+            };
+            write_image(&rendered.films[k], &path, &tone).map_err(|e| user(e.to_string()))?;
+        }
+        output_s += t_out.elapsed().as_secs_f64();
+        if frames {
+            stats["frame"] = frame.into();
+        }
+        all_stats.push(stats);
     }
-    let output_s = t_out.elapsed().as_secs_f64();
+    let desc = prepared.desc();
+    let settings = settings.expect("a camera path holds at least one camera");
+    let (spp, max_bounces) = (settings.spp, settings.max_bounces);
+    bar.finish_and_clear();
+    let render_s = t_render.elapsed().as_secs_f64() - output_s;
+    let mut stats = all_stats.last().cloned().unwrap_or_default();
     stats["time_s"]["load"] = load_s.into();
     stats["time_s"]["output"] = output_s.into();
     let name = request.integrator.name();
     if let Some(p) = &a.stats {
-        let text = serde_json::to_string_pretty(&stats).context("serialising statistics")?;
+        // One object for one image; with a camera path, {"frames": [one per frame]}.
+        let value = if frames {
+            serde_json::json!({ "frames": all_stats })
+        } else {
+            stats.clone()
+        };
+        let text = serde_json::to_string_pretty(&value).context("serialising statistics")?;
         std::fs::write(p, text + "\n")
             .map_err(|e| user(format!("{}: cannot write: {e}", p.display())))?;
     }
@@ -242,8 +296,13 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
                 stats["bsp"]["nodes"], stats["bsp"]["depth"]
             ),
         };
+        let frames = if frames {
+            format!("{} frames, last: ", cameras.len())
+        } else {
+            String::new()
+        };
         eprintln!(
-            "{name}: {w}×{h}, {detail}, {} triangles, {} lights: load {load_s:.3}s, render {render_s:.3}s, output {output_s:.3}s",
+            "{name}: {frames}{ow}×{oh}, {detail}, {} triangles, {} lights: load {load_s:.3}s, render {render_s:.3}s, output {output_s:.3}s",
             desc.triangle_count(),
             desc.lights.len()
         );

@@ -1126,6 +1126,7 @@ pub fn render_controlled(
         progress,
         stop,
         graph: None,
+        crop: None,
     };
     render_with(scene, camera, outputs, quality, max_bounces, &controls)
 }
@@ -1142,6 +1143,10 @@ pub struct Controls<'a> {
     pub stop: &'a (dyn Fn() -> bool + Sync),
     /// Records the bundle tree when given.
     pub graph: Option<&'a BundleGraph>,
+    /// Renders only this window of the image (the films are its size): the tiles that meet
+    /// it, tiled as for the whole image, so its pixels are the whole render's, bit for bit.
+    /// `None`: the whole image. It must lie in the image ([`film::Crop::check`]).
+    pub crop: Option<film::Crop>,
 }
 
 /// [`render_controlled`] with every control.
@@ -1157,14 +1162,26 @@ pub fn render_with(
         progress,
         stop,
         graph,
+        crop,
     } = *controls;
     let frame = Frame::new(camera);
     let view = CameraView::new(scene, &frame);
     let (w, h) = (frame.sensor.width, frame.sensor.height);
+    let crop = crop.unwrap_or(film::Crop::full(w, h));
+    // Tiled as the whole image is (the tile size and every tile's index), whatever the crop.
     let tile = tile_size(u64::from(w) * u64::from(h), scene.triangles.len());
     let tiles_x = w.div_ceil(tile);
-    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(tile))
+    let meets = |tx: u32, ty: u32| {
+        let (x0, y0) = (tx * tile, ty * tile);
+        x0 < crop.x + crop.width
+            && y0 < crop.y + crop.height
+            && x0 + tile > crop.x
+            && y0 + tile > crop.y
+    };
+    let tiles: Vec<(usize, (u32, u32))> = (0..h.div_ceil(tile))
         .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
+        .enumerate()
+        .filter(|&(_, (tx, ty))| meets(tx, ty))
         .collect();
     let shading = Shading::new(scene, *quality);
     let mirror_views = MirrorViews::new(scene);
@@ -1198,8 +1215,7 @@ pub fn render_with(
     }
     let outs: Vec<Option<TileOut>> = tiles
         .par_iter()
-        .enumerate()
-        .map(|(ti, &(tx, ty))| {
+        .map(|&(ti, (tx, ty))| {
             let (x0, y0) = (tx * tile, ty * tile);
             let (x1, y1) = ((x0 + tile).min(w), (y0 + tile).min(h));
             if stop() {
@@ -1252,7 +1268,9 @@ pub fn render_with(
                 return None;
             }
             let shade_s = t1.elapsed().as_secs_f64();
-            progress(u64::from(tw * (y1 - y0)));
+            let wanted = (x0.max(crop.x)..x1.min(crop.x + crop.width)).len()
+                * (y0.max(crop.y)..y1.min(crop.y + crop.height)).len();
+            progress(wanted as u64);
             Some(TileOut {
                 x0,
                 y0,
@@ -1267,7 +1285,10 @@ pub fn render_with(
         .collect();
     let skipped = outs.iter().filter(|o| o.is_none()).count() as u64;
     let outs: Vec<TileOut> = outs.into_iter().flatten().collect();
-    let mut films: Vec<Film> = outputs.iter().map(|_| Film::new(w, h)).collect();
+    let mut films: Vec<Film> = outputs
+        .iter()
+        .map(|_| Film::new(crop.width, crop.height))
+        .collect();
     let mut stats = RenderStats {
         tiles_skipped: skipped,
         ..RenderStats::default()
@@ -1278,7 +1299,9 @@ pub fn render_with(
         for (a, vals) in o.values.iter().enumerate() {
             for (i, v) in vals.iter().enumerate() {
                 let (x, y) = (o.x0 + i as u32 % o.tw, o.y0 + i as u32 / o.tw);
-                films[a].set(x, y, [v.x as f32, v.y as f32, v.z as f32]);
+                if crop.contains(x, y) {
+                    films[a].set(x - crop.x, y - crop.y, [v.x as f32, v.y as f32, v.z as f32]);
+                }
             }
         }
         let r = &o.result;

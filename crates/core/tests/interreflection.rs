@@ -161,6 +161,7 @@ fn a_stop_signal_is_heard_inside_tiles_and_gathers() {
             progress: &|_| {},
             stop: &stop,
             graph: None,
+            crop: None,
         };
         let (films, stats) =
             bt_core::integrator::render_with(&p, &d.camera, &[Output::Radiance], &q, 2, &controls);
@@ -181,4 +182,49 @@ fn a_stop_signal_is_heard_inside_tiles_and_gathers() {
     assert_eq!(stats.tiles_skipped, 1);
     // Never on: the image is the one rendered without a signal.
     assert_eq!(whole[0].pixels, image(&d, &q, 2).pixels);
+}
+
+/// A window of the image (a crop) holds the whole render's pixels bit for bit, with light
+/// reflected twice (gathers computed by whichever tiles need them), and windows stitch into
+/// the whole image.
+#[test]
+fn crops_are_the_whole_renders_pixels_with_gathers() {
+    let d = load("scenes/cornell/scene.xml", 40, 40);
+    let p = PreparedScene::new(&d);
+    let q = Quality::LOW;
+    let render = |crop: Option<film::Crop>| {
+        let controls = bt_core::integrator::Controls {
+            progress: &|_| {},
+            stop: &|| false,
+            graph: None,
+            crop,
+        };
+        bt_core::integrator::render_with(&p, &d.camera, &[Output::Radiance], &q, 2, &controls)
+            .0
+            .remove(0)
+    };
+    let whole = render(None);
+    let mut stitched = film::Film::new(40, 40);
+    for (x, y, w, h) in [(0, 0, 23, 17), (23, 0, 17, 17), (0, 17, 40, 23)] {
+        let part = render(Some(film::Crop {
+            x,
+            y,
+            width: w,
+            height: h,
+        }));
+        assert_eq!((part.width, part.height), (w, h));
+        for j in 0..h {
+            for i in 0..w {
+                assert_eq!(
+                    part.get(i, j),
+                    whole.get(x + i, y + j),
+                    "pixel ({}, {})",
+                    x + i,
+                    y + j
+                );
+                stitched.set(x + i, y + j, part.get(i, j));
+            }
+        }
+    }
+    assert_eq!(stitched.pixels, whole.pixels);
 }

@@ -19,6 +19,60 @@ pub mod output;
 pub use input::{read_image, ReadError};
 pub use output::{write_image, OutputFormat, ToneMap, WriteError};
 
+/// A window of an image: the pixels `x..x + width` of rows `y..y + height` (a render region,
+/// for splitting one image over several processes or machines).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Crop {
+    /// First column.
+    pub x: u32,
+    /// First row.
+    pub y: u32,
+    /// Columns.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+}
+
+impl Crop {
+    /// The whole `width × height` image.
+    #[must_use]
+    pub fn full(width: u32, height: u32) -> Self {
+        Self {
+            x: 0,
+            y: 0,
+            width,
+            height,
+        }
+    }
+
+    /// Whether pixel `(x, y)` lies in the window.
+    #[must_use]
+    pub fn contains(&self, x: u32, y: u32) -> bool {
+        x >= self.x && y >= self.y && x - self.x < self.width && y - self.y < self.height
+    }
+
+    /// Checks that the window is not empty and lies in a `width × height` image.
+    ///
+    /// # Errors
+    /// What is wrong, for a message: an empty window, or one reaching outside the image.
+    pub fn check(&self, width: u32, height: u32) -> Result<(), String> {
+        if self.width == 0 || self.height == 0 {
+            return Err(format!(
+                "crop {},{},{},{}: expected a width and height of at least 1 pixel",
+                self.x, self.y, self.width, self.height
+            ));
+        }
+        let fits = |o: u32, n: u32, size: u32| o.checked_add(n).is_some_and(|e| e <= size);
+        if !fits(self.x, self.width, width) || !fits(self.y, self.height, height) {
+            return Err(format!(
+                "crop {},{},{},{}: reaches outside the {width}×{height} image (expected X + W ≤ {width} and Y + H ≤ {height})",
+                self.x, self.y, self.width, self.height
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// A linear RGB image, row 0 at the top.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {

@@ -27,6 +27,39 @@ fn value_error(m: impl std::fmt::Display) -> PyErr {
 #[derive(Clone)]
 struct PyScene {
     desc: SceneDesc,
+    /// The validated scene with what renders need (BSP tree, BVH), built on the first render
+    /// and kept for the next ones (frames, windows) until the scene changes.
+    prepared: std::sync::OnceLock<bt_render::Prepared>,
+}
+
+impl PyScene {
+    fn of(desc: SceneDesc) -> Self {
+        Self {
+            desc,
+            prepared: std::sync::OnceLock::new(),
+        }
+    }
+
+    /// The scene as it changes: what was prepared for it is dropped.
+    fn desc_mut(&mut self) -> &mut SceneDesc {
+        self.prepared = std::sync::OnceLock::new();
+        &mut self.desc
+    }
+
+    /// The validated scene, prepared once.
+    fn prepared(&self) -> PyResult<&bt_render::Prepared> {
+        if let Some(p) = self.prepared.get() {
+            return Ok(p);
+        }
+        let mut desc = self.desc.clone();
+        desc.validate().map_err(value_error)?;
+        if desc.meshes.is_empty() {
+            return Err(value_error(
+                "the scene has no mesh: expected add_mesh before render",
+            ));
+        }
+        Ok(self.prepared.get_or_init(|| bt_render::Prepared::new(desc)))
+    }
 }
 
 /// `a` as a C-contiguous 2-D float64 (or int64) array of shape (N, 3), via `numpy.asarray`.
@@ -69,25 +102,41 @@ impl PyScene {
     /// An empty scene with a default camera at (0, 0, 5) looking at the origin, 512 × 512.
     #[new]
     fn new() -> Self {
-        Self {
-            desc: SceneDesc {
-                file: PathBuf::from("<python>"),
-                meshes: Vec::new(),
-                materials: Vec::new(),
-                lights: Vec::new(),
-                camera: Camera::look_at(
-                    DVec3::new(0.0, 0.0, 5.0),
-                    DVec3::ZERO,
-                    DVec3::Y,
-                    45.0,
-                    512,
-                    512,
-                )
-                .expect("fixed frame"),
-                hints: RenderHints::default(),
-                warnings: Vec::new(),
-            },
-        }
+        Self::of(SceneDesc {
+            file: PathBuf::from("<python>"),
+            meshes: Vec::new(),
+            materials: Vec::new(),
+            lights: Vec::new(),
+            camera: Camera::look_at(
+                DVec3::new(0.0, 0.0, 5.0),
+                DVec3::ZERO,
+                DVec3::Y,
+                45.0,
+                512,
+                512,
+            )
+            .expect("fixed frame"),
+            hints: RenderHints::default(),
+            warnings: Vec::new(),
+        })
+    }
+
+    /// The scene as bytes, for pickling (Dask, multiprocessing): every number exactly, so
+    /// that an unpickled scene renders the same bits.
+    fn __getstate__(&self) -> PyResult<Vec<u8>> {
+        serde_json::to_vec(&self.desc).map_err(value_error)
+    }
+
+    /// The scene from [`PyScene::__getstate__`]'s bytes.
+    fn __setstate__(&mut self, state: Vec<u8>) -> PyResult<()> {
+        let desc: SceneDesc =
+            serde_json::from_slice(&state).map_err(|e| value_error(format!("scene state: {e}")))?;
+        *self.desc_mut() = desc;
+        Ok(())
+    }
+
+    fn __getnewargs__<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyTuple> {
+        pyo3::types::PyTuple::empty(py)
     }
 
     /// Adds a material: `kind` is "diffuse" (`reflectance`), "beckmann" (`reflectance` as the
@@ -133,7 +182,7 @@ impl PyScene {
                 )))
             }
         };
-        self.desc.materials.push(Material {
+        self.desc_mut().materials.push(Material {
             name: name.to_string(),
             bsdf,
             two_sided,
@@ -194,8 +243,9 @@ impl PyScene {
                 Some(n.into_iter().map(DVec3::from_array).collect())
             }
         };
-        self.desc.meshes.push(Mesh {
-            name: format!("mesh {}", self.desc.meshes.len()),
+        let name = format!("mesh {}", self.desc.meshes.len());
+        self.desc_mut().meshes.push(Mesh {
+            name,
             positions: p.into_iter().map(DVec3::from_array).collect(),
             normals: n,
             triangles: t.into_iter().map(|r| r.map(|i| i as u32)).collect(),
@@ -227,7 +277,7 @@ impl PyScene {
                 ))
             }
         };
-        self.desc.lights.push(SphereLight {
+        self.desc_mut().lights.push(SphereLight {
             center: vec3(center, "light center")?,
             radius,
             radiance,
@@ -256,7 +306,7 @@ impl PyScene {
             height,
         )
         .ok_or_else(|| value_error("camera: position, look_at and up do not make a frame (look_at equals position, or up is parallel to the view)"))?;
-        self.desc.camera = cam;
+        self.desc_mut().camera = cam;
         Ok(())
     }
 
@@ -300,7 +350,7 @@ impl PyScene {
 #[pyfunction]
 fn load_scene(path: PathBuf) -> PyResult<PyScene> {
     match scene::load_scene(&path) {
-        Ok(desc) => Ok(PyScene { desc }),
+        Ok(desc) => Ok(PyScene::of(desc)),
         Err(e) if !path.is_file() => Err(PyOSError::new_err(e.to_string())),
         Err(e) => Err(value_error(e)),
     }
@@ -314,13 +364,71 @@ fn film_to_numpy<'py>(py: Python<'py>, f: &Film) -> Bound<'py, PyAny> {
     arr.into_pyarray(py).into_any()
 }
 
+/// A camera given as a dict, as a camera path writes it.
+fn camera_entry(d: &Bound<'_, PyDict>) -> PyResult<scene::camera_path::Entry> {
+    for k in d.keys() {
+        let k: String = k.extract()?;
+        if !["position", "look_at", "up", "fov"].contains(&k.as_str()) {
+            return Err(value_error(format!(
+                "camera: unknown key '{k}': expected position, look_at, up, fov"
+            )));
+        }
+    }
+    let get = |k: &str| -> PyResult<Option<[f64; 3]>> {
+        d.get_item(k)?.map(|v| v.extract::<[f64; 3]>()).transpose()
+    };
+    let need =
+        |k: &str| get(k)?.ok_or_else(|| value_error(format!("camera: expected '{k}': [x, y, z]")));
+    Ok(scene::camera_path::Entry {
+        position: need("position")?,
+        look_at: need("look_at")?,
+        up: get("up")?,
+        fov: d.get_item("fov")?.map(|v| v.extract()).transpose()?,
+    })
+}
+
+/// The cameras of a camera path file (.toml or .json, as `bundletrace render --cameras`
+/// reads it) as dicts for `render(camera=...)`: position, look_at, and up and fov where the
+/// file gives them.
+#[pyfunction]
+fn load_camera_path<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let entries = scene::camera_path::load_entries(&path).map_err(|e| {
+        if path.is_file() {
+            value_error(e)
+        } else {
+            PyOSError::new_err(e.to_string())
+        }
+    })?;
+    entries
+        .iter()
+        .map(|e| {
+            let d = PyDict::new(py);
+            d.set_item("position", e.position)?;
+            d.set_item("look_at", e.look_at)?;
+            if let Some(u) = e.up {
+                d.set_item("up", u)?;
+            }
+            if let Some(f) = e.fov {
+                d.set_item("fov", f)?;
+            }
+            Ok(d)
+        })
+        .collect()
+}
+
 /// Renders `scene`. Returns the image, a float32 array of shape (H, W, 3) of linear
 /// radiance; with `aovs`, `(image, {name: array})`; with `return_stats`, a statistics dict is
 /// appended to what is returned. `spp` and `max_bounces` left as `None` take the scene file's
 /// (Mitsuba `sample_count`, `max_depth`), else 64 and 1 — the settings and the statistics of
 /// `bundletrace render` on the same file, through the same entry point (`bt_render`).
+///
+/// `crop=(x, y, w, h)` renders that window of the image only (an array of shape (h, w, 3)),
+/// bit for bit the same pixels as the whole render. `camera={"position": ..., "look_at": ...,
+/// "up": ..., "fov": ...}` renders through another camera (a frame of a camera path; `up`
+/// and `fov` default to the scene camera's, the size is the scene's). What the scene needs
+/// for rendering (BSP tree, BVH) is built on its first render and kept for the next ones.
 #[pyfunction]
-#[pyo3(signature = (scene, integrator="bundle", spp=None, max_bounces=None, aovs=Vec::new(), threads=None, quality="default", seed=0, return_stats=false))]
+#[pyo3(signature = (scene, integrator="bundle", spp=None, max_bounces=None, aovs=Vec::new(), threads=None, quality="default", seed=0, return_stats=false, crop=None, camera=None))]
 #[allow(clippy::too_many_arguments)]
 fn render<'py>(
     py: Python<'py>,
@@ -333,14 +441,24 @@ fn render<'py>(
     quality: &str,
     seed: u64,
     return_stats: bool,
+    crop: Option<(u32, u32, u32, u32)>,
+    camera: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let mut desc = scene.desc.clone();
-    desc.validate().map_err(value_error)?;
-    if desc.meshes.is_empty() {
-        return Err(value_error(
-            "the scene has no mesh: expected add_mesh before render",
-        ));
-    }
+    let prepared = scene.prepared()?;
+    let desc = prepared.desc();
+    let base = &scene.desc.camera;
+    let camera = match camera {
+        None => base.clone(),
+        Some(d) => camera_entry(d)?
+            .camera(base)
+            .map_err(|m| value_error(format!("camera: {m}")))?,
+    };
+    let crop = crop.map(|(x, y, width, height)| film::Crop {
+        x,
+        y,
+        width,
+        height,
+    });
     let aov_kinds: Vec<Aov> = aovs
         .iter()
         .map(|n| {
@@ -358,11 +476,12 @@ fn render<'py>(
         max_bounces,
         seed,
         threads,
+        crop,
     };
-    bt_render::check_memory(&desc, &request, None).map_err(value_error)?;
+    bt_render::check_memory(desc, &request, None).map_err(value_error)?;
     let controls = bt_render::Controls::default();
     let rendered = py
-        .detach(|| bt_render::render(&desc, &request, &controls))
+        .detach(|| prepared.render(&camera, &request, &controls))
         .map_err(value_error)?;
     let (films, stats) = (rendered.films, rendered.stats);
     let image = film_to_numpy(py, &films[0]);
@@ -437,6 +556,7 @@ fn write(
 fn _bundletrace(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScene>()?;
     m.add_function(wrap_pyfunction!(load_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(load_camera_path, m)?)?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(write, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -93,10 +93,25 @@ pub fn render_controlled(
     progress: &(dyn Fn(u64) + Sync),
     stop: &(dyn Fn() -> bool + Sync),
 ) -> (Film, u64) {
-    let (w, h) = (camera.width, camera.height);
-    let tiles_x = w.div_ceil(TILE);
-    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
-        .flat_map(|ty| (0..tiles_x).map(move |tx| (tx, ty)))
+    let full = film::Crop::full(camera.width, camera.height);
+    render_region(s, camera, settings, full, progress, stop)
+}
+
+/// [`render_controlled`] of the window `crop` of the image only (it must lie in the image,
+/// [`film::Crop::check`]): the film is its size, and its pixels are the whole render's, bit
+/// for bit (each pixel's samples depend on the seed and the pixel alone).
+pub fn render_region(
+    s: &TracerScene,
+    camera: &::scene::Camera,
+    settings: &Settings,
+    crop: film::Crop,
+    progress: &(dyn Fn(u64) + Sync),
+    stop: &(dyn Fn() -> bool + Sync),
+) -> (Film, u64) {
+    let (w, h) = (crop.x + crop.width, crop.y + crop.height);
+    let (cx, cy) = (crop.x / TILE, crop.y / TILE);
+    let tiles: Vec<(u32, u32)> = (cy..h.div_ceil(TILE))
+        .flat_map(|ty| (cx..w.div_ceil(TILE)).map(move |tx| (tx, ty)))
         .collect();
     let spp = settings.spp.max(1);
     /// A rendered tile's pixels, `None` for a tile not started.
@@ -108,8 +123,8 @@ pub fn render_controlled(
                 return None;
             }
             let mut out = Vec::with_capacity((TILE * TILE) as usize);
-            for y in ty * TILE..((ty + 1) * TILE).min(h) {
-                for x in tx * TILE..((tx + 1) * TILE).min(w) {
+            for y in (ty * TILE).max(crop.y)..((ty + 1) * TILE).min(h) {
+                for x in (tx * TILE).max(crop.x)..((tx + 1) * TILE).min(w) {
                     // Heard inside the tile too: a tile still running is discarded.
                     if stop() {
                         return None;
@@ -122,10 +137,10 @@ pub fn render_controlled(
         })
         .collect();
     let skipped = rendered.iter().filter(|t| t.is_none()).count() as u64;
-    let mut film = Film::new(w, h);
+    let mut film = Film::new(crop.width, crop.height);
     for tile in rendered.into_iter().flatten() {
         for (x, y, v) in tile {
-            film.set(x, y, v);
+            film.set(x - crop.x, y - crop.y, v);
         }
     }
     (film, skipped)

@@ -84,6 +84,10 @@ pub struct Request {
     pub seed: u64,
     /// Worker threads (`None`: all cores). The image does not depend on it.
     pub threads: Option<usize>,
+    /// Renders only this window of the image (`None`: all of it): the films are its size, and
+    /// its pixels are those of the whole render, bit for bit, so windows rendered apart (on
+    /// other processes or machines) stitch into the whole image.
+    pub crop: Option<film::Crop>,
 }
 
 /// Samples per pixel when neither the caller nor the file says.
@@ -176,103 +180,184 @@ pub fn check(req: &Request, controls: &Controls) -> Result<(), Error> {
     Ok(())
 }
 
-/// Renders `desc` (validated) as `req` asks.
+/// Renders `desc` (validated) as `req` asks, through its own camera.
 ///
 /// # Errors
 /// An option that does not fit ([`check`], [`Settings::resolve`], a thread pool that cannot
 /// be built).
 pub fn render(desc: &SceneDesc, req: &Request, controls: &Controls) -> Result<Rendered, Error> {
-    check(req, controls)?;
-    let settings = Settings::resolve(desc, req)?;
-    let threads = req.threads.unwrap_or(0);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error(format!("threads {threads}: {e}")))?;
-    let mut stages = serde_json::Map::new();
-    let mut stats = serde_json::json!({
-        "integrator": req.integrator.name(),
-        "scene": desc.file.display().to_string(),
-        "width": desc.camera.width,
-        "height": desc.camera.height,
-        "threads": pool.current_num_threads(),
-        "triangles": desc.triangle_count(),
-        "lights": desc.lights.len(),
-        "max_bounces": settings.max_bounces,
-    });
-    let t_render = Instant::now();
-    let (films, skipped) = match req.integrator {
-        Integrator::Reference => {
-            stats["spp"] = settings.spp.into();
-            stats["seed"] = req.seed.into();
-            let tracer = reference::TracerScene::new(desc);
-            let mut skipped = 0;
-            let films = req
-                .outputs
-                .iter()
-                .map(|k| {
-                    let s = reference::Settings {
-                        spp: settings.spp,
-                        max_bounces: settings.max_bounces,
-                        seed: req.seed,
-                        quantity: if k.is_some() {
-                            reference::Quantity::Albedo
-                        } else {
-                            reference::Quantity::Radiance
-                        },
-                    };
-                    let (film, n) = pool.install(|| {
-                        reference::render_controlled(
-                            &tracer,
-                            &desc.camera,
-                            &s,
-                            controls.progress,
-                            controls.stop,
-                        )
-                    });
-                    skipped += n;
-                    film
-                })
-                .collect();
-            (films, skipped)
+    Prepared::new(desc.clone()).render(&desc.camera, req, controls)
+}
+
+/// A scene with what its renders need, built once on first use and kept for every further
+/// render of it: the bundle integrator's flattened, merged triangles and BSP tree, the path
+/// tracer's BVH. Neither depends on the camera or the window rendered, so frames of a camera
+/// path and windows of one image ([`Request::crop`]) share them — and render the bits a
+/// single render of each would.
+pub struct Prepared {
+    desc: SceneDesc,
+    bundle: std::sync::OnceLock<bt_core::prepared::PreparedScene>,
+    tracer: std::sync::OnceLock<reference::TracerScene>,
+}
+
+impl Clone for Prepared {
+    /// The scene; what was built for it is built again when needed.
+    fn clone(&self) -> Self {
+        Self::new(self.desc.clone())
+    }
+}
+
+impl std::fmt::Debug for Prepared {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Prepared")
+            .field("scene", &self.desc.file)
+            .field("bundle", &self.bundle.get().is_some())
+            .field("tracer", &self.tracer.get().is_some())
+            .finish()
+    }
+}
+
+impl Prepared {
+    /// `desc` (validated), with nothing built yet.
+    #[must_use]
+    pub fn new(desc: SceneDesc) -> Self {
+        Self {
+            desc,
+            bundle: std::sync::OnceLock::new(),
+            tracer: std::sync::OnceLock::new(),
         }
-        Integrator::Bundle => {
-            let t_bsp = Instant::now();
-            let prepared = bt_core::prepared::PreparedScene::new(desc);
-            stages.insert("bsp".into(), t_bsp.elapsed().as_secs_f64().into());
-            let outputs: Vec<Output> = req
-                .outputs
-                .iter()
-                .map(|k| k.map_or(Output::Radiance, Output::Aov))
-                .collect();
-            let core_controls = bt_core::integrator::Controls {
-                progress: controls.progress,
-                stop: controls.stop,
-                graph: controls.graph,
-            };
-            let (films, rs) = pool.install(|| {
-                bt_core::integrator::render_with(
-                    &prepared,
-                    &desc.camera,
-                    &outputs,
-                    &req.quality,
-                    settings.max_bounces,
-                    &core_controls,
-                )
-            });
-            bundle_stats(&mut stats, &mut stages, &prepared, &rs, &req.quality);
-            (films, rs.tiles_skipped)
+    }
+
+    /// The scene.
+    #[must_use]
+    pub fn desc(&self) -> &SceneDesc {
+        &self.desc
+    }
+
+    /// The scene to change; what was built for it is dropped.
+    pub fn desc_mut(&mut self) -> &mut SceneDesc {
+        self.bundle = std::sync::OnceLock::new();
+        self.tracer = std::sync::OnceLock::new();
+        &mut self.desc
+    }
+
+    /// Renders the scene through `camera` as `req` asks.
+    ///
+    /// # Errors
+    /// An option that does not fit ([`check`], [`Settings::resolve`], a crop outside the
+    /// image, a thread pool that cannot be built).
+    pub fn render(
+        &self,
+        camera: &scene::Camera,
+        req: &Request,
+        controls: &Controls,
+    ) -> Result<Rendered, Error> {
+        let desc = &self.desc;
+        check(req, controls)?;
+        if let Some(c) = &req.crop {
+            c.check(camera.width, camera.height).map_err(Error)?;
         }
-    };
-    stages.insert("render".into(), t_render.elapsed().as_secs_f64().into());
-    stats["time_s"] = stages.into();
-    stats["tiles_skipped"] = skipped.into();
-    Ok(Rendered {
-        films,
-        settings,
-        tiles_skipped: skipped,
-        stats,
-    })
+        let settings = Settings::resolve(desc, req)?;
+        let threads = req.threads.unwrap_or(0);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| Error(format!("threads {threads}: {e}")))?;
+        let mut stages = serde_json::Map::new();
+        let mut stats = serde_json::json!({
+            "integrator": req.integrator.name(),
+            "crop": req.crop.map(|c| [c.x, c.y, c.width, c.height]),
+            "scene": desc.file.display().to_string(),
+            "width": camera.width,
+            "height": camera.height,
+            "threads": pool.current_num_threads(),
+            "triangles": desc.triangle_count(),
+            "lights": desc.lights.len(),
+            "max_bounces": settings.max_bounces,
+        });
+        let t_render = Instant::now();
+        let (films, skipped) = match req.integrator {
+            Integrator::Reference => {
+                stats["spp"] = settings.spp.into();
+                stats["seed"] = req.seed.into();
+                let tracer = self
+                    .tracer
+                    .get_or_init(|| reference::TracerScene::new(desc));
+                let crop = req
+                    .crop
+                    .unwrap_or(film::Crop::full(camera.width, camera.height));
+                let mut skipped = 0;
+                let films = req
+                    .outputs
+                    .iter()
+                    .map(|k| {
+                        let s = reference::Settings {
+                            spp: settings.spp,
+                            max_bounces: settings.max_bounces,
+                            seed: req.seed,
+                            quantity: if k.is_some() {
+                                reference::Quantity::Albedo
+                            } else {
+                                reference::Quantity::Radiance
+                            },
+                        };
+                        let (film, n) = pool.install(|| {
+                            reference::render_region(
+                                tracer,
+                                camera,
+                                &s,
+                                crop,
+                                controls.progress,
+                                controls.stop,
+                            )
+                        });
+                        skipped += n;
+                        film
+                    })
+                    .collect();
+                (films, skipped)
+            }
+            Integrator::Bundle => {
+                let t_bsp = Instant::now();
+                let prepared = self
+                    .bundle
+                    .get_or_init(|| bt_core::prepared::PreparedScene::new(desc));
+                stages.insert("bsp".into(), t_bsp.elapsed().as_secs_f64().into());
+                let outputs: Vec<Output> = req
+                    .outputs
+                    .iter()
+                    .map(|k| k.map_or(Output::Radiance, Output::Aov))
+                    .collect();
+                let core_controls = bt_core::integrator::Controls {
+                    progress: controls.progress,
+                    stop: controls.stop,
+                    graph: controls.graph,
+                    crop: req.crop,
+                };
+                let (films, rs) = pool.install(|| {
+                    bt_core::integrator::render_with(
+                        prepared,
+                        camera,
+                        &outputs,
+                        &req.quality,
+                        settings.max_bounces,
+                        &core_controls,
+                    )
+                });
+                bundle_stats(&mut stats, &mut stages, prepared, &rs, &req.quality);
+                (films, rs.tiles_skipped)
+            }
+        };
+        stages.insert("render".into(), t_render.elapsed().as_secs_f64().into());
+        stats["time_s"] = stages.into();
+        stats["tiles_skipped"] = skipped.into();
+        Ok(Rendered {
+            films,
+            settings,
+            tiles_skipped: skipped,
+            stats,
+        })
+    }
 }
 
 /// The bundle integrator's counts and stage times.

@@ -8,7 +8,7 @@
 use glam::DVec3;
 
 /// A pinhole camera with an orthonormal frame.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Camera {
     /// The eye: the apex of every camera bundle.
     pub position: DVec3,

@@ -12,7 +12,7 @@ use glam::DVec3;
 use crate::{Camera, Material, Mesh, SceneError, SphereLight};
 
 /// Render settings a scene file may carry; command-line options override them.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RenderHints {
     /// Samples per pixel for stochastic integrators (Mitsuba `sample_count`).
     pub spp: Option<u32>,
@@ -21,7 +21,7 @@ pub struct RenderHints {
 }
 
 /// A scene as loaded: meshes, materials, sphere lights and a camera.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SceneDesc {
     /// The file the scene came from (for messages).
     pub file: PathBuf,

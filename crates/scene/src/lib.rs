@@ -26,6 +26,7 @@
 #![warn(missing_docs)]
 
 pub mod camera;
+pub mod camera_path;
 pub mod default_scene;
 pub mod desc;
 pub mod error;

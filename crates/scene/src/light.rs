@@ -8,7 +8,7 @@ use glam::DVec3;
 use crate::Rgb;
 
 /// A spherical light of uniform radiance.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SphereLight {
     /// The centre.
     pub center: DVec3,

@@ -17,7 +17,7 @@ use glam::DVec3;
 use crate::Rgb;
 
 /// A named material: a BSDF and whether both faces reflect.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Material {
     /// The name the scene file gives it (for messages and AOVs).
     pub name: String,
@@ -28,7 +28,7 @@ pub struct Material {
 }
 
 /// The reflectance models bundletrace renders.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Bsdf {
     /// Lambertian reflection with albedo `reflectance`.
     Diffuse {

@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 /// An indexed triangle mesh with one material.
-#[derive(Clone, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Mesh {
     /// A name for messages (the file or element it came from).
     pub name: String,

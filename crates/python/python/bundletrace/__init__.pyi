@@ -61,6 +61,9 @@ class Scene:
 def load_scene(path: _Path) -> Scene:
     """Loads a .toml, Mitsuba 3 .xml, .obj, .gltf or .glb scene."""
 
+def load_camera_path(path: _Path) -> List[Dict[str, Any]]:
+    """The cameras of a camera path (.toml / .json) as dicts for render(camera=...)."""
+
 def render(
     scene: Scene,
     integrator: str = "bundle",
@@ -71,9 +74,13 @@ def render(
     quality: str = "default",
     seed: int = 0,
     return_stats: bool = False,
+    crop: Optional[Tuple[int, int, int, int]] = None,
+    camera: Optional[Dict[str, Any]] = None,
 ) -> Any:
     """Renders: the image (float32, (H, W, 3)); with aovs, (image, {name: array}); with
     return_stats, a statistics dict appended (the layout of `bundletrace render --stats`).
+    crop=(x, y, w, h): that window only, bit for bit the whole render's pixels.
+    camera={"position", "look_at", "up"?, "fov"?}: through that camera (a frame).
     spp: the reference tracer's samples per pixel; max_bounces: reflections per path for both
     integrators (1 = direct light; mirrors, glossy and diffuse interreflection above); both
     None take the scene file's (Mitsuba sample_count, max_depth), else 64 and 1, as the
