@@ -52,8 +52,8 @@ def main():
         with Client(cluster) as client:
             for name in ["cornell", "pillars"]:
                 for size in sizes:
-                    tile = 64 if size <= 512 else 128
-                    singles, dasks, same, sent = [], [], True, 0
+                    tile = 128 if size <= 512 else 256
+                    singles, dasks, same, sent, tasks = [], [], True, 0, 0
                     for _ in range(a.runs):
                         # A fresh scene each run: its BSP tree is built inside the timed render.
                         s = scene_at(name, size)
@@ -66,9 +66,9 @@ def main():
                         many = distributed.render_tiles(client, s, tile=tile, stats=info, threads=1)
                         dasks.append(time.perf_counter() - t)
                         same &= bool(np.array_equal(one, many))
-                        sent = info["scene_bytes_sent"]
+                        sent, tasks = info["scene_bytes_sent"], info["tasks"]
                     t1, td = statistics.median(singles), statistics.median(dasks)
-                    rows.append(dict(scene=name, size=size, tile=tile, tasks=(size // tile) ** 2, single=t1,
+                    rows.append(dict(scene=name, size=size, tile=tile, tasks=tasks, single=t1,
                                      dask=td, overhead=td / t1 - 1, sent=sent,
                                      scene_bytes=len(pickle.dumps(scene_at(name, 8))), same=same))
                     print(rows[-1], file=sys.stderr)
@@ -82,11 +82,11 @@ def main():
         "(once per worker), every tile (each worker builds its BSP tree on its first tile) and stitching; the "
         "cluster is started before the clock.",
         "",
-        "| scene | size | tiles | one process, 2 threads | Dask, 2 × 1 thread | overhead | scene sent | bit-identical |",
+        "| scene | size | tasks (tiles of tile², the last two per worker quartered) | one process, 2 threads | Dask, 2 × 1 thread | overhead | scene sent | bit-identical |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        L.append(f"| {r['scene']} | {r['size']}² | {r['tasks']} of {r['tile']}² | {r['single']:.2f} s | "
+        L.append(f"| {r['scene']} | {r['size']}² | {r['tasks']} ({r['tile']}²) | {r['single']:.2f} s | "
                  f"{r['dask']:.2f} s | {r['overhead']:+.1%} | {r['sent']:,} bytes ({r['sent'] // max(r['scene_bytes'], 1)} × "
                  f"{r['scene_bytes']:,}) | {'yes' if r['same'] else '**no**'} |")
     L += ["", "<!-- /distributed -->"]

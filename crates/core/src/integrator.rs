@@ -585,16 +585,7 @@ impl Shader<'_> {
     /// The largest distance between two points of the surface seen through film polygon
     /// `poly` (0 if none is seen).
     fn size_on(&self, s: &Surface, poly: &[DVec2]) -> f64 {
-        let Some(region) = self.on_surface(s, poly) else {
-            return 0.0;
-        };
-        let mut size: f64 = 0.0;
-        for (i, a) in region.iter().enumerate() {
-            for b in &region[i + 1..] {
-                size = size.max((*a - *b).length());
-            }
-        }
-        size
+        self.on_surface(s, poly).map_or(0.0, |r| diameter(&r))
     }
 
     /// Points whose hull holds the part of the surface seen through film polygon `poly`: its
@@ -712,7 +703,7 @@ impl Shader<'_> {
         let Some(region) = self.on_surface(s, poly) else {
             return Variation::Smooth;
         };
-        let size = self.size_on(s, poly);
+        let size = diameter(&region);
         if bundles.iter().any(|b| b.class == AreaClass::Penumbra) {
             if v0.stable > 0.0 && size >= v0.stable {
                 // Wholly lit (or hidden) at the centroid, but an occluder may begin to hide
@@ -797,6 +788,17 @@ impl Shader<'_> {
             acc + self.refine(s, q, *a, *v, b, depth + 1, stats)
         })
     }
+}
+
+/// The largest distance between two of `points`.
+fn diameter(points: &[DVec3]) -> f64 {
+    let mut size: f64 = 0.0;
+    for (i, a) in points.iter().enumerate() {
+        for b in &points[i + 1..] {
+            size = size.max((*a - *b).length());
+        }
+    }
+    size
 }
 
 /// Pieces of a shading cell on one surface are shaded together when the convex hull of their

@@ -330,7 +330,7 @@ fn region_loop(
         let c = corners[t as usize];
         for k in 0..3 {
             let (a, b) = (c[k], c[(k + 1) % 3]);
-            let faces = &runs[&(a.min(b), a.max(b))];
+            let faces = runs.get(&(a.min(b), a.max(b)))?;
             let own = faces.iter().filter(|f| root[f.0 as usize] == r).count();
             match own {
                 1 => {

@@ -57,6 +57,17 @@ def test_windows_stitch_into_the_whole_image():
     assert np.array_equal(out, whole)
 
 
+def test_the_windows_of_a_distributed_render_cover_the_image_once():
+    from bundletrace.distributed import _grid
+
+    for w, h, tile, workers in [(48, 48, 16, 2), (100, 37, 32, 3), (5, 5, 8, 2), (64, 64, 1, 2)]:
+        seen = np.zeros((h, w), int)
+        for x, y, cw, ch in _grid(w, h, tile, workers):
+            assert cw > 0 and ch > 0
+            seen[y:y + ch, x:x + cw] += 1
+        assert (seen == 1).all(), (w, h, tile, workers)
+
+
 def test_a_crop_outside_the_image_is_refused():
     s = cornell(32)
     for crop in [(30, 0, 5, 5), (0, 0, 0, 4), (0, 31, 4, 2)]:
@@ -141,7 +152,8 @@ def test_tiles_and_frames_on_dask_are_the_single_process_render(cluster):
     info = {}
     img = distributed.render_tiles(client, s, tile=16, stats=info, max_bounces=2, quality="low")
     assert np.array_equal(img, bt.render(s, max_bounces=2, quality="low"))
-    assert info["tasks"] == 9
+    # 9 tiles of 16², the last two per worker quartered: 5 + 16 tasks.
+    assert info["tasks"] == 5 + 16
     # Sent once per worker, not per task.
     assert info["scene_bytes_sent"] == 2 * len(pickle.dumps(s))
     img, aovs = distributed.render_tiles(client, s, tile=20, aovs=["albedo"])
@@ -192,14 +204,18 @@ def test_a_worker_killed_in_the_middle_leaves_the_result_whole(cluster):
 def test_a_worker_without_bundletrace_is_named(cluster):
     from bundletrace import distributed
 
-    _, client = cluster
-    # Make the package unimportable on the workers (a fresh process would simply lack it).
-    client.run(lambda: sys.modules.__setitem__("bundletrace", None))
-    try:
-        with pytest.raises(ValueError, match="cannot import bundletrace"):
-            distributed.render_tiles(client, cornell(16), tile=8)
-    finally:
-        client.run(lambda: sys.modules.pop("bundletrace", None))
+    from dask.distributed import Client
+
+    c, _ = cluster
+    # A new client (workers are checked once per client); the package made unimportable on
+    # the workers (a fresh process would simply lack it).
+    with Client(c) as client:
+        client.run(lambda: sys.modules.__setitem__("bundletrace", None))
+        try:
+            with pytest.raises(ValueError, match="cannot import bundletrace"):
+                distributed.render_tiles(client, cornell(16), tile=8)
+        finally:
+            client.run(lambda: sys.modules.pop("bundletrace", None))
 
 
 def test_an_unreachable_scheduler_is_exit_2_and_nothing_written(tmp_path):

@@ -39,6 +39,7 @@ import os
 import pickle
 import sys
 import time
+import weakref
 
 import numpy as np
 
@@ -62,13 +63,22 @@ def connect(address, timeout=10):
         raise OSError(f"cannot reach the Dask scheduler at {address}: {e}") from e
 
 
+# Per client, the workers already found fit (a worker that joins later is checked then).
+_checked = weakref.WeakKeyDictionary()
+
+
 def check_workers(client):
     """The number of workers, after checking that each can import bundletrace (the same
-    version as here); a ``ValueError`` naming the workers that cannot."""
+    version as here); a ``ValueError`` naming the workers that cannot. Each worker is asked
+    once per client."""
     workers = client.scheduler_info().get("workers", {})
     if not workers:
         raise ValueError("the Dask cluster has no workers: start some with dask-worker SCHEDULER")
-    found = client.run(_probe, on_error="return")
+    known = _checked.setdefault(client, set())
+    new = [w for w in workers if w not in known]
+    if not new:
+        return len(workers)
+    found = client.run(_probe, workers=new, on_error="return")
     bad = {w: r for w, r in found.items() if isinstance(r, BaseException) or r != _bt.__version__}
     if bad:
         lines = []
@@ -81,7 +91,8 @@ def check_workers(client):
             "workers without bundletrace: install it on each (pip install bundletrace[dask], the "
             "same version as the client):\n  " + "\n  ".join(lines)
         )
-    return len(found)
+    known.update(found)
+    return len(workers)
 
 
 def _make_probe():
@@ -109,17 +120,46 @@ def share(client, scene):
     return future, size * workers
 
 
+def _worker_threads():
+    """The worker's thread count (a task renders on that many threads unless told)."""
+    try:
+        from dask.distributed import get_worker
+
+        w = get_worker()
+        n = getattr(w, "nthreads", None) or getattr(getattr(w, "state", None), "nthreads", None)
+        return int(n) if n else None
+    except (ImportError, ValueError, AttributeError):
+        return None
+
+
 def _render_part(scene, kwargs, crop, camera):
-    out = _bt.render(scene, crop=crop, camera=camera, **kwargs)
-    return out
+    kwargs = dict(kwargs)
+    if kwargs.get("threads") is None:
+        kwargs["threads"] = _worker_threads()
+    return _bt.render(scene, crop=crop, camera=camera, **kwargs)
 
 
-def _grid(width, height, tile):
-    return [
+def _grid(width, height, tile, workers=1):
+    """Windows of ``tile`` pixels a side covering the image, in the order to submit them; the
+    last two per worker are quartered, so that the render ends on small tasks and no worker
+    waits long for the last one (any window renders the whole image's bits)."""
+    parts = [
         (x, y, min(tile, width - x), min(tile, height - y))
         for y in range(0, height, tile)
         for x in range(0, width, tile)
     ]
+    tail = min(2 * workers, len(parts) - 1) if tile > 1 else 0
+    if tail <= 0:
+        return parts
+    head, last = parts[:-tail], parts[-tail:]
+    small = []
+    for x, y, w, h in last:
+        hw, hh = (w + 1) // 2, (h + 1) // 2
+        for qx, qw in ((x, hw), (x + hw, w - hw)):
+            for qy, qh in ((y, hh), (y + hh, h - hh)):
+                if qw > 0 and qh > 0:
+                    small.append((qx, qy, qw, qh))
+    return head + small
 
 
 def _wait(client, futures, progress, label):
@@ -153,10 +193,10 @@ def render_tiles(client, scene, tile=128, progress=False, stats=None, **kwargs):
     if not isinstance(tile, int) or tile < 1:
         raise ValueError(f"tile {tile!r}: expected a whole number of pixels, at least 1")
     t0 = time.monotonic()
-    check_workers(client)
+    workers = check_workers(client)
     width, height = scene.size
     shared, sent = share(client, scene)
-    parts = _grid(width, height, tile)
+    parts = _grid(width, height, tile, workers)
     futures = [
         client.submit(_render_part, shared, kwargs, crop, None, pure=False, retries=1)
         for crop in parts
@@ -236,7 +276,7 @@ def main(argv=None):
     ap.add_argument("--spp", type=int)
     ap.add_argument("--max-bounces", type=int)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--threads", type=int, help="threads per task (default: all the worker's cores)")
+    ap.add_argument("--threads", type=int, help="threads per task (default: the worker's thread count)")
     ap.add_argument("-q", "--quiet", action="store_true")
     a = ap.parse_args(argv)
     kwargs = dict(integrator=a.integrator, quality=a.quality, spp=a.spp, max_bounces=a.max_bounces,
