@@ -27,6 +27,7 @@
 
 pub mod camera;
 pub mod camera_path;
+pub mod cie_tables;
 pub mod default_scene;
 pub mod desc;
 pub mod error;
@@ -40,6 +41,7 @@ pub mod obj;
 pub mod ply;
 pub mod shapes;
 pub mod source;
+pub mod spectrum;
 pub mod toml_format;
 pub mod transform;
 mod values;

@@ -9,6 +9,7 @@
 //! | `sampler` | any type | `sample_count` |
 //! | `shape` | `obj`, `ply`, `rectangle`, `cube`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`; a `sphere` with an `area` emitter is a sphere light, without one it is tessellated |
 //! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `twosided` | see [`parse_bsdf`](self) for the mapping |
+//! | `rgb`, `float`, `spectrum` | colours | a `spectrum` is one constant or a `wavelength:value` list, converted to linear sRGB as Mitsuba's RGB variants do ([`crate::spectrum`]) |
 //! | `emitter` | `area` inside a `sphere` | other emitters are errors |
 //! | `transform` | `translate`, `rotate`, `scale`, `matrix`, `lookat` | composed in document order |
 //! | `ref`, `id` | yes | for BSDFs |
@@ -77,6 +78,11 @@ struct Props<'a, 'i> {
 }
 
 impl<'a, 'i> Props<'a, 'i> {
+    /// The node of property `name`, without marking it read.
+    fn peek(&self, name: &str) -> Option<Node<'a, 'i>> {
+        self.nodes.iter().find(|(k, _)| k == name).map(|(_, n)| *n)
+    }
+
     fn get(&mut self, name: &str) -> Option<Node<'a, 'i>> {
         let n = self.nodes.iter().find(|(k, _)| k == name).map(|(_, n)| *n);
         if n.is_some() {
@@ -268,6 +274,37 @@ impl<'a, 'i> Ctx<'a, 'i> {
             return Ok(None);
         };
         Ok(Some((self.required_attr(n, "value")?, n)))
+    }
+
+    /// A colour property: `<rgb>`, `<float>`, or `<spectrum>` (one constant, or a
+    /// wavelength:value list converted to linear sRGB as Mitsuba's RGB variants convert it,
+    /// [`crate::spectrum`]: a reflectance, or a radiance when `kind` says so).
+    fn colour_of(
+        &mut self,
+        props: &mut Props,
+        name: &str,
+        default: f64,
+        kind: crate::spectrum::Kind,
+    ) -> Result<Rgb, SceneError> {
+        if let Some(n) = props.peek(name) {
+            if n.tag_name().name() == "spectrum" {
+                let v = self.required_attr(n, "value")?;
+                if v.contains(':') {
+                    props.get(name);
+                    let (w, vals) = crate::spectrum::parse(&v)
+                        .map_err(|m| self.err(n, format!("spectrum '{name}': {m}")))?;
+                    let (rgb, clamped) = crate::spectrum::to_srgb(&w, &vals, kind);
+                    if clamped {
+                        self.warn(
+                            n,
+                            format!("spectrum '{name}': clamped into the sRGB gamut as Mitsuba does ({rgb})"),
+                        );
+                    }
+                    return Ok(rgb);
+                }
+            }
+        }
+        self.colour(props, name, default)
     }
 
     fn colour(&self, props: &mut Props, name: &str, default: f64) -> Result<Rgb, SceneError> {
@@ -671,7 +708,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
         }
         let mut props = self.props(n)?;
         let bsdf = match t.as_str() {
-            "diffuse" => Bsdf::Diffuse { reflectance: self.colour(&mut props, "reflectance", 0.5)? },
+            "diffuse" => Bsdf::Diffuse { reflectance: self.colour_of(&mut props, "reflectance", 0.5, crate::spectrum::Kind::Reflectance)? },
             "roughconductor" | "conductor" => {
                 match self.string(&mut props, "material")? {
                     Some((m, _)) if m == "none" => {}
@@ -685,7 +722,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 if props.get("eta").is_some() || props.get("k").is_some() {
                     self.warn(n, "conductor 'eta'/'k' ignored: bundletrace uses Fresnel = 1");
                 }
-                let specular = self.colour(&mut props, "specular_reflectance", 1.0)?;
+                let specular = self.colour_of(&mut props, "specular_reflectance", 1.0, crate::spectrum::Kind::Reflectance)?;
                 if t == "conductor" {
                     Bsdf::Mirror { reflectance: specular }
                 } else {
@@ -804,7 +841,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 let world_radius = radius * axes[0];
                 if let Some(e) = emitter {
                     let mut ep = self.props(e)?;
-                    let radiance = self.colour(&mut ep, "radiance", 1.0)?;
+                    let radiance = self.colour_of(&mut ep, "radiance", 1.0, crate::spectrum::Kind::Radiance)?;
                     self.warn_unused(&ep, "area emitter");
                     self.warn_unused(&props, &label);
                     lights.push(SphereLight { center: world_center, radius: world_radius, radiance });

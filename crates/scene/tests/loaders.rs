@@ -469,3 +469,52 @@ fn mitsuba_meshes_without_normals_are_smoothed_unless_face_normals() {
     let own = load_scene(&d.join("roof.obj")).unwrap();
     assert!(own.meshes.iter().all(|m| m.normals.is_none()));
 }
+
+/// Spectra as wavelength:value lists (Mitsuba's Cornell box, `cbox.xml`): reflectances and a
+/// radiance converted to linear sRGB as Mitsuba's RGB variants convert them (its own values,
+/// printed by `mi.spectrum_list_to_srgb`), and a bad list named with its line.
+#[test]
+fn mitsuba_spectra_convert_as_mitsuba_does() {
+    let dir = scratch("mitsuba-spectra");
+    let p = write(
+        &dir,
+        "s.xml",
+        r#"<scene version="3.0.0">
+  <bsdf type="diffuse" id="light"><spectrum name="reflectance" value="400:0.78, 500:0.78, 600:0.78, 700:0.78"/></bsdf>
+  <sensor type="perspective"><float name="fov" value="45"/>
+    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/><rfilter type="box"/></film>
+  </sensor>
+  <shape type="rectangle"><ref id="light"/></shape>
+  <shape type="sphere"><point name="center" x="0" y="3" z="0"/><float name="radius" value="0.5"/>
+    <emitter type="area"><spectrum name="radiance" value="400:0, 500:8, 600:15.6, 700:18.4"/></emitter></shape>
+</scene>"#,
+    );
+    let d = load_scene(&p).unwrap();
+    let Bsdf::Diffuse { reflectance } = d.materials[d.meshes[0].material].bsdf else {
+        panic!("not diffuse");
+    };
+    let near = |a: DVec3, b: [f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-5 * b[k].max(1.0));
+    assert!(
+        near(
+            reflectance,
+            [0.776367723941803, 0.7798091173171997, 0.7760289311408997]
+        ),
+        "{reflectance}"
+    );
+    let l = d.lights[0].radiance;
+    assert!(
+        near(l, [20.7108211517334, 10.854641914367676, 2.771151065826416]),
+        "{l}"
+    );
+    let bad = write(
+        &dir,
+        "bad.xml",
+        r#"<scene version="3.0.0">
+  <bsdf type="diffuse" id="b">
+    <spectrum name="reflectance" value="500:0.5, 400:0.5"/></bsdf>
+</scene>"#,
+    );
+    let e = load_scene(&bad).unwrap_err().to_string();
+    assert!(e.contains("bad.xml:3") && e.contains("increase"), "{e}");
+}
