@@ -13,6 +13,7 @@
 //! | `emitter` | `area` inside a `sphere` | other emitters are errors |
 //! | `transform` | `translate`, `rotate`, `scale`, `matrix`, `lookat` | composed in document order |
 //! | `ref`, `id` | yes | for BSDFs |
+//! | `include` | at the top level | `filename` relative to the scene's folder (else the including file's); its `<scene>`'s elements are spliced in; errors name the included file and line |
 //!
 //! An unsupported plugin type is an error naming it; a property bundletrace does not use is
 //! named in a warning. Errors name the file and line.
@@ -37,28 +38,96 @@ pub fn load(path: &Path) -> Result<SceneDesc, SceneError> {
     parse(&text, path, &Source::Disk)
 }
 
-/// Parses Mitsuba 3 XML text; referenced files are read through `source`, relative to the
-/// folder of `path`.
-pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, SceneError> {
-    let doc = Document::parse(text).map_err(|e| {
+/// The most nested `<include>`s followed (a cycle is an error before that).
+const MAX_INCLUDE_DEPTH: usize = 16;
+
+fn parse_doc<'t>(text: &'t str, path: &Path) -> Result<Document<'t>, SceneError> {
+    Document::parse(text).map_err(|e| {
         let p = e.pos();
         SceneError::new(
             path,
             Location::LineCol(p.row as usize, p.col as usize),
             format!("not well-formed XML: {e}"),
         )
-    })?;
+    })
+}
+
+/// The file an `<include filename=…>` names: relative to the scene's folder (as Mitsuba's
+/// file resolver has it), else to the including file's.
+fn include_path(dir: &Path, from: &Path, file: &str) -> PathBuf {
+    let main = dir.join(file);
+    if main.is_file() {
+        return main;
+    }
+    let local = from.parent().unwrap_or(Path::new(".")).join(file);
+    if local.is_file() {
+        local
+    } else {
+        main
+    }
+}
+
+/// Parses Mitsuba 3 XML text; referenced files are read through `source`, relative to the
+/// folder of `path`. `<include filename=…>` at the top level of a scene splices in the
+/// `<scene>` of that file (errors in it name it and its lines).
+pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, SceneError> {
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    // Every file reached through <include>, read once, before any is interpreted.
+    let mut files: Vec<(PathBuf, String)> = vec![(path.to_path_buf(), text.to_string())];
+    let mut k = 0;
+    while k < files.len() {
+        let (from, text) = files[k].clone();
+        let doc = parse_doc(&text, &from)?;
+        for inc in doc
+            .root_element()
+            .children()
+            .filter(|c| c.is_element() && c.tag_name().name() == "include")
+        {
+            let line = doc.text_pos_at(inc.range().start).row as usize;
+            let Some(file) = inc.attribute("filename") else {
+                return Err(SceneError::at_line(
+                    &from,
+                    line,
+                    "<include> needs a 'filename'",
+                ));
+            };
+            let p = include_path(&dir, &from, file);
+            if files.iter().any(|(q, _)| *q == p) {
+                // Already read: a cycle if it includes what includes it; checked below.
+                continue;
+            }
+            if files.len() > 64 * MAX_INCLUDE_DEPTH {
+                return Err(SceneError::at_line(
+                    &from,
+                    line,
+                    "too many <include>d files",
+                ));
+            }
+            let t = source.read_text(&p).map_err(|e| {
+                SceneError::at_line(&from, line, format!("<include> '{file}': {e}"))
+            })?;
+            files.push((p, t));
+        }
+        k += 1;
+    }
+    let docs: Vec<Document> = files
+        .iter()
+        .map(|(p, t)| parse_doc(t, p))
+        .collect::<Result<_, _>>()?;
+    let paths: Vec<PathBuf> = files.iter().map(|(p, _)| p.clone()).collect();
     let mut ctx = Ctx {
-        doc: &doc,
+        docs: &docs,
+        paths: &paths,
         path,
-        dir: path.parent().unwrap_or(Path::new(".")).to_path_buf(),
+        dir,
         source,
         params: HashMap::new(),
         warnings: Vec::new(),
         named: HashMap::new(),
         materials: Vec::new(),
+        emitter_ids: HashSet::new(),
     };
-    let root = doc.root_element();
+    let root = docs[0].root_element();
     if root.tag_name().name() != "scene" {
         return Err(ctx.err(
             root,
@@ -106,7 +175,11 @@ const PROPERTY_TAGS: &[&str] = &[
 ];
 
 struct Ctx<'a, 'i> {
-    doc: &'a Document<'i>,
+    /// The scene file's document, then those of the files it includes.
+    docs: &'a [Document<'i>],
+    /// Their paths.
+    paths: &'a [PathBuf],
+    /// The scene file.
     path: &'a Path,
     dir: PathBuf,
     source: &'a Source,
@@ -115,6 +188,8 @@ struct Ctx<'a, 'i> {
     /// BSDFs with an `id`, as material indices.
     named: HashMap<String, usize>,
     materials: Vec<Material>,
+    /// Ids of top-level emitters (referenced by shapes).
+    emitter_ids: HashSet<String>,
 }
 
 struct SensorOut {
@@ -124,17 +199,57 @@ struct SensorOut {
 
 impl<'a, 'i> Ctx<'a, 'i> {
     fn line(&self, node: Node) -> usize {
-        self.doc.text_pos_at(node.range().start).row as usize
+        node.document().text_pos_at(node.range().start).row as usize
+    }
+
+    /// The file `node` is in (the scene file, or one it includes).
+    fn file_of(&self, node: Node) -> &'a Path {
+        self.docs
+            .iter()
+            .position(|d| std::ptr::eq(d, node.document()))
+            .map_or(self.path, |k| self.paths[k].as_path())
     }
 
     fn err(&self, node: Node, msg: impl Into<String>) -> SceneError {
-        SceneError::at_line(self.path, self.line(node), msg)
+        SceneError::at_line(self.file_of(node), self.line(node), msg)
+    }
+
+    /// The top-level elements of `root` with every `<include>` replaced by the elements of
+    /// the included `<scene>`, in order.
+    fn top_level(&self, root: Node<'a, 'i>, depth: usize) -> Result<Vec<Node<'a, 'i>>, SceneError> {
+        let mut out = Vec::new();
+        for c in root.children().filter(|c| c.is_element()) {
+            if c.tag_name().name() != "include" {
+                out.push(c);
+                continue;
+            }
+            if depth >= MAX_INCLUDE_DEPTH {
+                return Err(self.err(c, "<include>s nested too deep (a file includes itself?)"));
+            }
+            let file = c.attribute("filename").unwrap_or_default();
+            let p = include_path(&self.dir, self.file_of(c), file);
+            let Some(k) = self.paths.iter().position(|q| *q == p) else {
+                return Err(self.err(c, format!("<include> '{file}': not found")));
+            };
+            let inner = self.docs[k].root_element();
+            if inner.tag_name().name() != "scene" {
+                return Err(self.err(
+                    inner,
+                    format!(
+                        "root element <{}>: expected <scene>",
+                        inner.tag_name().name()
+                    ),
+                ));
+            }
+            out.extend(self.top_level(inner, depth + 1)?);
+        }
+        Ok(out)
     }
 
     fn warn(&mut self, node: Node, msg: impl AsRef<str>) {
         let w = format!(
             "{}:{}: {}",
-            self.path.display(),
+            self.file_of(node).display(),
             self.line(node),
             msg.as_ref()
         );
@@ -468,19 +583,19 @@ impl<'a, 'i> Ctx<'a, 'i> {
     }
 
     fn scene(&mut self, root: Node<'a, 'i>) -> Result<SceneDesc, SceneError> {
+        let top = self.top_level(root, 0)?;
         // Defaults first (they may be used anywhere), then named BSDFs, then everything else.
-        for c in root
-            .children()
-            .filter(|c| c.is_element() && c.tag_name().name() == "default")
-        {
+        for &c in top.iter().filter(|c| c.tag_name().name() == "default") {
             let name = self.required_attr(c, "name")?;
             let value = self.required_attr(c, "value")?;
             self.params.entry(name).or_insert(value);
         }
-        for c in root
-            .children()
-            .filter(|c| c.is_element() && c.tag_name().name() == "bsdf")
-        {
+        for &c in top.iter().filter(|c| c.tag_name().name() == "emitter") {
+            if let Some(id) = self.attr(c, "id")? {
+                self.emitter_ids.insert(id);
+            }
+        }
+        for &c in top.iter().filter(|c| c.tag_name().name() == "bsdf") {
             let Some(id) = self.attr(c, "id")? else {
                 return Err(self.err(
                     c,
@@ -495,7 +610,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
         let mut sensor = None;
         let mut meshes = Vec::new();
         let mut lights = Vec::new();
-        for c in root.children().filter(|c| c.is_element()) {
+        for &c in &top {
             match c.tag_name().name() {
                 "default" | "bsdf" => {}
                 "integrator" => hints.max_bounces = self.integrator(c)?,
@@ -773,6 +888,10 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 }
                 "ref" => {
                     let id = self.required_attr(c, "id")?;
+                    if self.emitter_ids.contains(&id) && !self.named.contains_key(&id) {
+                        let t = n.attribute("type").unwrap_or("?");
+                        return Err(self.err(c, format!("an area emitter (<ref id=\"{id}\">) on a '{t}' shape is not supported: bundletrace lights are spheres")));
+                    }
                     let k = *self.named.get(&id).ok_or_else(|| {
                         self.err(
                             c,

@@ -518,3 +518,68 @@ fn mitsuba_spectra_convert_as_mitsuba_does() {
     let e = load_scene(&bad).unwrap_err().to_string();
     assert!(e.contains("bad.xml:3") && e.contains("increase"), "{e}");
 }
+
+/// `<include>` (Mitsuba's Cornell box is written with it): the included `<scene>`'s elements
+/// are spliced in, paths relative to the scene's folder; an error inside an included file
+/// names that file and line; a missing file and a cycle are errors naming the `<include>`.
+#[test]
+fn mitsuba_includes_splice_in_their_scenes() {
+    let dir = scratch("mitsuba-include");
+    std::fs::create_dir_all(dir.join("fragments")).unwrap();
+    write(
+        &dir.join("fragments"),
+        "bsdfs.xml",
+        r#"<scene version="3.0.0">
+  <bsdf type="diffuse" id="grey"><rgb name="reflectance" value="0.25"/></bsdf>
+</scene>"#,
+    );
+    write(
+        &dir.join("fragments"),
+        "base.xml",
+        r#"<scene version="3.0.0">
+  <include filename="fragments/bsdfs.xml"/>
+  <sensor type="perspective"><float name="fov" value="45"/>
+    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/><rfilter type="box"/></film>
+  </sensor>
+</scene>"#,
+    );
+    let p = write(
+        &dir,
+        "main.xml",
+        r#"<scene version="3.0.0">
+  <include filename="fragments/base.xml"/>
+  <shape type="rectangle"><ref id="grey"/></shape>
+  <shape type="sphere"><point name="center" x="0" y="3" z="0"/><float name="radius" value="0.5"/>
+    <emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+</scene>"#,
+    );
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.camera.width, 16);
+    assert!(
+        matches!(d.materials[d.meshes[0].material].bsdf, Bsdf::Diffuse { reflectance } if reflectance == DVec3::splat(0.25))
+    );
+    // An error inside the included file names it and its line.
+    write(
+        &dir.join("fragments"),
+        "bsdfs.xml",
+        "<scene version=\"3.0.0\">\n\n  <bsdf type=\"plasticky\" id=\"grey\"/>\n</scene>",
+    );
+    let e = load_scene(&p).unwrap_err().to_string();
+    assert!(e.contains("bsdfs.xml:3") && e.contains("plasticky"), "{e}");
+    // Missing, and a cycle.
+    let m = write(
+        &dir,
+        "missing.xml",
+        "<scene version=\"3.0.0\">\n  <include filename=\"nope.xml\"/>\n</scene>",
+    );
+    let e = load_scene(&m).unwrap_err().to_string();
+    assert!(e.contains("missing.xml:2") && e.contains("nope.xml"), "{e}");
+    let c = write(
+        &dir,
+        "cycle.xml",
+        "<scene version=\"3.0.0\">\n  <include filename=\"cycle.xml\"/>\n</scene>",
+    );
+    let e = load_scene(&c).unwrap_err().to_string();
+    assert!(e.contains("cycle.xml") && e.contains("too deep"), "{e}");
+}
