@@ -94,7 +94,7 @@ fn cases() -> Vec<Case> {
         case("xml-malformed", "s.xml", "<scene><shape>", &["not well-formed XML"]),
         case("xml-root", "s.xml", "<film/>", &["expected <scene>"]),
         case("xml-no-sensor", "s.xml", &format!("<scene version=\"3.0.0\">{RECT}{LIGHT}</scene>"), &["no <sensor>", "expected a perspective sensor"]),
-        case("xml-unknown-element", "s.xml", &xml("<volume/>"), &["<volume>", "expected integrator, sensor, shape, bsdf or default"]),
+        case("xml-unknown-element", "s.xml", &xml("<volume/>"), &["<volume>", "expected integrator, sensor, shape, bsdf, default, path or include"]),
         case("xml-shape-type", "s.xml", &xml("<shape type=\"hair\"/>"), &["shape type 'hair'", "expected obj, ply, rectangle, cube or sphere"]),
         case("xml-bsdf-type", "s.xml", &xml("<shape type=\"rectangle\"><bsdf type=\"plastic\"/></shape>"), &["bsdf type 'plastic'", "expected diffuse, roughconductor, conductor or twosided"]),
         case("xml-bsdf-ref", "s.xml", &xml("<shape type=\"rectangle\"><ref id=\"nope\"/></shape>"), &["no bsdf with id 'nope'"]),

@@ -13,6 +13,7 @@
 //! | `emitter` | `area` inside a `sphere` | other emitters are errors |
 //! | `transform` | `translate`, `rotate`, `scale`, `matrix`, `lookat` | composed in document order |
 //! | `ref`, `id` | yes | for BSDFs |
+//! | `path` | at the top level | a folder (relative to the scene's) searched for included and mesh files before the scene's folder, the last first |
 //! | `include` | at the top level | `filename` relative to the scene's folder (else the including file's); its `<scene>`'s elements are spliced in; errors name the included file and line |
 //!
 //! An unsupported plugin type is an error naming it; a property bundletrace does not use is
@@ -52,19 +53,28 @@ fn parse_doc<'t>(text: &'t str, path: &Path) -> Result<Document<'t>, SceneError>
     })
 }
 
-/// The file an `<include filename=…>` names: relative to the scene's folder (as Mitsuba's
-/// file resolver has it), else to the including file's.
-fn include_path(dir: &Path, from: &Path, file: &str) -> PathBuf {
-    let main = dir.join(file);
-    if main.is_file() {
-        return main;
-    }
+/// The file a scene names (`<include filename>`, a mesh's `filename`), as Mitsuba's file
+/// resolver finds it: in the folders of the `<path>` elements (the last first), then the
+/// scene's folder, then the naming file's; where it exists in none, the scene folder's.
+fn find_file(search: &[PathBuf], dir: &Path, from: &Path, file: &str) -> PathBuf {
     let local = from.parent().unwrap_or(Path::new(".")).join(file);
-    if local.is_file() {
-        local
-    } else {
-        main
-    }
+    search
+        .iter()
+        .rev()
+        .map(|d| d.join(file))
+        .chain([dir.join(file), local])
+        .find(|p| p.is_file())
+        .unwrap_or_else(|| dir.join(file))
+}
+
+/// The folders of `doc`'s top-level `<path value=…>` elements, relative to `dir`.
+fn search_paths(doc: &Document, dir: &Path) -> Vec<PathBuf> {
+    doc.root_element()
+        .children()
+        .filter(|c| c.is_element() && c.tag_name().name() == "path")
+        .filter_map(|c| c.attribute("value"))
+        .map(|v| dir.join(v))
+        .collect()
 }
 
 /// Parses Mitsuba 3 XML text; referenced files are read through `source`, relative to the
@@ -74,10 +84,12 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     // Every file reached through <include>, read once, before any is interpreted.
     let mut files: Vec<(PathBuf, String)> = vec![(path.to_path_buf(), text.to_string())];
+    let mut search: Vec<PathBuf> = Vec::new();
     let mut k = 0;
     while k < files.len() {
         let (from, text) = files[k].clone();
         let doc = parse_doc(&text, &from)?;
+        search.extend(search_paths(&doc, &dir));
         for inc in doc
             .root_element()
             .children()
@@ -91,7 +103,7 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
                     "<include> needs a 'filename'",
                 ));
             };
-            let p = include_path(&dir, &from, file);
+            let p = find_file(&search, &dir, &from, file);
             if files.iter().any(|(q, _)| *q == p) {
                 // Already read: a cycle if it includes what includes it; checked below.
                 continue;
@@ -118,6 +130,7 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
     let mut ctx = Ctx {
         docs: &docs,
         paths: &paths,
+        search,
         path,
         dir,
         source,
@@ -179,6 +192,8 @@ struct Ctx<'a, 'i> {
     docs: &'a [Document<'i>],
     /// Their paths.
     paths: &'a [PathBuf],
+    /// Folders named by `<path>` elements, searched for files before the scene's folder.
+    search: Vec<PathBuf>,
     /// The scene file.
     path: &'a Path,
     dir: PathBuf,
@@ -227,7 +242,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 return Err(self.err(c, "<include>s nested too deep (a file includes itself?)"));
             }
             let file = c.attribute("filename").unwrap_or_default();
-            let p = include_path(&self.dir, self.file_of(c), file);
+            let p = find_file(&self.search, &self.dir, self.file_of(c), file);
             let Some(k) = self.paths.iter().position(|q| *q == p) else {
                 return Err(self.err(c, format!("<include> '{file}': not found")));
             };
@@ -612,7 +627,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
         let mut lights = Vec::new();
         for &c in &top {
             match c.tag_name().name() {
-                "default" | "bsdf" => {}
+                "default" | "bsdf" | "path" => {}
                 "integrator" => hints.max_bounces = self.integrator(c)?,
                 "sensor" => {
                     if sensor.is_some() {
@@ -626,7 +641,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     let t = self.plugin_type(c)?;
                     return Err(self.err(c, format!("emitter type '{t}' is not supported: bundletrace lights are spheres, expected <shape type=\"sphere\"> with an <emitter type=\"area\">")));
                 }
-                other => return Err(self.err(c, format!("<{other}> is not supported in a scene: expected integrator, sensor, shape, bsdf or default"))),
+                other => return Err(self.err(c, format!("<{other}> is not supported in a scene: expected integrator, sensor, shape, bsdf, default, path or include"))),
             }
         }
         let sensor =
@@ -973,7 +988,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
             }
             "obj" | "ply" => {
                 let (file, fnode) = self.string(&mut props, "filename")?.ok_or_else(|| self.err(n, format!("shape '{t}' needs a <string name=\"filename\">")))?;
-                let p = self.dir.join(&file);
+                let p = find_file(&self.search, &self.dir, self.file_of(fnode), &file);
                 let mut mesh = if t == "obj" {
                     let text = self.source.read_text(&p).map_err(|e| self.err(fnode, format!("{e}")))?;
                     crate::obj::parse_obj(&text, &p)?.merged(&file)

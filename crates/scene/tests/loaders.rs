@@ -583,3 +583,42 @@ fn mitsuba_includes_splice_in_their_scenes() {
     let e = load_scene(&c).unwrap_err().to_string();
     assert!(e.contains("cycle.xml") && e.contains("too deep"), "{e}");
 }
+
+/// `<path value=…>` (the first error of most of Mitsuba's own scenes before it was read): a
+/// folder searched for mesh and included files before the scene's own.
+#[test]
+fn mitsuba_paths_are_searched_for_files() {
+    let dir = scratch("mitsuba-path");
+    std::fs::create_dir_all(dir.join("assets/meshes")).unwrap();
+    write(
+        &dir.join("assets/meshes"),
+        "tri.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
+    let p = write(
+        &dir,
+        "s.xml",
+        r#"<scene version="3.0.0">
+  <path value="assets"/>
+  <sensor type="perspective"><float name="fov" value="45"/>
+    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/><rfilter type="box"/></film>
+  </sensor>
+  <shape type="obj"><string name="filename" value="meshes/tri.obj"/></shape>
+  <shape type="sphere"><point name="center" x="0" y="3" z="0"/><float name="radius" value="0.5"/>
+    <emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+</scene>"#,
+    );
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.meshes[0].triangles.len(), 1);
+    // Without the <path>, the same file is not found, and the error names it.
+    let q = write(
+        &dir,
+        "t.xml",
+        &std::fs::read_to_string(&p)
+            .unwrap()
+            .replace("<path value=\"assets\"/>", ""),
+    );
+    let e = load_scene(&q).unwrap_err().to_string();
+    assert!(e.contains("tri.obj"), "{e}");
+}
