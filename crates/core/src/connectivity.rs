@@ -48,7 +48,7 @@ pub struct Connectivity {
 }
 
 /// The exact key of a coordinate triple: its bits, with `-0.0` read as `0.0`.
-fn key(p: DVec3) -> [u64; 3] {
+pub(crate) fn key(p: DVec3) -> [u64; 3] {
     [p.x, p.y, p.z].map(|c| if c == 0.0 { 0 } else { c.to_bits() })
 }
 

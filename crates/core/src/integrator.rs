@@ -582,34 +582,26 @@ impl Shader<'_> {
         restrict_all(self.scene, bundles, || self.on_surface(s, poly))
     }
 
-    /// The largest distance between two points of the surface seen through film polygon
-    /// `poly` (0 if none is seen).
-    fn size_on(&self, s: &Surface, poly: &[DVec2]) -> f64 {
-        self.on_surface(s, poly).map_or(0.0, |r| diameter(&r))
-    }
-
-    /// Points whose hull holds the part of the surface seen through film polygon `poly`: its
-    /// corners on the surface's plane, or, for a group, on each of its pieces' planes.
-    fn hull_points(&self, s: &Surface, poly: &[DVec2]) -> Vec<DVec3> {
-        match s.group {
-            None => self.on_surface(s, poly).unwrap_or_default(),
-            Some(g) => {
-                let mut seen: Vec<u32> = Vec::new();
-                let mut out = Vec::new();
-                for gp in g {
-                    if seen.contains(&gp.triangle) {
-                        continue;
-                    }
-                    seen.push(gp.triangle);
-                    let tri = &self.scene.triangles[gp.triangle as usize];
-                    match self.frame.region_on(tri, poly) {
-                        Some(r) => out.extend(r),
-                        None => return Vec::new(),
-                    }
+    /// The part of the surface seen through film polygon `poly`, as the size and points of a
+    /// [`crate::light_bundle::Piece`]: its corners on the surface's plane (the size is
+    /// measured there, as [`Shader::variation`] measures it) and, for a group, on each of its
+    /// pieces' planes too (the hull must hold every point the group's pieces put there).
+    /// `None` if it is not seen.
+    fn piece_points(&self, s: &Surface, poly: &[DVec2]) -> Option<(f64, Vec<DVec3>)> {
+        let mut points = self.on_surface(s, poly)?;
+        let size = diameter(&points);
+        if let Some(g) = s.group {
+            let mut seen: Vec<u32> = vec![s.id];
+            for gp in g {
+                if seen.contains(&gp.triangle) {
+                    continue;
                 }
-                out
+                seen.push(gp.triangle);
+                let tri = &self.scene.triangles[gp.triangle as usize];
+                points.extend(self.frame.region_on(tri, poly)?);
             }
         }
+        Some((size, points))
     }
 
     /// The lit outputs at the shading point seen through the centroid of film polygon
@@ -624,15 +616,13 @@ impl Shader<'_> {
         stats: &mut LightStats,
     ) -> Lit {
         let p = centroid(poly);
-        let region = if refines {
-            self.hull_points(s, poly)
-        } else {
-            Vec::new()
-        };
-        let piece = (!region.is_empty()).then(|| crate::light_bundle::Piece {
-            size: self.size_on(s, poly),
-            region: &region,
-        });
+        let region = refines.then(|| self.piece_points(s, poly)).flatten();
+        let piece = region
+            .as_ref()
+            .map(|(size, points)| crate::light_bundle::Piece {
+                size: *size,
+                region: points,
+            });
         let located;
         let (s, p) = match s.group {
             Some(g) => {

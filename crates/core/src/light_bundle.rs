@@ -322,12 +322,17 @@ pub fn trace_shared(
     if dist <= radius {
         return None;
     }
-    let light = frame.apex + frame.w * dist;
-    let axis = horizons.first().copied().unwrap_or(frame.w);
     let hull = piece
         .filter(|p| p.size > 0.0 && p.region.len() >= 3)
-        .map(|p| (p.size, Hull::new(p.region, light, radius, axis)));
-    let need = hull.as_ref().map_or(0.0, |h| h.0);
+        .map(|p| PieceHull {
+            size: p.size,
+            region: p.region,
+            light: frame.apex + frame.w * dist,
+            radius,
+            axis: horizons.first().copied().unwrap_or(frame.w),
+            hull: std::cell::OnceCell::new(),
+        });
+    let need = hull.as_ref().map_or(0.0, |h| h.size);
     // The clusters that may matter: not wholly below a horizon (each of their occluders
     // would be skipped for that), not wholly outside the cone from the apex around the
     // window's circumcircle (none of their occluders could reach the window). A skipped
@@ -359,7 +364,7 @@ pub fn trace_shared(
                 let r = DVec3::splat(c.radius);
                 if hull
                     .as_ref()
-                    .is_some_and(|(_, h)| h.misses_bounds(c.centre - r, c.centre + r))
+                    .is_some_and(|h| h.get().misses_bounds(c.centre - r, c.centre + r))
                 {
                     continue;
                 }
@@ -377,8 +382,26 @@ pub fn trace_shared(
         Subtraction::Auto,
         Some(shared),
         stable,
-        hull.as_ref().map(|(n, h)| (*n, h)),
+        hull.as_ref(),
     )
+}
+
+/// The hull of a piece and the light, built the first time an occluder's small margin asks
+/// for it (most light bundles never do).
+struct PieceHull<'r> {
+    size: f64,
+    region: &'r [DVec3],
+    light: DVec3,
+    radius: f64,
+    axis: DVec3,
+    hull: std::cell::OnceCell<Hull<'r>>,
+}
+
+impl<'r> PieceHull<'r> {
+    fn get(&self) -> &Hull<'r> {
+        self.hull
+            .get_or_init(|| Hull::new(self.region, self.light, self.radius, self.axis))
+    }
 }
 
 /// How a light bundle subtracts its occluders; the results agree to rounding.
@@ -428,12 +451,12 @@ fn trace_inner<'a>(
     how: Subtraction,
     shared: Option<&SharedEdges>,
     stable: f64,
-    piece: Option<(f64, &Hull)>,
+    piece: Option<&PieceHull>,
 ) -> Option<VisibleLight> {
     // A margin below the piece's size from an occluder that cannot reach the hull of the piece
     // and the light does not count.
     let counts = |margin: f64, poly: &[DVec3], normal: Option<DVec3>| {
-        !piece.is_some_and(|(need, h)| margin < need && h.misses_polygon(poly, normal))
+        !piece.is_some_and(|h| margin < h.size && h.get().misses_polygon(poly, normal))
     };
     if dist <= radius {
         return None;

@@ -40,6 +40,7 @@ use glam::{DVec2, DVec3};
 use pga::predicates::orient2d;
 use pga::Sign;
 
+use crate::connectivity::key;
 use crate::prepared::Triangle;
 
 /// How far off its plane (or off the line of its neighbours) a point may lie and still count as
@@ -82,9 +83,11 @@ pub struct Remeshed {
     pub stats: RemeshStats,
 }
 
-/// The exact key of a coordinate triple: its bits, with `-0.0` read as `0.0`.
-fn key(p: DVec3) -> [u64; 3] {
-    [p.x, p.y, p.z].map(|c| if c == 0.0 { 0 } else { c.to_bits() })
+/// Points ordered by their coordinates (x, then y, then z): an order of the geometry alone.
+fn by_coordinates(p: DVec3, q: DVec3) -> std::cmp::Ordering {
+    p.x.total_cmp(&q.x)
+        .then(p.y.total_cmp(&q.y))
+        .then(p.z.total_cmp(&q.z))
 }
 
 fn scale_of(ps: impl IntoIterator<Item = DVec3>) -> f64 {
@@ -278,13 +281,13 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
 /// `t` with its corners turned (not reordered) so that the least by coordinates comes first,
 /// and its normal computed from them: the same triangle, whichever corner it was given from.
 fn canonical(mut t: Triangle) -> Triangle {
-    let less = |p: DVec3, q: DVec3| {
-        p.x.total_cmp(&q.x)
-            .then(p.y.total_cmp(&q.y))
-            .then(p.z.total_cmp(&q.z))
-            .is_lt()
-    };
-    let k = (0..3).fold(0, |k, i| if less(t.v[i], t.v[k]) { i } else { k });
+    let k = (0..3).fold(0, |k, i| {
+        if by_coordinates(t.v[i], t.v[k]).is_lt() {
+            i
+        } else {
+            k
+        }
+    });
     t.v.rotate_left(k);
     if let Some(n) = &mut t.n {
         n.rotate_left(k);
@@ -345,12 +348,9 @@ fn region_loop(
     }
     // Start at the least point (by coordinates, not ids), so that the cut depends on the
     // polygon alone, not on the order its triangles came in.
-    let &start = next.keys().min_by(|a, b| {
-        let (p, q) = (points[**a as usize], points[**b as usize]);
-        p.x.total_cmp(&q.x)
-            .then(p.y.total_cmp(&q.y))
-            .then(p.z.total_cmp(&q.z))
-    })?;
+    let &start = next
+        .keys()
+        .min_by(|a, b| by_coordinates(points[**a as usize], points[**b as usize]))?;
     let mut outline = vec![start];
     let mut v = next[&start];
     while v != start {

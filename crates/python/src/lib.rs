@@ -416,6 +416,13 @@ fn load_camera_path<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Vec<Bound<'
         .collect()
 }
 
+/// The output file of frame `index` for the pattern `pattern`, as `bundletrace render
+/// --cameras` names it: `%d` / `%0Nd` replaced by the index, else `_NNNN` before the extension.
+#[pyfunction]
+fn frame_file(pattern: PathBuf, index: usize) -> PathBuf {
+    scene::camera_path::frame_file(&pattern, index)
+}
+
 /// Renders `scene`. Returns the image, a float32 array of shape (H, W, 3) of linear
 /// radiance; with `aovs`, `(image, {name: array})`; with `return_stats`, a statistics dict is
 /// appended to what is returned. `spp` and `max_bounces` left as `None` take the scene file's
@@ -557,6 +564,7 @@ fn _bundletrace(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScene>()?;
     m.add_function(wrap_pyfunction!(load_scene, m)?)?;
     m.add_function(wrap_pyfunction!(load_camera_path, m)?)?;
+    m.add_function(wrap_pyfunction!(frame_file, m)?)?;
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(write, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -182,12 +182,6 @@ pub fn frame_file(pattern: &Path, index: usize) -> std::path::PathBuf {
     pattern.with_file_name(name)
 }
 
-/// Whether `pattern` names frames itself (holds a `%d` or `%0Nd`).
-#[must_use]
-pub fn has_frame_number(pattern: &Path) -> bool {
-    frame_file(pattern, 0) != frame_file(pattern, 1) && pattern.to_string_lossy().contains('%')
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -263,7 +257,5 @@ mod tests {
         assert_eq!(f("out/frame_%04d.exr", 7), "out/frame_0007.exr");
         assert_eq!(f("f%d.png", 12), "f12.png");
         assert_eq!(f("shot.exr", 3), "shot_0003.exr");
-        assert!(has_frame_number(Path::new("a_%03d.png")));
-        assert!(!has_frame_number(Path::new("a.png")));
     }
 }

@@ -247,18 +247,6 @@ def _write_atomic(path, image):
             os.remove(tmp)
 
 
-def _frame_file(pattern, index):
-    import re
-
-    m = re.search(r"%(0?\d*)d", pattern)
-    if m:
-        spec = m.group(1)
-        num = f"{index:0{int(spec)}d}" if spec.startswith("0") and len(spec) > 1 else str(index)
-        return pattern[: m.start()] + num + pattern[m.end() :]
-    root, ext = os.path.splitext(pattern)
-    return f"{root}_{index:04d}{ext}"
-
-
 def main(argv=None):
     """``python -m bundletrace.distributed``: exit code 0 on success, 2 on bad input."""
     ap = argparse.ArgumentParser(
@@ -295,7 +283,7 @@ def main(argv=None):
             else:
                 frames = render_frames(client, scene, cameras, progress=not a.quiet, stats=info, **kwargs)
                 for k, image in enumerate(frames):
-                    _write_atomic(_frame_file(a.output, k), image)
+                    _write_atomic(str(_bt.frame_file(a.output, k)), image)
             if not a.quiet:
                 print(f"{info['tasks']} tasks in {info['seconds']:.2f} s; scene sent once per worker, "
                       f"{info['scene_bytes_sent']:,} bytes in all", file=sys.stderr)
