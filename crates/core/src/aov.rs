@@ -166,16 +166,20 @@ pub(crate) fn unlit(
         (Aov::Depth | Aov::Normal, Target::Light(l)) => {
             // The point where the ray enters the sphere (or, at the polygon's rim just
             // outside the circle, the point of the sphere nearest the ray).
-            let light = &scene.lights[l as usize];
+            // Only spheres are seen as lights (polygon lights are scene triangles).
+            let (center, radius) = match scene.lights[l as usize].shape {
+                crate::light::Shape::Sphere { center, radius } => (center, radius),
+                crate::light::Shape::Polygon(_) => return DVec3::ZERO,
+            };
             let u = d.normalize();
-            let oc = eye - light.center;
+            let oc = eye - center;
             let b = oc.dot(u);
-            let disc = (b * b - oc.length_squared() + light.radius * light.radius).max(0.0);
+            let disc = (b * b - oc.length_squared() + radius * radius).max(0.0);
             let x = eye + u * (-b - disc.sqrt());
             if aov == Aov::Depth {
                 DVec3::splat((x - eye).length())
             } else {
-                (x - light.center).normalize_or_zero()
+                (x - center).normalize_or_zero()
             }
         }
         (_, Target::Triangle(t)) => {

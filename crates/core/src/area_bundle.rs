@@ -92,8 +92,8 @@ impl AreaBundle {
         if self.class != AreaClass::Penumbra || self.candidates.len() > RESTRICT_MAX {
             return self.clone();
         }
-        let l = &scene.lights[self.light as usize];
-        let hull = Hull::new(part, l.center, l.radius, self.normal);
+        let (points, radius) = scene.lights[self.light as usize].hull();
+        let hull = Hull::new(part, points, radius, self.normal);
         let candidates: Vec<Candidate> = self
             .candidates
             .iter()
@@ -120,21 +120,23 @@ pub const RESTRICT_MAX: usize = 256;
 /// The most edges of a region's outline whose planes serve as separating axes.
 const MAX_RING_AXES: usize = 12;
 
-/// The hull of a region and a sphere, by its exact extent along a set of axes.
+/// The hull of a region and a light (points grown by a radius: a sphere's centre and radius,
+/// a polygon's corners), by its exact extent along a set of axes.
 pub(crate) struct Hull<'a> {
     region: &'a [DVec3],
     /// A ball holding the region: centre and radius.
     ball: (DVec3, f64),
-    centre: DVec3,
+    light: Vec<DVec3>,
     radius: f64,
     axes: Vec<(DVec3, f64, f64)>,
     margin: f64,
 }
 
 impl<'a> Hull<'a> {
-    /// The hull of `region` (points) and the sphere at `centre` of `radius`; `normal` is one
-    /// more separating axis (any is sound).
-    pub(crate) fn new(region: &'a [DVec3], centre: DVec3, radius: f64, normal: DVec3) -> Self {
+    /// The hull of `region` (points) and the light `light` (points, each grown by `radius`);
+    /// `normal` is one more separating axis (any is sound).
+    pub(crate) fn new(region: &'a [DVec3], light: &[DVec3], radius: f64, normal: DVec3) -> Self {
+        let centre = light.iter().copied().sum::<DVec3>() / light.len() as f64;
         let qc = region.iter().copied().sum::<DVec3>() / region.len() as f64;
         let reach = region
             .iter()
@@ -143,7 +145,7 @@ impl<'a> Hull<'a> {
         let mut h = Self {
             region,
             ball: (qc, reach * (1.0 + 1e-12)),
-            centre,
+            light: light.to_vec(),
             radius,
             axes: Vec::with_capacity(6 + region.len()),
             margin: 0.0,
@@ -179,7 +181,14 @@ impl<'a> Hull<'a> {
         let scale = region
             .iter()
             .map(|q| q.abs().max_element())
-            .fold(centre.abs().max_element() + radius, f64::max);
+            .fold(
+                light
+                    .iter()
+                    .map(|p| p.abs().max_element())
+                    .fold(0.0, f64::max)
+                    + radius,
+                f64::max,
+            );
         h.margin = 1e-9 * scale;
         h.axes = axes
             .into_iter()
@@ -197,17 +206,28 @@ impl<'a> Hull<'a> {
         if self.region.len() <= 8 {
             return self.extent(a);
         }
-        let (c, r) = (self.centre.dot(a), self.radius);
+        let (lo, hi) = self.light_extent(a);
         let m = self.ball.0.dot(a);
-        ((c - r).min(m - self.ball.1), (c + r).max(m + self.ball.1))
+        (lo.min(m - self.ball.1), hi.max(m + self.ball.1))
+    }
+
+    /// The light's extent along `a` (unit).
+    fn light_extent(&self, a: DVec3) -> (f64, f64) {
+        let (lo, hi) = self
+            .light
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                let d = p.dot(a);
+                (lo.min(d), hi.max(d))
+            });
+        (lo - self.radius, hi + self.radius)
     }
 
     /// The hull's exact extent along `a` (unit).
     fn extent(&self, a: DVec3) -> (f64, f64) {
-        let c = self.centre.dot(a);
         self.region
             .iter()
-            .fold((c - self.radius, c + self.radius), |(lo, hi), q| {
+            .fold(self.light_extent(a), |(lo, hi), q| {
                 let d = q.dot(a);
                 (lo.min(d), hi.max(d))
             })
@@ -395,6 +415,7 @@ fn collect(
     light: u32,
 ) -> AreaBundle {
     let l = &scene.lights[light as usize];
+    let (points, radius) = l.hull();
     let first = sources[0];
     let empty = AreaBundle {
         light,
@@ -402,14 +423,30 @@ fn collect(
         candidates: Vec::new(),
         normal: first.normal,
     };
-    // No bundle when the light lies wholly behind every source.
+    // No bundle when the light lies wholly behind every source, or the region behind the
+    // front of a one-sided light.
     if sources.iter().all(|s| {
         let a = scene.triangles[s.triangle as usize].v[0];
-        s.normal.dot(l.center - a) <= -l.radius
-    }) {
+        l.wholly_below(s.normal, a)
+    }) || l.faces_away_from(region)
+    {
         return empty;
     }
-    let hull = Hull::new(region, l.center, l.radius, first.normal);
+    let hull = Hull::new(region, points, radius, first.normal);
+    // A polygon light's own triangles never hide it, nor does what lies behind or level with
+    // its plane (a segment from a point in front of it to a point of it is in front).
+    let behind_light = |t: u32| match &l.shape {
+        crate::light::Shape::Sphere { .. } => false,
+        crate::light::Shape::Polygon(p) => {
+            scene.emitter[t as usize] == light || {
+                let [a, b, c] = scene.triangles[p.triangles[0] as usize].v;
+                scene.triangles[t as usize]
+                    .v
+                    .iter()
+                    .all(|&q| orient3d(a, b, c, q) != Sign::Positive)
+            }
+        }
+    };
     let mut ids: Vec<u32> = Vec::new();
     // A triangle that rises above every source's plane by no more than rounding can only
     // hide rays that leave within rounding of those planes: none that carry light. Coplanar
@@ -436,7 +473,10 @@ fn collect(
                 let frag = &scene.bsp.fragments[f as usize];
                 let taken =
                     SEEN.with_borrow(|(stamp, seen)| seen[frag.triangle as usize] == *stamp);
-                if !(taken || (skip_sources && is_source(frag.triangle))) {
+                if !(taken
+                    || (skip_sources && is_source(frag.triangle))
+                    || behind_light(frag.triangle))
+                {
                     let t = &scene.triangles[frag.triangle as usize];
                     let rises = sources.iter().zip(&bases).any(|(s, base)| {
                         t.v.iter()

@@ -320,7 +320,13 @@ impl CameraView {
             lights: scene
                 .lights
                 .iter()
-                .map(|l| light_view(frame, l.center, l.radius))
+                .map(|l| match l.shape {
+                    // Polygon lights are scene triangles: the camera sees them as such.
+                    crate::light::Shape::Sphere { center, radius } => {
+                        light_view(frame, center, radius)
+                    }
+                    crate::light::Shape::Polygon(_) => None,
+                })
                 .collect(),
         }
     }
@@ -727,7 +733,7 @@ pub fn subdivide_window(
             Item::Light(li) => {
                 let behind = mirror.is_some_and(|m| {
                     let [a, b, c] = m.verts;
-                    orient3d(a, b, c, scene.lights[li as usize].center) != m.side
+                    orient3d(a, b, c, scene.lights[li as usize].centre()) != m.side
                 });
                 if let Some(lv) = view.lights[li as usize].as_ref().filter(|_| !behind) {
                     tile.cut(

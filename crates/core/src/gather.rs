@@ -587,12 +587,23 @@ impl<'a> Gather<'a> {
         let scene = self.scene;
         let tri = &scene.triangles[t as usize];
         let material = &scene.materials[tri.material];
+        // An emitting triangle seen from its front in a mirror adds its radiance, as a light.
+        let emitter = scene.emitter[t as usize];
+        let [a, b, c] = tri.v;
+        let emission = if emitted
+            && emitter != u32::MAX
+            && orient3d(a, b, c, frame.lens.apex) == Sign::Positive
+        {
+            scene.lights[emitter as usize].radiance
+        } else {
+            Rgb::ZERO
+        };
         let mid = centroid(&cc.window.verts);
         let Some((ng, _)) = material.oriented_normals(tri.ng, tri.ng, -frame.direction(mid)) else {
             return each_part(sink, Rgb::ZERO, true);
         };
         if bounces == 0 {
-            return each_part(sink, Rgb::ZERO, false);
+            return each_part(sink, emission * weight, false);
         }
         if let Bsdf::Mirror { reflectance } = material.bsdf {
             let Some((mirrored, clip)) = frame.reflected_in(tri, t) else {
@@ -646,7 +657,7 @@ impl<'a> Gather<'a> {
                 };
                 radiance += self.indirect(&q, bounces - 1, false, id);
             }
-            sink(part, radiance * weight, false);
+            sink(part, (radiance + emission) * weight, false);
         });
     }
 }

@@ -17,6 +17,8 @@ use std::time::Instant;
 use film::Film;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
+use pga::predicates::orient3d;
+use pga::Sign;
 use scene::{Bsdf, Camera};
 
 use crate::aov::{bundle_colour, lit_colour, shadow_colour, tile_size, unlit, Aov, CameraStats};
@@ -224,6 +226,25 @@ impl Shader<'_> {
                 }
             });
         };
+        // An emitting triangle seen from its front adds its radiance (seen directly or in
+        // mirrors: light bundles never carry it there).
+        if let Target::Triangle(t) = c.target {
+            let l = self.scene.emitter[t as usize];
+            let [a, b, cc] = self.scene.triangles[t as usize].v;
+            if l != u32::MAX
+                && self.lighting
+                && orient3d(a, b, cc, self.frame.lens.apex) == Sign::Positive
+            {
+                let radiance = self.scene.lights[l as usize].radiance;
+                for_each_pixel(&c.window.verts, w, h, |x, y, area, _| {
+                    for (k, &o) in self.outputs.iter().enumerate() {
+                        if o == Output::Radiance {
+                            add(x, y, k, radiance * area);
+                        }
+                    }
+                });
+            }
+        }
         let tri_id = match c.target {
             Target::Triangle(t) if self.lighting => t,
             Target::Light(l) => return flat(self.scene.lights[l as usize].radiance, &mut add),
@@ -355,13 +376,11 @@ impl Shader<'_> {
                     .iter()
                     .map(|b| {
                         if b.class == AreaClass::Penumbra {
-                            let light = &scene.lights[b.light as usize];
-                            SharedEdges::new(
+                            SharedEdges::for_light(
                                 &b.candidates,
                                 centre,
                                 reach,
-                                light.center,
-                                light.radius,
+                                &scene.lights[b.light as usize],
                             )
                         } else {
                             SharedEdges::default()
@@ -709,7 +728,7 @@ impl Shader<'_> {
             .filter(|b| b.class != AreaClass::Empty)
             .any(|b| {
                 let l = &self.scene.lights[b.light as usize];
-                let gap = (l.center - region[0]).length() - l.radius - size;
+                let gap = l.distance(region[0]) - size;
                 gap <= 0.0 || size > NEAR_LIGHT * gap
             });
         if near {

@@ -10,6 +10,7 @@
 //! | welded mesh connectivity: shared edges, smooth and flat surfaces | [`connectivity`] |
 //! | flat regions merged into polygons, triangulated minimally | [`remesh`] |
 //! | camera bundles, subdivided front to back | [`camera_bundles`], [`window`], [`polygon`] |
+//! | lights: spheres and emitting polygons, what every stage asks of them | [`light`] |
 //! | area bundles to the lights: candidate occluders | [`area_bundle`] |
 //! | light bundles per shading point: the visible part of a light | [`light_bundle`], [`silhouette`] |
 //! | direct light from the visible parts | [`shading`] |
@@ -32,6 +33,7 @@ pub mod connectivity;
 pub mod coverage;
 pub mod gather;
 pub mod integrator;
+pub mod light;
 pub mod light_bundle;
 pub mod polygon;
 pub mod prepared;

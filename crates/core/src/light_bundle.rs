@@ -31,6 +31,7 @@ use pga::predicates::orient3d;
 use pga::Sign;
 
 use crate::area_bundle::{Candidate, Hull};
+use crate::light::{Light, LightView, Shape};
 use crate::silhouette::{push_runs, sum_runs, uncancelled_with, uncovered, Face};
 use crate::window::{split, Line2, Window, BORDER};
 
@@ -139,6 +140,25 @@ pub fn trace<'a>(
     )
 }
 
+/// The light bundle through `view` (any light seen from its apex, [`Light::view`]): the
+/// window clipped by the planes through the apex with normals `horizons`, minus the pyramids
+/// of `occluders`.
+pub fn trace_view<'a>(
+    view: &LightView,
+    horizons: &[DVec3],
+    occluders: impl IntoIterator<Item = &'a Candidate>,
+) -> VisibleLight {
+    trace_inner(
+        view,
+        horizons,
+        occluders,
+        Subtraction::Auto,
+        None,
+        f64::INFINITY,
+        None,
+    )
+}
+
 /// The occluders of one area bundle, prepared once for all its shading points: those whose
 /// side and depth are the same seen from every point of the region (the region's ball) are
 /// summed into their uncancelled edges — shared edges of faces turned the same way drop out
@@ -242,26 +262,71 @@ impl SharedEdges {
     ) -> Self {
         let dq = (light - centre).length();
         let dmin = dq - reach;
-        let mut out = SharedEdges::default();
         if dmin <= radius * (1.0 + 1e-9) || candidates.len() < SILHOUETTE_MIN {
-            (out.varying, out.clusters) = clustered(candidates.to_vec());
-            return out;
+            return Self::all_varying(candidates);
         }
         // Every point within `reach`: its silhouette plane lies at least this deep.
         let depth_min = dmin - radius * radius / dmin;
         let near = NEAR * (dq + reach) * (dq + reach);
         let to_light = light - centre;
+        Self::prepare(candidates, centre, reach, |c| {
+            c.v.iter().all(|&p| {
+                let r = (p - centre).length();
+                let lower = (p - centre).dot(to_light) - reach * (r + dq);
+                r + reach < depth_min && lower > near
+            })
+        })
+    }
+
+    /// [`SharedEdges::new`] for any light.
+    #[must_use]
+    pub fn for_light(candidates: &[Candidate], centre: DVec3, reach: f64, light: &Light) -> Self {
+        let poly = match &light.shape {
+            Shape::Sphere { center, radius } => {
+                return Self::new(candidates, centre, reach, *center, *radius)
+            }
+            Shape::Polygon(p) => p,
+        };
+        // The frame looks along −n from every point, and the light's plane lies at depth
+        // h = n · (x − c): an occluder corner p is in front of it for every apex when
+        // n · (p − c) > 0, and beyond the apex's NEAR margin when n · (x − p) > NEAR h.
+        let n = poly.normal;
+        let h = n.dot(centre - poly.centroid);
+        if h - reach <= 0.0 || candidates.len() < SILHOUETTE_MIN {
+            return Self::all_varying(candidates);
+        }
+        let scale = centre.abs().max_element() + reach;
+        Self::prepare(candidates, centre, reach, |c| {
+            c.v.iter().all(|&p| {
+                let tol = 1e-9 * (scale + p.abs().max_element());
+                n.dot(p - poly.centroid) > tol
+                    && n.dot(centre - p) - reach > NEAR * (h + reach) + tol
+            })
+        })
+    }
+
+    fn all_varying(candidates: &[Candidate]) -> Self {
+        let mut out = SharedEdges::default();
+        (out.varying, out.clusters) = clustered(candidates.to_vec());
+        out
+    }
+
+    /// Sums the candidates that are `regular` (wholly between every apex's near margin and
+    /// the light's plane) and whose plane the region's ball does not reach; leaves the others
+    /// varying.
+    fn prepare(
+        candidates: &[Candidate],
+        centre: DVec3,
+        reach: f64,
+        regular: impl Fn(&Candidate) -> bool,
+    ) -> Self {
+        let mut out = SharedEdges::default();
         let scale = centre.abs().max_element() + reach;
         let mut runs: Vec<(u64, u64, i32, DVec3, DVec3)> = Vec::new();
         for (k, c) in candidates.iter().enumerate() {
             let side = c.normal.dot(centre - c.v[0]);
             let clear = side.abs() > reach + 1e-9 * (scale + c.v[0].abs().max_element());
-            let regular = c.v.iter().all(|&p| {
-                let r = (p - centre).length();
-                let lower = (p - centre).dot(to_light) - reach * (r + dq);
-                r + reach < depth_min && lower > near
-            });
-            if !(clear && regular) {
+            if !(clear && regular(c)) {
                 out.varying.push(*c);
                 continue;
             }
@@ -319,16 +384,27 @@ pub fn trace_shared(
     skip: Option<u32>,
     piece: Option<Piece>,
 ) -> Option<VisibleLight> {
-    if dist <= radius {
-        return None;
-    }
+    let view = LightView::sphere(frame, dist, radius, unit)?;
+    Some(trace_shared_view(&view, horizons, shared, skip, piece))
+}
+
+/// [`trace_shared`] through `view` (any light, [`Light::view`]).
+pub fn trace_shared_view(
+    view: &LightView,
+    horizons: &[DVec3],
+    shared: &SharedEdges,
+    skip: Option<u32>,
+    piece: Option<Piece>,
+) -> VisibleLight {
+    let frame = &view.frame;
+    let dist = view.dist;
     let hull = piece
         .filter(|p| p.size > 0.0 && p.region.len() >= 3)
         .map(|p| PieceHull {
             size: p.size,
             region: p.region,
-            light: frame.apex + frame.w * dist,
-            radius,
+            light: &view.hull,
+            radius: view.radius,
             axis: horizons.first().copied().unwrap_or(frame.w),
             hull: std::cell::OnceCell::new(),
         });
@@ -339,8 +415,7 @@ pub fn trace_shared(
     // cluster bounds the stable margin by how far the apex must move for its sphere to
     // touch the cone: its directions turn by at most 1/(distance to the sphere) per unit,
     // the cone's axis by 1/dist.
-    let tan_alpha = radius / (dist * dist - radius * radius).sqrt();
-    let cone = (unit[0].length() * tan_alpha).atan();
+    let cone = view.bound.atan();
     let mut stable = f64::INFINITY;
     let mut runs: Vec<&[Candidate]> = Vec::with_capacity(shared.clusters.len());
     for c in &shared.clusters {
@@ -373,10 +448,7 @@ pub fn trace_shared(
         runs.push(&shared.varying[c.start as usize..c.end as usize]);
     }
     trace_inner(
-        frame,
-        dist,
-        radius,
-        unit,
+        view,
         horizons,
         runs.into_iter().flatten().filter(|c| Some(c.id) != skip),
         Subtraction::Auto,
@@ -391,7 +463,7 @@ pub fn trace_shared(
 struct PieceHull<'r> {
     size: f64,
     region: &'r [DVec3],
-    light: DVec3,
+    light: &'r [DVec3],
     radius: f64,
     axis: DVec3,
     hull: std::cell::OnceCell<Hull<'r>>,
@@ -426,57 +498,47 @@ pub fn trace_with<'a>(
     occluders: impl IntoIterator<Item = &'a Candidate>,
     how: Subtraction,
 ) -> Option<VisibleLight> {
-    trace_inner(
-        frame,
-        dist,
-        radius,
-        unit,
+    let view = LightView::sphere(frame, dist, radius, unit)?;
+    Some(trace_inner(
+        &view,
         horizons,
         occluders,
         how,
         None,
         f64::INFINITY,
         None,
-    )
+    ))
 }
 
-#[allow(clippy::too_many_arguments)]
 fn trace_inner<'a>(
-    frame: &LightFrame,
-    dist: f64,
-    radius: f64,
-    unit: &[DVec2],
+    view: &LightView,
     horizons: &[DVec3],
     occluders: impl IntoIterator<Item = &'a Candidate>,
     how: Subtraction,
     shared: Option<&SharedEdges>,
     stable: f64,
     piece: Option<&PieceHull>,
-) -> Option<VisibleLight> {
+) -> VisibleLight {
     // A margin below the piece's size from an occluder that cannot reach the hull of the piece
     // and the light does not count.
     let counts = |margin: f64, poly: &[DVec3], normal: Option<DVec3>| {
         !piece.is_some_and(|h| margin < h.size && h.get().misses_polygon(poly, normal))
     };
-    if dist <= radius {
-        return None;
-    }
-    let tan_alpha = radius / (dist * dist - radius * radius).sqrt();
-    let verts: Vec<DVec2> = unit.iter().map(|&p| p * tan_alpha).collect();
+    let (frame, dist) = (&view.frame, view.dist);
     // Every window lies in the polygon's circumcircle.
-    let bound = verts[0].length();
+    let bound = view.bound;
     let mut window = Window {
-        edges: vec![BORDER; verts.len()],
-        verts,
+        edges: vec![BORDER; view.window.len()],
+        verts: view.window.clone(),
     };
     for (k, &n) in horizons.iter().enumerate() {
         let (pos, _) = split(&window, &frame.line(n), u32::MAX - 1 - k as u32);
         window = pos;
         if window.is_empty() {
-            return Some(VisibleLight {
+            return VisibleLight {
                 stable: f64::INFINITY,
                 ..VisibleLight::default()
-            });
+            };
         }
     }
     let sliver = SLIVER_AREA * crate::window::signed_area(&window.verts).abs();
@@ -488,8 +550,8 @@ fn trace_inner<'a>(
         cut: false,
         stable,
     };
-    // The silhouette's plane: the tangent circle lies at depth (d² − r²)/d along w.
-    let depth = (dist * dist - radius * radius) / dist;
+    // The silhouette's plane (a sphere's tangent circle, a polygon's own plane).
+    let depth = view.depth;
     let mut lines: Vec<Line2> = Vec::with_capacity(4);
     // Gnomonic coordinates move by at most `(1 + bound²)` times the angle a direction turns.
     let stretch = 2.0 * (1.0 + bound * bound);
@@ -646,7 +708,7 @@ fn trace_inner<'a>(
     if out.visible.is_empty() && out.cut && out.stable.is_infinite() {
         out.stable = 0.0;
     }
-    Some(out)
+    out
 }
 
 /// The distance from `p` to the nearest point of triangle `t` (Ericson, *Real-Time Collision

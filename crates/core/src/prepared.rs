@@ -4,10 +4,11 @@
 //! never changed.
 
 use glam::DVec3;
-use scene::{Material, SceneDesc, SphereLight};
+use scene::{Material, SceneDesc};
 
 use crate::bsp::Bsp;
 use crate::connectivity::Connectivity;
+use crate::light::{polygon_lights, Light, Shape};
 use crate::remesh::{merge_flat, RemeshStats};
 
 pub use scene::flat::Triangle;
@@ -19,9 +20,12 @@ pub struct PreparedScene {
     pub triangles: Vec<Triangle>,
     /// Materials by index.
     pub materials: Vec<Material>,
-    /// Sphere lights.
-    pub lights: Vec<SphereLight>,
-    /// The BSP tree over the triangles (lights at its leaves).
+    /// The lights: the scene's spheres first (in its order: the BSP tree's leaves name them
+    /// by these indices), then the polygons of its emitting meshes ([`polygon_lights`]).
+    pub lights: Vec<Light>,
+    /// Per triangle: the polygon light it is part of, or `u32::MAX`.
+    pub emitter: Vec<u32>,
+    /// The BSP tree over the triangles (sphere lights at its leaves).
     pub bsp: Bsp,
     /// Per triangle: whether its mesh is closed and consistently oriented (every edge, by its
     /// welded corners, is shared with exactly one other triangle of the mesh that runs it the
@@ -63,11 +67,35 @@ impl PreparedScene {
         let spheres: Vec<(DVec3, f64)> = desc.lights.iter().map(|l| (l.center, l.radius)).collect();
         let bsp = Bsp::build(&verts, &spheres);
         let connectivity = Connectivity::new(&triangles, &sizes);
+        let mesh: Vec<u32> = sizes
+            .iter()
+            .enumerate()
+            .flat_map(|(m, &n)| std::iter::repeat_n(m as u32, n))
+            .collect();
+        let emission: Vec<Option<scene::Rgb>> =
+            mesh.iter().map(|&m| desc.meshes[m as usize].emission).collect();
+        let mut lights: Vec<Light> = desc
+            .lights
+            .iter()
+            .map(|l| Light::sphere(l.center, l.radius, l.radiance))
+            .collect();
+        lights.extend(polygon_lights(&triangles, &emission, &mesh));
+        let mut emitter = vec![u32::MAX; triangles.len()];
+        for (i, l) in lights.iter().enumerate() {
+            for &t in l.triangles() {
+                emitter[t as usize] = i as u32;
+            }
+        }
+        debug_assert!(lights
+            .iter()
+            .take(desc.lights.len())
+            .all(|l| matches!(l.shape, Shape::Sphere { .. })));
         Self {
             closed: connectivity.closed.clone(),
             triangles,
             materials: desc.materials.clone(),
-            lights: desc.lights.clone(),
+            lights,
+            emitter,
             bsp,
             connectivity,
             remesh,

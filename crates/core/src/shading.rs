@@ -24,7 +24,8 @@ use scene::{Bsdf, Rgb};
 
 use crate::area_bundle::{AreaBundle, AreaClass};
 use crate::coverage::for_each_cell;
-use crate::light_bundle::{cosine_integral, trace, trace_shared, LightFrame, Piece, SharedEdges};
+use crate::light::Shape;
+use crate::light_bundle::{cosine_integral, trace_shared_view, trace_view, Piece, SharedEdges};
 use crate::prepared::PreparedScene;
 use crate::window::centroid;
 
@@ -252,38 +253,24 @@ impl<'a> Shading<'a> {
                 continue;
             }
             let light = &scene.lights[b.light as usize];
-            let to = light.center - x;
-            let dist = to.length();
-            let frame = LightFrame::new(x, to / dist);
-            let traced = match shared {
+            let Some(view) = light.view(x, &shading.unit) else {
+                continue;
+            };
+            let frame = view.frame;
+            let vis = match shared {
                 // A bundle with few candidates was restricted to the point's part: its own
                 // list is shorter than the region's prepared one.
                 Some(sh)
                     if b.class == AreaClass::Penumbra
                         && b.candidates.len() > crate::area_bundle::RESTRICT_MAX =>
                 {
-                    trace_shared(
-                        &frame,
-                        dist,
-                        light.radius,
-                        &shading.unit,
-                        horizons,
-                        &sh[b.light as usize],
-                        own,
-                        piece,
-                    )
+                    trace_shared_view(&view, horizons, &sh[b.light as usize], own, piece)
                 }
-                _ => trace(
-                    &frame,
-                    dist,
-                    light.radius,
-                    &shading.unit,
+                _ => trace_view(
+                    &view,
                     horizons,
                     b.candidates.iter().filter(|c| Some(c.id) != own),
                 ),
-            };
-            let Some(vis) = traced else {
-                continue;
             };
             out.edges_tested += vis.edges_tested;
             out.stable = out.stable.min(vis.stable);
@@ -301,12 +288,22 @@ impl<'a> Shading<'a> {
                 Bsdf::Mirror { .. } => 0,
                 Bsdf::Beckmann { .. } | Bsdf::Facet { .. } => quality.glossy_grid,
             };
-            // The finite-sum grid over the silhouette's bounding square.
-            let radius = vis.unoccluded[0]
-                .verts
-                .iter()
-                .map(|p| p.abs().max_element())
-                .fold(0.0, f64::max);
+            // The finite-sum grid over the silhouette's bounding square (about the gnomonic
+            // origin for a sphere, whose window is centred there).
+            let (lo, side) = if matches!(light.shape, Shape::Sphere { .. }) {
+                let radius = window
+                    .verts
+                    .iter()
+                    .map(|p| p.abs().max_element())
+                    .fold(0.0, f64::max);
+                (DVec2::splat(-radius), 2.0 * radius)
+            } else {
+                let (lo, hi) = window.verts.iter().fold(
+                    (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+                    |(lo, hi), &p| (lo.min(p), hi.max(p)),
+                );
+                (lo, (hi - lo).max_element())
+            };
             for w in &vis.visible {
                 let e = if vis.cut {
                     cosine_integral(&frame, &w.verts, ns)
@@ -318,15 +315,10 @@ impl<'a> Shading<'a> {
                     let wi = frame.direction(centroid(&w.verts)).normalize();
                     reflected += bsdf.eval_local(ns, wi, wo) * e;
                 } else if grid > 1 {
-                    let h = 2.0 * radius / f64::from(grid);
-                    let local: Vec<DVec2> = w
-                        .verts
-                        .iter()
-                        .map(|&p| (p + DVec2::splat(radius)) / h)
-                        .collect();
+                    let h = side / f64::from(grid);
+                    let local: Vec<DVec2> = w.verts.iter().map(|&p| (p - lo) / h).collect();
                     for_each_cell(&local, grid, grid, |_, _, part| {
-                        let part: Vec<DVec2> =
-                            part.iter().map(|&q| q * h - DVec2::splat(radius)).collect();
+                        let part: Vec<DVec2> = part.iter().map(|&q| q * h + lo).collect();
                         let e = cosine_integral(&frame, &part, ns);
                         if e > 0.0 {
                             let wi = frame.direction(centroid(&part)).normalize();

@@ -109,6 +109,7 @@ fn quad(c: [DVec3; 4], material: usize) -> scene::Mesh {
         normals: None,
         triangles: vec![[0, 1, 2], [0, 2, 3]],
         material,
+        emission: None,
     }
 }
 
@@ -283,6 +284,7 @@ fn fan(c: DVec3, r: f64, a0: f64, a1: f64, n: usize, material: usize) -> scene::
         normals: None,
         triangles,
         material,
+        emission: None,
     }
 }
 
@@ -343,6 +345,7 @@ fn triangles_through_the_eye_keep_the_image_sane() {
         normals: None,
         triangles: vec![[0, 1, 2]],
         material: m,
+        emission: None,
     };
     let extra = vec![
         tri(

@@ -127,6 +127,7 @@ fn single_triangle_coverage_is_its_projected_area_per_pixel() {
         normals: None,
         triangles: vec![[0, 1, 2]],
         material: 0,
+        emission: None,
     };
     let d = desc(vec![mesh], vec![material(1.0)], cam.clone());
     let (films, _) = render(&d, &[Aov::Coverage]);
@@ -174,6 +175,7 @@ fn a_fan_of_triangles_has_no_crack_and_no_overlap_on_its_seams() {
         normals: None,
         triangles,
         material: 0,
+        emission: None,
     };
     let cam = Camera::look_at(
         DVec3::new(0.4, -0.7, 2.2),

@@ -33,6 +33,7 @@ fn mesh(name: &str, positions: Vec<DVec3>, triangles: Vec<[u32; 3]>, material: u
         normals: None,
         triangles,
         material,
+        emission: None,
     }
 }
 

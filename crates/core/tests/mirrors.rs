@@ -58,6 +58,7 @@ fn mirror_quad() -> Mesh {
         normals: None,
         triangles: vec![[0, 1, 2], [0, 2, 3]],
         material: 1,
+        emission: None,
     }
 }
 

@@ -113,6 +113,7 @@ fn wall(rng: &mut Rng, o: DVec3, u: DVec3, v: DVec3, material: usize) -> Mesh {
         normals: None,
         triangles,
         material,
+        emission: None,
     }
 }
 
@@ -157,6 +158,7 @@ fn pyramid(rng: &mut Rng, material: usize) -> Mesh {
         normals: None,
         triangles,
         material,
+        emission: None,
     }
 }
 

@@ -250,6 +250,7 @@ impl PyScene {
             normals: n,
             triangles: t.into_iter().map(|r| r.map(|i| i as u32)).collect(),
             material: m,
+            emission: None,
         });
         Ok(())
     }

@@ -1,7 +1,11 @@
 //! The per-sample kernel: a unidirectional path tracer with next-event estimation of sphere
-//! lights (uniform cone sampling) and BSDF sampling, combined by multiple importance sampling
-//! with the power heuristic.
+//! lights (uniform cone sampling) and of emitting triangles (one point per vertex, uniform
+//! over their total area), and BSDF sampling, combined by multiple importance sampling with
+//! the power heuristic.
 //!
+//! Emitting triangles (meshes with `emission`, Mitsuba's `area` emitter on a mesh) emit from
+//! their front only, are seen by every ray, reflect by their own material, and block shadow
+//! rays like any triangle.
 //! Bounces: a path may reflect `max_bounces` times (1 = direct light only, Mitsuba's
 //! `max_depth = 2`). Lights are seen by camera and path rays, which end at them (as
 //! Mitsuba's black-BSDF emitter spheres do); they are not obstacles to shadow rays, so one
@@ -62,6 +66,63 @@ fn light_pdf(s: &TracerScene, i: usize, x: DVec3) -> f64 {
         return 0.0;
     }
     1.0 / (2.0 * std::f64::consts::PI * one_minus_cos_cone(l.radius, d))
+}
+
+/// The solid-angle density with which next-event estimation picks a direction that meets an
+/// emitting triangle at distance `t`, with `cos` the cosine between the direction and the
+/// triangle's normal.
+fn emitter_pdf(s: &TracerScene, t: f64, cos: f64) -> f64 {
+    t * t / (cos.abs() * s.emitting_area)
+}
+
+/// Next-event estimation of the emitting triangles from `p` (on triangle `own`): one point,
+/// uniform over their total area, weighted against BSDF sampling.
+#[allow(clippy::too_many_arguments)]
+fn sample_emitter(
+    s: &TracerScene,
+    p: DVec3,
+    ng: DVec3,
+    ns: DVec3,
+    wo: DVec3,
+    bsdf: &Bsdf,
+    own: u32,
+    sampler: &mut impl Sampler,
+) -> Rgb {
+    let (u, v) = sampler.next_2d();
+    // One 2D sample picks the triangle (by area) and, rescaled within its share, the point.
+    let target = u * s.emitting_area;
+    let k = s
+        .emitters
+        .partition_point(|&(_, sum)| sum <= target)
+        .min(s.emitters.len() - 1);
+    let (e, hi) = s.emitters[k];
+    let lo = if k == 0 { 0.0 } else { s.emitters[k - 1].1 };
+    let u = ((target - lo) / (hi - lo)).clamp(0.0, 1.0);
+    let tri = &s.tris[e as usize];
+    let su = u.sqrt();
+    let q = tri.v[0] * (1.0 - su) + tri.v[1] * (su * (1.0 - v)) + tri.v[2] * (su * v);
+    let to = q - p;
+    let dist = to.length();
+    if dist <= 0.0 {
+        return Rgb::ZERO;
+    }
+    let wi = to / dist;
+    let cos_l = -wi.dot(tri.ng);
+    if cos_l <= 0.0 || ng.dot(wi) <= 0.0 {
+        return Rgb::ZERO;
+    }
+    let f = bsdf.eval_local(ns, wi, wo);
+    if f == Rgb::ZERO {
+        return Rgb::ZERO;
+    }
+    if s.bvh
+        .occluded(&ShearedRay::new(p, wi), 0.0, dist * (1.0 - 1e-9), Some(own))
+    {
+        return Rgb::ZERO;
+    }
+    let pdf_l = emitter_pdf(s, dist, cos_l);
+    let w = power_heuristic(pdf_l, bsdf_pdf(bsdf, ns, wo, wi));
+    f * s.emission[e as usize] * (ns.dot(wi) * w / pdf_l)
 }
 
 /// BSDF sampling result: direction, weight `f cos / pdf`, density (0 for a Dirac delta).
@@ -162,6 +223,15 @@ pub fn trace(
         let tri = &s.tris[h.tri as usize];
         let material = &s.materials[tri.material];
         let wo = -d;
+        let le = s.emission[h.tri as usize];
+        if le != Rgb::ZERO && what == Quantity::Radiance && tri.ng.dot(d) < 0.0 {
+            let w = if prev_pdf == 0.0 {
+                1.0
+            } else {
+                power_heuristic(prev_pdf, emitter_pdf(s, h.hit.t, tri.ng.dot(d)))
+            };
+            radiance += beta * le * w;
+        }
         let ns = tri.shading_normal(h.hit.bary);
         let Some((ng, ns)) = material.oriented_normals(tri.ng, ns, wo) else {
             return radiance;
@@ -204,6 +274,9 @@ pub fn trace(
                 let pdf_l = 1.0 / (2.0 * std::f64::consts::PI * omc);
                 let w = power_heuristic(pdf_l, bsdf_pdf(&material.bsdf, ns, wo, wi));
                 radiance += beta * f * l.radiance * (ns.dot(wi) * w / pdf_l);
+            }
+            if !s.emitters.is_empty() {
+                radiance += beta * sample_emitter(s, p, ng, ns, wo, &material.bsdf, h.tri, sampler);
             }
         }
         let Some(bs) = sample_bsdf(&material.bsdf, ns, wo, sampler) else {

@@ -23,6 +23,7 @@ fn plane_scene(rho: f64, light: SphereLight) -> SceneDesc {
             normals: None,
             triangles: vec![[0, 1, 2], [0, 2, 3]],
             material: 0,
+            emission: None,
         }],
         materials: vec![Material {
             name: "white".into(),

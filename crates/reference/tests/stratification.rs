@@ -33,6 +33,7 @@ fn scene() -> SceneDesc {
         normals: None,
         triangles: vec![[0, 1, 2]],
         material: 0,
+        emission: None,
     };
     let mut d = SceneDesc {
         file: "silhouette".into(),

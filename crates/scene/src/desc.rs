@@ -20,7 +20,7 @@ pub struct RenderHints {
     pub max_bounces: Option<u32>,
 }
 
-/// A scene as loaded: meshes, materials, sphere lights and a camera.
+/// A scene as loaded: meshes (some of them emitting), materials, sphere lights and a camera.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SceneDesc {
     /// The file the scene came from (for messages).
@@ -168,6 +168,17 @@ impl SceneDesc {
                     elem,
                     format!("material #{} does not exist", m.material + 1),
                 ));
+            }
+            if let Some(e) = m.emission {
+                if !e.is_finite() || e.min_element() < 0.0 {
+                    return Err(err(
+                        elem,
+                        format!("emission {e:?}: expected finite values >= 0"),
+                    ));
+                }
+                if e == DVec3::ZERO {
+                    m.emission = None;
+                }
             }
             if let Some(p) = m.positions.iter().position(|p| !finite(*p)) {
                 return Err(err(

@@ -308,6 +308,7 @@ fn primitive(p: &gltf::Primitive, buffers: &[Vec<u8>], name: &str) -> Result<Mes
             .map(|t| [t[0], t[1], t[2]])
             .collect(),
         material: 0,
+        emission: None,
     })
 }
 

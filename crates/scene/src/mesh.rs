@@ -16,6 +16,10 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
     /// Index into [`crate::SceneDesc::materials`].
     pub material: usize,
+    /// Radiance emitted from the front of every triangle (an area light made of this mesh,
+    /// one-sided as Mitsuba's `area` emitter), or `None`.
+    #[serde(default)]
+    pub emission: Option<crate::Rgb>,
 }
 
 impl Mesh {

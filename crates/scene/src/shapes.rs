@@ -20,6 +20,7 @@ pub fn rectangle(name: &str) -> Mesh {
         normals: None,
         triangles: vec![[0, 1, 2], [0, 2, 3]],
         material: 0,
+        emission: None,
     }
 }
 
@@ -116,5 +117,6 @@ pub fn icosphere(name: &str, levels: u32) -> Mesh {
         positions,
         triangles: tris,
         material: 0,
+        emission: None,
     }
 }

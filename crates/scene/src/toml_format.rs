@@ -21,6 +21,7 @@
 //! [[mesh]]
 //! file = "meshes/room.obj"  # or inline `positions` + `triangles` (+ `normals`)
 //! material = "grey"
+//! emission = [10, 10, 10]   # optional: an area light, emitting from the front faces
 //!
 //! [[light]]
 //! center = [-1, 2.5, 0.8]
@@ -122,6 +123,8 @@ struct MeshToml {
     #[serde(default)]
     flip_normals: bool,
     transform: Option<TransformToml>,
+    /// Radiance emitted from the front of every triangle (an area light).
+    emission: Option<[f64; 3]>,
 }
 
 #[derive(Deserialize)]
@@ -267,6 +270,7 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
                     .map(|n| n.iter().copied().map(v3).collect()),
                 triangles: tris.clone(),
                 material: 0,
+                emission: None,
             },
             _ => {
                 return Err(SceneError::at_element(
@@ -277,6 +281,7 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
             }
         };
         mesh.material = material;
+        mesh.emission = m.emission.map(v3);
         if m.face_normals {
             mesh.normals = None;
         }

@@ -1,0 +1,432 @@
+//! Lights (thesis §2.3, "light sources"; docs/design.md, "Lights of any shape").
+//!
+//! Every stage asks the same few things of a light, and asks them here:
+//!
+//! * its **bounds** — the points whose convex hull, grown by a radius, holds it — for the
+//!   area bundles' hulls ([`crate::area_bundle`]) and the BSP tree;
+//! * its **view** from a point ([`Light::view`]): the frame of the light bundle, the
+//!   silhouette as a convex polygon on the frame's gnomonic plane, and the depth of the plane
+//!   behind which nothing can hide it ([`crate::light_bundle`]);
+//! * its **radiance**, uniform over its surface and the directions it emits in.
+//!
+//! Two shapes:
+//!
+//! * a **sphere** (the thesis's lights): emits from every point in every outward direction;
+//!   not an obstacle and not a scene triangle, so the camera sees it through its own
+//!   silhouette at the BSP tree's leaves ([`crate::camera_bundles`]). Its silhouette seen from
+//!   `x` is the tangent-cone circle, replaced by the area-preserving polygon of the quality's
+//!   vertex count;
+//! * a **polygon**: a convex planar polygon made of emitting scene triangles (an `area`
+//!   emitter on a mesh, as Mitsuba's), emitting from its front face only. Its triangles are
+//!   ordinary scene triangles — the camera, mirrors and gathers see them, and they hide other
+//!   lights — so only its light bundles need it as a light. Its silhouette is itself, exactly:
+//!   the frame looks along the polygon's normal (`w = −n`), so every point of the polygon lies
+//!   at the same depth, the polygon's distance `h` from the apex, and projects to a polygon.
+//!
+//! Coplanar emitting triangles of one mesh sharing edges are joined into convex polygons
+//! ([`polygon_lights`]), so a quad light is one light bundle, not two.
+
+use std::collections::HashMap;
+
+use glam::{DVec2, DVec3};
+use scene::Rgb;
+
+use crate::light_bundle::{distance_to_triangle, LightFrame};
+use crate::prepared::Triangle;
+
+/// A light: a shape that emits a uniform radiance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Light {
+    /// Its shape.
+    pub shape: Shape,
+    /// Emitted radiance `L` per channel, the same at every point and emitted direction.
+    pub radiance: Rgb,
+}
+
+/// The shapes of lights.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A sphere emitting outwards everywhere; not an obstacle.
+    Sphere {
+        /// The centre.
+        center: DVec3,
+        /// The radius, positive.
+        radius: f64,
+    },
+    /// A convex planar polygon of emitting scene triangles, emitting from its front.
+    Polygon(Polygon),
+}
+
+/// A convex planar polygon light ([`Shape::Polygon`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polygon {
+    /// Corners, counter-clockwise seen from the front.
+    pub verts: Vec<DVec3>,
+    /// Unit normal of the front (the emitting side).
+    pub normal: DVec3,
+    /// The mean of the corners.
+    pub centroid: DVec3,
+    /// The scene triangles it is made of.
+    pub triangles: Vec<u32>,
+}
+
+/// A light seen from one point: the frame and window of its light bundle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LightView {
+    /// The frame: apex at the point, `w` towards the light.
+    pub frame: LightFrame,
+    /// The silhouette on the gnomonic plane, convex, counter-clockwise.
+    pub window: Vec<DVec2>,
+    /// The largest distance of a window vertex from the gnomonic origin: the window lies in
+    /// the circle of this radius.
+    pub bound: f64,
+    /// Occluders count only in front of this depth along `w`: what lies behind it cannot hide
+    /// the part of the light the apex sees.
+    pub depth: f64,
+    /// A lower bound on the distance from the apex to the light, and on how far the apex must
+    /// move for the window's directions to turn by one radian.
+    pub dist: f64,
+    /// Points whose convex hull, grown by `radius`, holds the light.
+    pub hull: Vec<DVec3>,
+    /// See `hull`.
+    pub radius: f64,
+}
+
+impl LightView {
+    /// The view of a sphere of radius `radius` whose centre lies at distance `dist` along
+    /// `frame.w`, with `unit` the area-preserving polygon of the unit circle (`None` when the
+    /// apex is inside the sphere).
+    #[must_use]
+    pub fn sphere(frame: &LightFrame, dist: f64, radius: f64, unit: &[DVec2]) -> Option<Self> {
+        if dist <= radius {
+            return None;
+        }
+        let tan_alpha = radius / (dist * dist - radius * radius).sqrt();
+        let window: Vec<DVec2> = unit.iter().map(|&p| p * tan_alpha).collect();
+        Some(Self {
+            frame: *frame,
+            bound: window[0].length(),
+            window,
+            // The tangent circle lies at depth (d² − r²)/d along w.
+            depth: (dist * dist - radius * radius) / dist,
+            dist,
+            hull: vec![frame.apex + frame.w * dist],
+            radius,
+        })
+    }
+}
+
+impl Light {
+    /// A sphere light.
+    #[must_use]
+    pub fn sphere(center: DVec3, radius: f64, radiance: Rgb) -> Self {
+        Self {
+            shape: Shape::Sphere { center, radius },
+            radiance,
+        }
+    }
+
+    /// The centre of a sphere, the centroid of a polygon.
+    #[must_use]
+    pub fn centre(&self) -> DVec3 {
+        match &self.shape {
+            Shape::Sphere { center, .. } => *center,
+            Shape::Polygon(p) => p.centroid,
+        }
+    }
+
+    /// Points whose convex hull, grown by the radius returned, holds the light.
+    #[must_use]
+    pub fn hull(&self) -> (&[DVec3], f64) {
+        match &self.shape {
+            Shape::Sphere { center, radius } => (std::slice::from_ref(center), *radius),
+            Shape::Polygon(p) => (&p.verts, 0.0),
+        }
+    }
+
+    /// The axis-aligned bounds `(min, max)`.
+    #[must_use]
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        let (points, r) = self.hull();
+        let lo = points.iter().copied().fold(DVec3::INFINITY, DVec3::min);
+        let hi = points.iter().copied().fold(DVec3::NEG_INFINITY, DVec3::max);
+        (lo - DVec3::splat(r), hi + DVec3::splat(r))
+    }
+
+    /// The scene triangles the light is made of (none for a sphere).
+    #[must_use]
+    pub fn triangles(&self) -> &[u32] {
+        match &self.shape {
+            Shape::Sphere { .. } => &[],
+            Shape::Polygon(p) => &p.triangles,
+        }
+    }
+
+    /// Whether no point of the light lies strictly above the plane through `a` with unit
+    /// normal `n`: a surface there facing `n` receives nothing from it.
+    #[must_use]
+    pub fn wholly_below(&self, n: DVec3, a: DVec3) -> bool {
+        let (points, r) = self.hull();
+        points.iter().all(|&p| n.dot(p - a) <= -r)
+    }
+
+    /// Whether the light sends nothing to any point of `region`: a polygon whose front every
+    /// point of the region is behind or level with.
+    #[must_use]
+    pub fn faces_away_from(&self, region: &[DVec3]) -> bool {
+        match &self.shape {
+            Shape::Sphere { .. } => false,
+            Shape::Polygon(p) => region
+                .iter()
+                .all(|&q| p.normal.dot(q - p.centroid) <= 0.0),
+        }
+    }
+
+    /// The distance from `x` to the light's surface (a lower bound).
+    #[must_use]
+    pub fn distance(&self, x: DVec3) -> f64 {
+        match &self.shape {
+            Shape::Sphere { center, radius } => (*center - x).length() - radius,
+            Shape::Polygon(p) => p.distance(x),
+        }
+    }
+
+    /// The light seen from `apex` (`unit`: the area-preserving polygon of the unit circle that
+    /// stands for a sphere's silhouette); `None` when the apex is inside a sphere, or not in
+    /// front of a polygon.
+    #[must_use]
+    pub fn view(&self, apex: DVec3, unit: &[DVec2]) -> Option<LightView> {
+        match &self.shape {
+            Shape::Sphere { center, radius } => {
+                let to = *center - apex;
+                let dist = to.length();
+                if dist <= *radius {
+                    return None;
+                }
+                LightView::sphere(&LightFrame::new(apex, to / dist), dist, *radius, unit)
+            }
+            Shape::Polygon(p) => p.view(apex),
+        }
+    }
+}
+
+impl Polygon {
+    /// The distance from `x` to the polygon.
+    #[must_use]
+    pub fn distance(&self, x: DVec3) -> f64 {
+        (1..self.verts.len() - 1)
+            .map(|i| distance_to_triangle(x, &[self.verts[0], self.verts[i], self.verts[i + 1]]))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The polygon seen from `apex`, looking along its normal.
+    #[must_use]
+    pub fn view(&self, apex: DVec3) -> Option<LightView> {
+        let h = self.normal.dot(apex - self.centroid);
+        let scale = self
+            .verts
+            .iter()
+            .map(|p| p.abs().max_element())
+            .fold(apex.abs().max_element(), f64::max);
+        // Level with the plane (to rounding) or behind it, the apex receives nothing.
+        if !(h > 1e-12 * scale) {
+            return None;
+        }
+        let w = -self.normal;
+        let frame = LightFrame::new(apex, w);
+        let mut window: Vec<DVec2> = self
+            .verts
+            .iter()
+            .map(|&p| {
+                let r = p - apex;
+                let z = r.dot(w).max(h * 0.5);
+                DVec2::new(r.dot(frame.u) / z, r.dot(frame.v) / z)
+            })
+            .collect();
+        if crate::window::signed_area(&window) < 0.0 {
+            window.reverse();
+        }
+        let bound = window.iter().map(|p| p.length()).fold(0.0, f64::max);
+        Some(LightView {
+            frame,
+            window,
+            bound,
+            depth: h,
+            dist: self.distance(apex).max(h),
+            hull: self.verts.clone(),
+            radius: 0.0,
+        })
+    }
+}
+
+/// The polygon lights of the emitting triangles: `emission[t]` is triangle `t`'s emitted
+/// radiance (or `None`), `mesh[t]` its mesh. Triangles of one mesh and radiance that share
+/// an edge (the same two corners, run the other way) and lie in one plane with the same
+/// normal are joined while the union stays convex; what is left of each region is a light
+/// per convex part. The result depends only on the triangles, in their order.
+#[must_use]
+pub fn polygon_lights(triangles: &[Triangle], emission: &[Option<Rgb>], mesh: &[u32]) -> Vec<Light> {
+    let key = |p: DVec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+    // Directed edge → the emitting triangle that runs it.
+    let mut edges: HashMap<([u64; 3], [u64; 3]), u32> = HashMap::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        if emission[t].is_some() {
+            for i in 0..3 {
+                edges.insert((key(tri.v[i]), key(tri.v[(i + 1) % 3])), t as u32);
+            }
+        }
+    }
+    let mut used = vec![false; triangles.len()];
+    let mut lights = Vec::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        let Some(radiance) = emission[t] else {
+            continue;
+        };
+        if used[t] {
+            continue;
+        }
+        used[t] = true;
+        let normal = tri.ng;
+        let mut verts: Vec<DVec3> = tri.v.to_vec();
+        let mut members = vec![t as u32];
+        let scale = verts.iter().map(|p| p.abs().max_element()).fold(0.0, f64::max);
+        // Grow across the boundary while a neighbour keeps the polygon convex and planar.
+        let mut grew = true;
+        while grew {
+            grew = false;
+            for i in 0..verts.len() {
+                let (a, b) = (verts[i], verts[(i + 1) % verts.len()]);
+                let Some(&o) = edges.get(&(key(b), key(a))) else {
+                    continue;
+                };
+                let other = &triangles[o as usize];
+                if used[o as usize]
+                    || emission[o as usize] != Some(radiance)
+                    || mesh[o as usize] != mesh[t]
+                    || (other.ng - normal).length() > 1e-12
+                {
+                    continue;
+                }
+                let far = other
+                    .v
+                    .into_iter()
+                    .find(|&p| p != a && p != b)
+                    .unwrap_or(other.v[0]);
+                if normal.dot(far - a).abs() > 1e-12 * scale.max(far.abs().max_element()) {
+                    continue;
+                }
+                let mut grown = verts.clone();
+                grown.insert(i + 1, far);
+                if convex(&grown, normal) {
+                    verts = grown;
+                    members.push(o);
+                    used[o as usize] = true;
+                    grew = true;
+                    break;
+                }
+            }
+        }
+        let centroid = verts.iter().copied().sum::<DVec3>() / verts.len() as f64;
+        members.sort_unstable();
+        lights.push(Light {
+            shape: Shape::Polygon(Polygon {
+                verts,
+                normal,
+                centroid,
+                triangles: members,
+            }),
+            radiance,
+        });
+    }
+    lights
+}
+
+/// Whether the polygon `verts` (counter-clockwise about `normal`) is convex: every corner
+/// turns left or runs straight on.
+fn convex(verts: &[DVec3], normal: DVec3) -> bool {
+    let n = verts.len();
+    (0..n).all(|i| {
+        let (a, b, c) = (verts[i], verts[(i + 1) % n], verts[(i + 2) % n]);
+        let turn = (b - a).cross(c - b).dot(normal);
+        turn >= -1e-12 * (b - a).length() * (c - b).length()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri(v: [DVec3; 3]) -> Triangle {
+        Triangle {
+            v,
+            n: None,
+            ng: (v[1] - v[0]).cross(v[2] - v[0]).normalize(),
+            material: 0,
+        }
+    }
+
+    #[test]
+    fn a_quad_of_two_triangles_is_one_light_and_an_l_shape_two() {
+        let p = |x: f64, z: f64| DVec3::new(x, 1.0, z);
+        // Facing down (-y): counter-clockwise seen from below.
+        let quad = [
+            tri([p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0)]),
+            tri([p(0.0, 0.0), p(1.0, 1.0), p(0.0, 1.0)]),
+        ];
+        assert!(quad[0].ng.y < 0.0);
+        let e = [Some(Rgb::ONE); 2];
+        let lights = polygon_lights(&quad, &e, &[0, 0]);
+        assert_eq!(lights.len(), 1);
+        let Shape::Polygon(poly) = &lights[0].shape else {
+            panic!()
+        };
+        assert_eq!(poly.verts.len(), 4);
+        assert_eq!(poly.triangles, vec![0, 1]);
+        // Other meshes or radiances do not join.
+        assert_eq!(polygon_lights(&quad, &e, &[0, 1]).len(), 2);
+        assert_eq!(polygon_lights(&quad, &[Some(Rgb::ONE), Some(Rgb::ZERO)], &[0, 0]).len(), 2);
+        // An L of three unit squares (six triangles) is not convex: at least two lights, which
+        // together hold all six triangles once.
+        let sq = |x: f64, z: f64| {
+            [
+                tri([p(x, z), p(x + 1.0, z), p(x + 1.0, z + 1.0)]),
+                tri([p(x, z), p(x + 1.0, z + 1.0), p(x, z + 1.0)]),
+            ]
+        };
+        let l: Vec<Triangle> = [sq(0.0, 0.0), sq(1.0, 0.0), sq(0.0, 1.0)].concat();
+        let lights = polygon_lights(&l, &[Some(Rgb::ONE); 6], &[0; 6]);
+        assert!(lights.len() >= 2);
+        let mut all: Vec<u32> = lights.iter().flat_map(|l| l.triangles().to_vec()).collect();
+        all.sort_unstable();
+        assert_eq!(all, (0..6).collect::<Vec<u32>>());
+        for light in &lights {
+            let Shape::Polygon(poly) = &light.shape else {
+                panic!()
+            };
+            assert!(convex(&poly.verts, poly.normal));
+        }
+    }
+
+    #[test]
+    fn a_square_seen_from_its_axis_is_a_centred_square() {
+        let poly = Polygon {
+            verts: vec![
+                DVec3::new(-1.0, 0.0, -1.0),
+                DVec3::new(-1.0, 0.0, 1.0),
+                DVec3::new(1.0, 0.0, 1.0),
+                DVec3::new(1.0, 0.0, -1.0),
+            ],
+            normal: DVec3::NEG_Y,
+            centroid: DVec3::ZERO,
+            triangles: vec![],
+        };
+        let v = poly.view(DVec3::new(0.0, -2.0, 0.0)).unwrap();
+        assert_eq!(v.depth, 2.0);
+        assert!(crate::window::signed_area(&v.window) > 0.0);
+        assert!((crate::window::signed_area(&v.window) - 1.0).abs() < 1e-12);
+        assert!((v.bound - 0.5f64.sqrt()).abs() < 1e-12);
+        // Behind or level with it: nothing.
+        assert!(poly.view(DVec3::new(0.0, 1.0, 0.0)).is_none());
+        assert!(poly.view(DVec3::new(3.0, 0.0, 0.0)).is_none());
+    }
+}
