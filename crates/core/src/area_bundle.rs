@@ -178,17 +178,14 @@ impl<'a> Hull<'a> {
         }
         axes.extend(edges.into_iter().map(|(_, n)| n));
         axes.extend([normal, DVec3::X, DVec3::Y, DVec3::Z]);
-        let scale = region
-            .iter()
-            .map(|q| q.abs().max_element())
-            .fold(
-                light
-                    .iter()
-                    .map(|p| p.abs().max_element())
-                    .fold(0.0, f64::max)
-                    + radius,
-                f64::max,
-            );
+        let scale = region.iter().map(|q| q.abs().max_element()).fold(
+            light
+                .iter()
+                .map(|p| p.abs().max_element())
+                .fold(0.0, f64::max)
+                + radius,
+            f64::max,
+        );
         h.margin = 1e-9 * scale;
         h.axes = axes
             .into_iter()

@@ -16,9 +16,9 @@ use std::time::Instant;
 
 use film::Film;
 use glam::{DVec2, DVec3};
-use rayon::prelude::*;
 use pga::predicates::orient3d;
 use pga::Sign;
+use rayon::prelude::*;
 use scene::{Bsdf, Camera};
 
 use crate::aov::{bundle_colour, lit_colour, shadow_colour, tile_size, unlit, Aov, CameraStats};

@@ -176,9 +176,7 @@ impl Light {
     pub fn faces_away_from(&self, region: &[DVec3]) -> bool {
         match &self.shape {
             Shape::Sphere { .. } => false,
-            Shape::Polygon(p) => region
-                .iter()
-                .all(|&q| p.normal.dot(q - p.centroid) <= 0.0),
+            Shape::Polygon(p) => region.iter().all(|&q| p.normal.dot(q - p.centroid) <= 0.0),
         }
     }
 
@@ -260,15 +258,16 @@ impl Polygon {
 }
 
 /// The polygon lights of the emitting triangles: `emission[t]` is triangle `t`'s emitted
-/// radiance (or `None`), `mesh[t]` its mesh. Triangles of one mesh and radiance that share
-/// an edge (the same two corners, run the other way) and lie in one plane with the same
-/// normal are joined while the union stays convex; what is left of each region is a light
-/// per convex part. The result depends only on the triangles, in their order.
+/// radiance (or `None`), `mesh[t]` its mesh. Triangles of one mesh and radiance with the same
+/// normal that share edges (the same two corners, run the other way) and lie in one plane
+/// form regions; a region whose outline is one convex loop is one light (corners where the
+/// outline runs straight on are dropped), and any other region is cut greedily into convex
+/// parts, a light each. The result depends only on the triangles, in their order.
 #[must_use]
 pub fn polygon_lights(triangles: &[Triangle], emission: &[Option<Rgb>], mesh: &[u32]) -> Vec<Light> {
-    let key = |p: DVec3| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+    let key = bits;
     // Directed edge → the emitting triangle that runs it.
-    let mut edges: HashMap<([u64; 3], [u64; 3]), u32> = HashMap::new();
+    let mut edges: EdgeMap = HashMap::new();
     for (t, tri) in triangles.iter().enumerate() {
         if emission[t].is_some() {
             for i in 0..3 {
@@ -276,69 +275,187 @@ pub fn polygon_lights(triangles: &[Triangle], emission: &[Option<Rgb>], mesh: &[
             }
         }
     }
+    // Whether triangle `o` may join a region grown from `t`, across edge a → b of it.
+    let joins = |t: usize, o: usize, a: DVec3, b: DVec3| {
+        let (tri, other) = (&triangles[t], &triangles[o]);
+        let far = other
+            .v
+            .into_iter()
+            .find(|&p| p != a && p != b)
+            .unwrap_or(other.v[0]);
+        let scale = tri.v.iter().map(|p| p.abs().max_element()).fold(far.abs().max_element(), f64::max);
+        emission[o] == emission[t]
+            && mesh[o] == mesh[t]
+            && (other.ng - tri.ng).length() <= 1e-12
+            && tri.ng.dot(far - a).abs() <= 1e-12 * scale
+    };
     let mut used = vec![false; triangles.len()];
     let mut lights = Vec::new();
-    for (t, tri) in triangles.iter().enumerate() {
+    for t in 0..triangles.len() {
         let Some(radiance) = emission[t] else {
             continue;
         };
         if used[t] {
             continue;
         }
+        // The region: flood fill across joinable shared edges.
+        let mut region = vec![t];
         used[t] = true;
-        let normal = tri.ng;
-        let mut verts: Vec<DVec3> = tri.v.to_vec();
+        let mut k = 0;
+        while k < region.len() {
+            let r = region[k];
+            k += 1;
+            let v = triangles[r].v;
+            for i in 0..3 {
+                let (a, b) = (v[i], v[(i + 1) % 3]);
+                if let Some(&o) = edges.get(&(key(b), key(a))) {
+                    let o = o as usize;
+                    if !used[o] && joins(r, o, a, b) {
+                        used[o] = true;
+                        region.push(o);
+                    }
+                }
+            }
+        }
+        region.sort_unstable();
+        let normal = triangles[t].ng;
+        let parts = match convex_outline(triangles, &region, &edges, normal) {
+            Some(outline) => vec![(outline, region.iter().map(|&r| r as u32).collect())],
+            None => convex_parts(triangles, &region, &edges, normal),
+        };
+        for (verts, members) in parts {
+            let centroid = verts.iter().copied().sum::<DVec3>() / verts.len() as f64;
+            lights.push(Light {
+                shape: Shape::Polygon(Polygon {
+                    verts,
+                    normal,
+                    centroid,
+                    triangles: members,
+                }),
+                radiance,
+            });
+        }
+    }
+    lights
+}
+
+type EdgeMap = HashMap<([u64; 3], [u64; 3]), u32>;
+
+fn bits(p: DVec3) -> [u64; 3] {
+    [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
+}
+
+/// The outline of `region` (sorted triangle indices) when it is one convex loop, with the
+/// corners where it runs straight on dropped.
+fn convex_outline(
+    triangles: &[Triangle],
+    region: &[usize],
+    edges: &EdgeMap,
+    normal: DVec3,
+) -> Option<Vec<DVec3>> {
+    let inside = |t: u32| region.binary_search(&(t as usize)).is_ok();
+    // Boundary edges: the reverse is not run by a triangle of the region.
+    let mut next: HashMap<[u64; 3], DVec3> = HashMap::new();
+    let mut start = None;
+    for &r in region {
+        let v = triangles[r].v;
+        for i in 0..3 {
+            let (a, b) = (v[i], v[(i + 1) % 3]);
+            if edges.get(&(bits(b), bits(a))).is_some_and(|&o| inside(o)) {
+                continue;
+            }
+            // Two boundary edges from one corner: not one simple loop.
+            if next.insert(bits(a), b).is_some() {
+                return None;
+            }
+            start.get_or_insert(a);
+        }
+    }
+    let start = start?;
+    let mut loop_ = vec![start];
+    let mut p = start;
+    loop {
+        let q = *next.get(&bits(p))?;
+        if q == start {
+            break;
+        }
+        if loop_.len() > next.len() {
+            return None;
+        }
+        loop_.push(q);
+        p = q;
+    }
+    if loop_.len() != next.len() {
+        return None;
+    }
+    let n = loop_.len();
+    let turn = |i: usize| {
+        let (a, b, c) = (loop_[(i + n - 1) % n], loop_[i], loop_[(i + 1) % n]);
+        ((b - a).cross(c - b).dot(normal), (b - a).length() * (c - b).length())
+    };
+    let mut kept = Vec::with_capacity(n);
+    for i in 0..n {
+        let (t, scale) = turn(i);
+        if t < -1e-12 * scale {
+            return None;
+        }
+        if t > 1e-12 * scale {
+            kept.push(loop_[i]);
+        }
+    }
+    (kept.len() >= 3).then_some(kept)
+}
+
+/// A region that is not one convex loop, cut into convex parts: each grows from its first
+/// free triangle across shared edges while the union stays convex.
+fn convex_parts(
+    triangles: &[Triangle],
+    region: &[usize],
+    edges: &EdgeMap,
+    normal: DVec3,
+) -> Vec<(Vec<DVec3>, Vec<u32>)> {
+    let inside = |t: u32| region.binary_search(&(t as usize)).is_ok();
+    let mut used: HashMap<usize, bool> = region.iter().map(|&r| (r, false)).collect();
+    let mut out = Vec::new();
+    for &t in region {
+        if used[&t] {
+            continue;
+        }
+        used.insert(t, true);
+        let mut verts: Vec<DVec3> = triangles[t].v.to_vec();
         let mut members = vec![t as u32];
-        let scale = verts.iter().map(|p| p.abs().max_element()).fold(0.0, f64::max);
-        // Grow across the boundary while a neighbour keeps the polygon convex and planar.
         let mut grew = true;
         while grew {
             grew = false;
             for i in 0..verts.len() {
                 let (a, b) = (verts[i], verts[(i + 1) % verts.len()]);
-                let Some(&o) = edges.get(&(key(b), key(a))) else {
+                let Some(&o) = edges.get(&(bits(b), bits(a))) else {
                     continue;
                 };
-                let other = &triangles[o as usize];
-                if used[o as usize]
-                    || emission[o as usize] != Some(radiance)
-                    || mesh[o as usize] != mesh[t]
-                    || (other.ng - normal).length() > 1e-12
-                {
+                if !inside(o) || used[&(o as usize)] {
                     continue;
                 }
+                let other = &triangles[o as usize];
                 let far = other
                     .v
                     .into_iter()
                     .find(|&p| p != a && p != b)
                     .unwrap_or(other.v[0]);
-                if normal.dot(far - a).abs() > 1e-12 * scale.max(far.abs().max_element()) {
-                    continue;
-                }
                 let mut grown = verts.clone();
                 grown.insert(i + 1, far);
                 if convex(&grown, normal) {
                     verts = grown;
                     members.push(o);
-                    used[o as usize] = true;
+                    used.insert(o as usize, true);
                     grew = true;
                     break;
                 }
             }
         }
-        let centroid = verts.iter().copied().sum::<DVec3>() / verts.len() as f64;
         members.sort_unstable();
-        lights.push(Light {
-            shape: Shape::Polygon(Polygon {
-                verts,
-                normal,
-                centroid,
-                triangles: members,
-            }),
-            radiance,
-        });
+        out.push((verts, members));
     }
-    lights
+    out
 }
 
 /// Whether the polygon `verts` (counter-clockwise about `normal`) is convex: every corner
@@ -384,7 +501,10 @@ mod tests {
         assert_eq!(poly.triangles, vec![0, 1]);
         // Other meshes or radiances do not join.
         assert_eq!(polygon_lights(&quad, &e, &[0, 1]).len(), 2);
-        assert_eq!(polygon_lights(&quad, &[Some(Rgb::ONE), Some(Rgb::ZERO)], &[0, 0]).len(), 2);
+        assert_eq!(
+            polygon_lights(&quad, &[Some(Rgb::ONE), Some(Rgb::ZERO)], &[0, 0]).len(),
+            2
+        );
         // An L of three unit squares (six triangles) is not convex: at least two lights, which
         // together hold all six triangles once.
         let sq = |x: f64, z: f64| {
@@ -405,6 +525,26 @@ mod tests {
             };
             assert!(convex(&poly.verts, poly.normal));
         }
+    }
+
+    #[test]
+    fn a_fan_is_one_light_of_its_outline() {
+        // A disk of 16 fan triangles around its centre, facing +z: the centre and no other
+        // corner is dropped.
+        let n = 16;
+        let rim = |i: u32| {
+            let t = std::f64::consts::TAU * f64::from(i % n) / f64::from(n);
+            DVec3::new(t.cos(), t.sin(), 0.0)
+        };
+        let fan: Vec<Triangle> = (0..n).map(|i| tri([DVec3::ZERO, rim(i), rim(i + 1)])).collect();
+        let lights = polygon_lights(&fan, &vec![Some(Rgb::ONE); n as usize], &vec![0; n as usize]);
+        assert_eq!(lights.len(), 1);
+        let Shape::Polygon(poly) = &lights[0].shape else {
+            panic!()
+        };
+        assert_eq!(poly.verts.len(), n as usize);
+        assert!(!poly.verts.contains(&DVec3::ZERO));
+        assert_eq!(poly.triangles.len(), n as usize);
     }
 
     #[test]

@@ -72,8 +72,10 @@ impl PreparedScene {
             .enumerate()
             .flat_map(|(m, &n)| std::iter::repeat_n(m as u32, n))
             .collect();
-        let emission: Vec<Option<scene::Rgb>> =
-            mesh.iter().map(|&m| desc.meshes[m as usize].emission).collect();
+        let emission: Vec<Option<scene::Rgb>> = mesh
+            .iter()
+            .map(|&m| desc.meshes[m as usize].emission)
+            .collect();
         let mut lights: Vec<Light> = desc
             .lights
             .iter()

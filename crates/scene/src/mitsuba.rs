@@ -7,12 +7,12 @@
 //! | `sensor` | `perspective` | `fov`, `fov_axis` (`x`, `y`, `diagonal`, `smaller`, `larger`), `to_world` |
 //! | `film` | `hdrfilm` | `width`, `height`, `rfilter` (rendered as a box filter whatever its type) |
 //! | `sampler` | any type | `sample_count` |
-//! | `shape` | `obj`, `ply`, `rectangle`, `cube`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`; a `sphere` with an `area` emitter is a sphere light, without one it is tessellated |
+//! | `shape` | `obj`, `ply`, `rectangle`, `cube`, `disk`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`; a `sphere` with an `area` emitter is a sphere light, without one it is tessellated; a `disk` is tessellated into a 256-gon |
 //! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `twosided` | see [`parse_bsdf`](self) for the mapping |
 //! | `rgb`, `float`, `spectrum` | colours | a `spectrum` is one constant or a `wavelength:value` list, converted to linear sRGB as Mitsuba's RGB variants do ([`crate::spectrum`]) |
-//! | `emitter` | `area` inside a `sphere` | other emitters are errors |
+//! | `emitter` | `area`, inside a shape or at the top level with an `id` referenced by shapes | `radiance`; on a mesh shape it emits from the front faces (one-sided, as Mitsuba); other emitters are errors |
 //! | `transform` | `translate`, `rotate`, `scale`, `matrix`, `lookat` | composed in document order |
-//! | `ref`, `id` | yes | for BSDFs |
+//! | `ref`, `id` | yes | for BSDFs and area emitters |
 //! | `path` | at the top level | a folder (relative to the scene's) searched for included and mesh files before the scene's folder, the last first |
 //! | `include` | at the top level | `filename` relative to the scene's folder (else the including file's); its `<scene>`'s elements are spliced in; errors name the included file and line |
 //!
@@ -138,7 +138,7 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
         warnings: Vec::new(),
         named: HashMap::new(),
         materials: Vec::new(),
-        emitter_ids: HashSet::new(),
+        emitters: HashMap::new(),
     };
     let root = docs[0].root_element();
     if root.tag_name().name() != "scene" {
@@ -203,8 +203,8 @@ struct Ctx<'a, 'i> {
     /// BSDFs with an `id`, as material indices.
     named: HashMap<String, usize>,
     materials: Vec<Material>,
-    /// Ids of top-level emitters (referenced by shapes).
-    emitter_ids: HashSet<String>,
+    /// Top-level emitters with an id (referenced by shapes).
+    emitters: HashMap<String, Node<'a, 'i>>,
 }
 
 struct SensorOut {
@@ -606,8 +606,13 @@ impl<'a, 'i> Ctx<'a, 'i> {
             self.params.entry(name).or_insert(value);
         }
         for &c in top.iter().filter(|c| c.tag_name().name() == "emitter") {
-            if let Some(id) = self.attr(c, "id")? {
-                self.emitter_ids.insert(id);
+            let t = self.plugin_type(c)?;
+            match (t.as_str(), self.attr(c, "id")?) {
+                ("area", Some(id)) => {
+                    self.emitters.insert(id, c);
+                }
+                ("area", None) => return Err(self.err(c, "an area emitter at the top level needs an 'id' to be referenced by shapes (or goes inside a <shape>)")),
+                (other, _) => return Err(self.err(c, format!("emitter type '{other}' is not supported: expected 'area' emitters on shapes"))),
             }
         }
         for &c in top.iter().filter(|c| c.tag_name().name() == "bsdf") {
@@ -627,7 +632,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
         let mut lights = Vec::new();
         for &c in &top {
             match c.tag_name().name() {
-                "default" | "bsdf" | "path" => {}
+                "default" | "bsdf" | "path" | "emitter" => {}
                 "integrator" => hints.max_bounces = self.integrator(c)?,
                 "sensor" => {
                     if sensor.is_some() {
@@ -637,10 +642,6 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     sensor = Some(self.sensor(c)?);
                 }
                 "shape" => self.shape(c, &mut meshes, &mut lights)?,
-                "emitter" => {
-                    let t = self.plugin_type(c)?;
-                    return Err(self.err(c, format!("emitter type '{t}' is not supported: bundletrace lights are spheres, expected <shape type=\"sphere\"> with an <emitter type=\"area\">")));
-                }
                 other => return Err(self.err(c, format!("<{other}> is not supported in a scene: expected integrator, sensor, shape, bsdf, default, path or include"))),
             }
         }
@@ -903,9 +904,9 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 }
                 "ref" => {
                     let id = self.required_attr(c, "id")?;
-                    if self.emitter_ids.contains(&id) && !self.named.contains_key(&id) {
-                        let t = n.attribute("type").unwrap_or("?");
-                        return Err(self.err(c, format!("an area emitter (<ref id=\"{id}\">) on a '{t}' shape is not supported: bundletrace lights are spheres")));
+                    if self.emitters.contains_key(&id) && !self.named.contains_key(&id) {
+                        // The shape's emitter ([`Ctx::shape`]).
+                        continue;
                     }
                     let k = *self.named.get(&id).ok_or_else(|| {
                         self.err(
@@ -944,9 +945,15 @@ impl<'a, 'i> Ctx<'a, 'i> {
         let t = self.plugin_type(n)?;
         let label = format!("shape '{t}' (line {})", self.line(n));
         let mut props = self.props(n)?;
-        let emitter = n
-            .children()
-            .find(|c| c.is_element() && c.tag_name().name() == "emitter");
+        // The emitter: nested, or a <ref> to a top-level one.
+        let emitter = n.children().find_map(|c| match c.tag_name().name() {
+            "emitter" if c.is_element() => Some(c),
+            "ref" if c.is_element() => c
+                .attribute("id")
+                .filter(|id| !self.named.contains_key(*id))
+                .and_then(|id| self.emitters.get(id).copied()),
+            _ => None,
+        });
         if let Some(e) = emitter {
             let et = self.plugin_type(e)?;
             if et != "area" {
@@ -955,10 +962,17 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     format!("emitter type '{et}' inside a shape: expected 'area'"),
                 ));
             }
-            if t != "sphere" {
-                return Err(self.err(e, format!("an area emitter on a '{t}' shape is not supported: bundletrace lights are spheres")));
-            }
         }
+        // Its radiance (Mitsuba's default 1), read once per shape that uses it.
+        let radiance = match emitter {
+            Some(e) => {
+                let mut ep = self.props(e)?;
+                let r = self.colour_of(&mut ep, "radiance", 1.0, crate::spectrum::Kind::Radiance)?;
+                self.warn_unused(&ep, "area emitter");
+                Some(r)
+            }
+            None => None,
+        };
         let mut mesh = match t.as_str() {
             "sphere" => {
                 let m = self.to_world(&mut props)?;
@@ -973,10 +987,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     return Err(self.err(n, "a sphere's to_world must scale uniformly: ellipsoids are not supported"));
                 }
                 let world_radius = radius * axes[0];
-                if let Some(e) = emitter {
-                    let mut ep = self.props(e)?;
-                    let radiance = self.colour_of(&mut ep, "radiance", 1.0, crate::spectrum::Kind::Radiance)?;
-                    self.warn_unused(&ep, "area emitter");
+                if let Some(radiance) = radiance {
                     self.warn_unused(&props, &label);
                     lights.push(SphereLight { center: world_center, radius: world_radius, radiance });
                     return Ok(());
@@ -1008,20 +1019,25 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 }
                 mesh
             }
-            "rectangle" | "cube" => {
-                let mut mesh = if t == "cube" { shapes::cube(&label) } else { shapes::rectangle(&label) };
+            "rectangle" | "cube" | "disk" => {
+                let mut mesh = match t.as_str() {
+                    "cube" => shapes::cube(&label),
+                    "disk" => shapes::disk(&label, shapes::DISK_SEGMENTS),
+                    _ => shapes::rectangle(&label),
+                };
                 let m = self.to_world(&mut props)?;
                 mesh.transform(&m);
                 mesh
             }
             other => {
-                return Err(self.err(n, format!("shape type '{other}' is not supported: expected obj, ply, rectangle, cube or sphere")))
+                return Err(self.err(n, format!("shape type '{other}' is not supported: expected obj, ply, rectangle, cube, disk or sphere")))
             }
         };
         if self.boolean(&mut props, "flip_normals")? {
             mesh.flip();
         }
         mesh.material = self.shape_material(n, &label)?;
+        mesh.emission = radiance;
         if mesh.name.is_empty() {
             mesh.name = label.clone();
         }

@@ -120,3 +120,28 @@ pub fn icosphere(name: &str, levels: u32) -> Mesh {
         emission: None,
     }
 }
+
+/// Segments of a tessellated `disk`: the 256-gon loses 0.01% of the disk's area.
+pub const DISK_SEGMENTS: u32 = 256;
+
+/// Mitsuba's `disk`, the unit disk in the plane `z = 0` with its front towards `+z`, as a
+/// fan of `segments` triangles (the inscribed regular polygon).
+#[must_use]
+pub fn disk(name: &str, segments: u32) -> Mesh {
+    let mut positions = vec![DVec3::ZERO];
+    positions.extend((0..segments).map(|i| {
+        let t = std::f64::consts::TAU * f64::from(i) / f64::from(segments);
+        DVec3::new(t.cos(), t.sin(), 0.0)
+    }));
+    let triangles = (0..segments)
+        .map(|i| [0, 1 + i, 1 + (i + 1) % segments])
+        .collect();
+    Mesh {
+        name: name.into(),
+        positions,
+        normals: None,
+        triangles,
+        material: 0,
+        emission: None,
+    }
+}
