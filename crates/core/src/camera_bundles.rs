@@ -183,7 +183,7 @@ impl Frame {
     }
 
     /// Film coordinates of `p`, `None` unless it lies strictly in front of the eye.
-    fn project(&self, p: DVec3) -> Option<DVec2> {
+    pub fn project(&self, p: DVec3) -> Option<DVec2> {
         let d = p - self.lens.apex;
         let z = d.dot(self.forward);
         if z <= 0.0 {

@@ -264,7 +264,11 @@ impl Polygon {
 /// outline runs straight on are dropped), and any other region is cut greedily into convex
 /// parts, a light each. The result depends only on the triangles, in their order.
 #[must_use]
-pub fn polygon_lights(triangles: &[Triangle], emission: &[Option<Rgb>], mesh: &[u32]) -> Vec<Light> {
+pub fn polygon_lights(
+    triangles: &[Triangle],
+    emission: &[Option<Rgb>],
+    mesh: &[u32],
+) -> Vec<Light> {
     let key = bits;
     // Directed edge → the emitting triangle that runs it.
     let mut edges: EdgeMap = HashMap::new();
@@ -283,7 +287,11 @@ pub fn polygon_lights(triangles: &[Triangle], emission: &[Option<Rgb>], mesh: &[
             .into_iter()
             .find(|&p| p != a && p != b)
             .unwrap_or(other.v[0]);
-        let scale = tri.v.iter().map(|p| p.abs().max_element()).fold(far.abs().max_element(), f64::max);
+        let scale = tri
+            .v
+            .iter()
+            .map(|p| p.abs().max_element())
+            .fold(far.abs().max_element(), f64::max);
         emission[o] == emission[t]
             && mesh[o] == mesh[t]
             && (other.ng - tri.ng).length() <= 1e-12
@@ -391,7 +399,10 @@ fn convex_outline(
     let n = loop_.len();
     let turn = |i: usize| {
         let (a, b, c) = (loop_[(i + n - 1) % n], loop_[i], loop_[(i + 1) % n]);
-        ((b - a).cross(c - b).dot(normal), (b - a).length() * (c - b).length())
+        (
+            (b - a).cross(c - b).dot(normal),
+            (b - a).length() * (c - b).length(),
+        )
     };
     let mut kept = Vec::with_capacity(n);
     for i in 0..n {
@@ -536,8 +547,14 @@ mod tests {
             let t = std::f64::consts::TAU * f64::from(i % n) / f64::from(n);
             DVec3::new(t.cos(), t.sin(), 0.0)
         };
-        let fan: Vec<Triangle> = (0..n).map(|i| tri([DVec3::ZERO, rim(i), rim(i + 1)])).collect();
-        let lights = polygon_lights(&fan, &vec![Some(Rgb::ONE); n as usize], &vec![0; n as usize]);
+        let fan: Vec<Triangle> = (0..n)
+            .map(|i| tri([DVec3::ZERO, rim(i), rim(i + 1)]))
+            .collect();
+        let lights = polygon_lights(
+            &fan,
+            &vec![Some(Rgb::ONE); n as usize],
+            &vec![0; n as usize],
+        );
         assert_eq!(lights.len(), 1);
         let Shape::Polygon(poly) = &lights[0].shape else {
             panic!()

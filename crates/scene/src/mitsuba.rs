@@ -967,7 +967,8 @@ impl<'a, 'i> Ctx<'a, 'i> {
         let radiance = match emitter {
             Some(e) => {
                 let mut ep = self.props(e)?;
-                let r = self.colour_of(&mut ep, "radiance", 1.0, crate::spectrum::Kind::Radiance)?;
+                let r =
+                    self.colour_of(&mut ep, "radiance", 1.0, crate::spectrum::Kind::Radiance)?;
                 self.warn_unused(&ep, "area emitter");
                 Some(r)
             }

@@ -203,9 +203,9 @@ fn broken_xml_is_reported_with_its_line() {
 #[test]
 fn unsupported_plugins_are_named() {
     assert_error(
-        &xml_error("shape", "<shape type=\"disk\"/>"),
+        &xml_error("shape", "<shape type=\"bsplinecurve\"/>"),
         "scene.xml:3",
-        &["shape type 'disk' is not supported", "expected obj"],
+        &["shape type 'bsplinecurve' is not supported", "expected obj"],
     );
     assert_error(
         &xml_error(
@@ -223,10 +223,10 @@ fn unsupported_plugins_are_named() {
     assert_error(
         &xml_error(
             "mesh-emitter",
-            "<shape type=\"cube\"><emitter type=\"area\"/></shape>",
+            "<shape type=\"cube\"><emitter type=\"point\"/></shape>",
         ),
         "scene.xml:3",
-        &["area emitter on a 'cube'"],
+        &["emitter type 'point' inside a shape"],
     );
     assert_error(
         &xml_error("texture", "<texture type=\"bitmap\"/>"),
@@ -621,4 +621,71 @@ fn mitsuba_paths_are_searched_for_files() {
     );
     let e = load_scene(&q).unwrap_err().to_string();
     assert!(e.contains("tri.obj"), "{e}");
+}
+
+/// Mitsuba's own Cornell box as its users write it: the luminaire is an `obj` shape with a
+/// `<ref>` to a top-level `area` emitter; it loads as an emitting mesh, its front (the face
+/// the emitter lights from) turned down into the box. All three files load.
+#[test]
+fn mitsuba_area_emitters_on_meshes_emit_from_their_front() {
+    for file in ["cbox-rgb.xml", "cbox.xml", "cbox-spectral.xml"] {
+        let d = load_scene(&repo(&format!("scenes/mitsuba_cbox/{file}"))).unwrap();
+        let lamps: Vec<&scene::Mesh> = d.meshes.iter().filter(|m| m.emission.is_some()).collect();
+        assert_eq!(lamps.len(), 1, "{file}");
+        assert!(d.lights.is_empty(), "{file}");
+        let [a, b, c] = lamps[0].corners(0);
+        assert!((b - a).cross(c - a).y < 0.0, "{file}: the front faces down");
+        if file == "cbox-rgb.xml" {
+            assert_eq!(
+                lamps[0].emission,
+                Some(DVec3::new(18.387, 10.9873, 2.75357))
+            );
+        }
+    }
+    // A nested emitter on a built-in shape; Mitsuba's default radiance is 1.
+    let dir = scratch("mitsuba-mesh-emitter");
+    let p = write(
+        &dir,
+        "s.xml",
+        r#"<scene version="3.0.0">
+  <sensor type="perspective"><float name="fov" value="45"/>
+    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/></film>
+  </sensor>
+  <shape type="disk"><emitter type="area"/></shape>
+  <shape type="rectangle"><emitter type="area"><rgb name="radiance" value="0, 0, 0"/></emitter></shape>
+</scene>"#,
+    );
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.meshes[0].emission, Some(DVec3::ONE));
+    assert_eq!(d.meshes[0].triangles.len(), 256);
+    // Zero radiance emits nothing.
+    assert_eq!(d.meshes[1].emission, None);
+}
+
+/// TOML meshes take `emission`.
+#[test]
+fn toml_meshes_may_emit() {
+    let dir = scratch("toml-emission");
+    let p = write(
+        &dir,
+        "s.toml",
+        r#"[camera]
+position = [0, 0, 5]
+look_at = [0, 0, 0]
+fov = 40
+width = 8
+height = 8
+[material.m]
+type = "diffuse"
+reflectance = [0.5, 0.5, 0.5]
+[[mesh]]
+material = "m"
+emission = [1, 2, 3]
+positions = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+triangles = [[0, 1, 2]]
+"#,
+    );
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.meshes[0].emission, Some(DVec3::new(1.0, 2.0, 3.0)));
 }
