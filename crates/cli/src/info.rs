@@ -18,13 +18,21 @@ pub fn run(a: &InfoArgs) -> anyhow::Result<()> {
             if m.two_sided { " (two-sided)" } else { "" }
         );
     }
-    println!("lights:    {}", desc.lights.len());
+    println!("lights:    {}", desc.light_count());
     for l in &desc.lights {
         println!(
             "  sphere at {:?} radius {} radiance {:?}",
             l.center.to_array(),
             l.radius,
             l.radiance.to_array()
+        );
+    }
+    for m in desc.meshes.iter().filter(|m| m.emission.is_some()) {
+        println!(
+            "  emitting mesh {} ({} triangles) radiance {:?}",
+            m.name,
+            m.triangles.len(),
+            m.emission.unwrap_or_default().to_array()
         );
     }
     if let Some((lo, hi)) = desc.bounds() {

@@ -304,7 +304,7 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         eprintln!(
             "{name}: {frames}{ow}×{oh}, {detail}, {} triangles, {} lights: load {load_s:.3}s, render {render_s:.3}s, output {output_s:.3}s",
             desc.triangle_count(),
-            desc.lights.len()
+            desc.light_count()
         );
     }
     if skipped > 0 {

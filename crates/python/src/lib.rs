@@ -192,8 +192,9 @@ impl PyScene {
 
     /// Adds a triangle mesh: `positions` (N, 3) floats, `triangles` (M, 3) vertex indices
     /// (counter-clockwise is the front), the name of a material added before, and optional
-    /// per-vertex `normals` (N, 3) for smooth shading.
-    #[pyo3(signature = (positions, triangles, material, normals=None))]
+    /// per-vertex `normals` (N, 3) for smooth shading; `emission`: the radiance its front
+    /// faces emit (the mesh is then an area light).
+    #[pyo3(signature = (positions, triangles, material, normals=None, emission=None))]
     fn add_mesh(
         &mut self,
         py: Python<'_>,
@@ -201,7 +202,17 @@ impl PyScene {
         triangles: &Bound<'_, PyAny>,
         material: &str,
         normals: Option<&Bound<'_, PyAny>>,
+        emission: Option<[f64; 3]>,
     ) -> PyResult<()> {
+        let emission = match emission {
+            Some(e) if e.iter().any(|&x| !(x.is_finite() && x >= 0.0)) => {
+                return Err(value_error(format!(
+                    "emission {e:?}: expected finite values >= 0"
+                )))
+            }
+            Some(e) if e.iter().any(|&x| x > 0.0) => Some(DVec3::from_array(e)),
+            _ => None,
+        };
         let m = self
             .desc
             .materials
@@ -250,7 +261,7 @@ impl PyScene {
             normals: n,
             triangles: t.into_iter().map(|r| r.map(|i| i as u32)).collect(),
             material: m,
-            emission: None,
+            emission,
         });
         Ok(())
     }
@@ -317,10 +328,10 @@ impl PyScene {
         self.desc.triangle_count()
     }
 
-    /// The number of sphere lights.
+    /// The number of lights: sphere lights and emitting meshes.
     #[getter]
     fn light_count(&self) -> usize {
-        self.desc.lights.len()
+        self.desc.light_count()
     }
 
     /// The image size (width, height).
@@ -340,7 +351,7 @@ impl PyScene {
             "Scene({} triangles, {} materials, {} lights, {}×{})",
             self.desc.triangle_count(),
             self.desc.materials.len(),
-            self.desc.lights.len(),
+            self.desc.light_count(),
             self.desc.camera.width,
             self.desc.camera.height
         )

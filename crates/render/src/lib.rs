@@ -272,7 +272,7 @@ impl Prepared {
             "height": camera.height,
             "threads": pool.current_num_threads(),
             "triangles": desc.triangle_count(),
-            "lights": desc.lights.len(),
+            "lights": desc.light_count(),
             "max_bounces": settings.max_bounces,
         });
         let t_render = Instant::now();

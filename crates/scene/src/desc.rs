@@ -53,6 +53,12 @@ impl SceneDesc {
         self.meshes.iter().map(|m| m.triangles.len()).sum()
     }
 
+    /// The number of lights: sphere lights and emitting meshes.
+    #[must_use]
+    pub fn light_count(&self) -> usize {
+        self.lights.len() + self.meshes.iter().filter(|m| m.emission.is_some()).count()
+    }
+
     /// The axis-aligned bounds `(min, max)` of all mesh vertices (and lights), or `None` for an
     /// empty scene.
     #[must_use]

@@ -8,12 +8,13 @@
 //! | `metallicFactor ≥ 0.5`, `roughnessFactor < 0.02` | `mirror`, reflectance = `baseColorFactor` |
 //! | `metallicFactor ≥ 0.5` otherwise | `beckmann`, specular = `baseColorFactor`, α = `roughnessFactor²` (the usual glTF reading of roughness) |
 //! | `doubleSided` | two-sided |
+//! | `emissiveFactor` × `KHR_materials_emissive_strength` | the primitive is an area light, emitting from its front faces |
 //! | textures | ignored, with a warning (the factors are used) |
 //! | the first node with a perspective camera | the camera: its `yfov`, looking along its −Z with +Y up; 512 pixels wide, the height from `aspectRatio` (else square) |
 //! | `KHR_lights_punctual` point lights | sphere lights of radius `extras.radius`, else [`DEFAULT_LIGHT_RADIUS`] × the scene's diagonal; a sphere of radius `r` and radiance `L` has intensity `π r² L`, so `L = colour · intensity / (π r²)` (the intensity read as W/sr) |
 //! | spot and directional lights | skipped, with a warning |
 //!
-//! No camera, or no light: the OBJ loader's defaults ([`crate::obj::default_camera`],
+//! No camera, or no light (no point light and no emissive material): the OBJ loader's defaults ([`crate::obj::default_camera`],
 //! [`crate::obj::default_light`]), with a warning. Errors name the file and the element
 //! (`mesh 'Cube' primitive 0`, `buffer 1`, …).
 
@@ -148,6 +149,7 @@ pub fn parse(bytes: &[u8], path: &Path, source: &Source) -> Result<SceneDesc, Sc
                 let mut mesh = primitive(&p, &buffers, &name)
                     .map_err(|e| err(Location::Element(name.clone()), e))?;
                 mesh.material = p.material().index().unwrap_or(default_material);
+                mesh.emission = emission(&p.material());
                 mesh.transform(&world);
                 meshes.push(mesh);
             }
@@ -259,7 +261,7 @@ pub fn parse(bytes: &[u8], path: &Path, source: &Source) -> Result<SceneDesc, Sc
             radiance: colour * (intensity / (std::f64::consts::PI * radius * radius)),
         });
     }
-    if desc.lights.is_empty() {
+    if desc.lights.is_empty() && desc.meshes.iter().all(|m| m.emission.is_none()) {
         desc.lights.push(default_light(lo, hi));
         desc.warnings
             .push("no point light in the glTF file: added a default sphere light".into());
@@ -310,6 +312,14 @@ fn primitive(p: &gltf::Primitive, buffers: &[Vec<u8>], name: &str) -> Result<Mes
         material: 0,
         emission: None,
     })
+}
+
+/// The radiance a glTF material emits: `emissiveFactor` times
+/// `KHR_materials_emissive_strength` (default 1); `None` when black.
+fn emission(m: &gltf::Material) -> Option<Rgb> {
+    let e = Rgb::from_array(m.emissive_factor().map(f64::from))
+        * f64::from(m.emissive_strength().unwrap_or(1.0));
+    (e.max_element() > 0.0).then_some(e)
 }
 
 /// Our material for a glTF material (see the module's table).

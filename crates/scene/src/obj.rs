@@ -5,6 +5,8 @@
 //! As a scene (`bundletrace render model.obj`): each `usemtl` material becomes a mesh, MTL
 //! materials map to ours (see [`mtl_to_bsdf`]), surfaces are two-sided (exported models rarely
 //! have consistent winding), and a camera framing the bounds and one sphere light are added.
+//! A material with a non-zero `Ke` makes its faces an area light, emitting `Ke` from their
+//! front (counter-clockwise) side; then no sphere light is added.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -219,6 +221,8 @@ pub struct MtlMaterial {
     pub ns: Option<f64>,
     /// `illum` model number.
     pub illum: Option<u32>,
+    /// `Ke`, emitted radiance: the material's faces are an area light (from their front).
+    pub ke: Option<Rgb>,
 }
 
 /// Parses MTL text into materials by name.
@@ -249,6 +253,7 @@ pub fn parse_mtl(text: &str, file: &Path) -> Result<Vec<(String, MtlMaterial)>, 
             "Ks" => m.ks = Some(parse_vec3(&rest, line, file, "'Ks'")?),
             "Ns" => m.ns = Some(number(rest.first().copied().unwrap_or(""))?),
             "illum" => m.illum = Some(number(rest.first().copied().unwrap_or(""))? as u32),
+            "Ke" => m.ke = Some(parse_vec3(&rest, line, file, "'Ke'")?),
             _ => {}
         }
     }
@@ -315,6 +320,7 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
         let mut mesh = part.mesh;
         mesh.name = format!("{} part {} ({name})", path.display(), k + 1);
         mesh.material = index;
+        mesh.emission = mtl.ke.filter(|k| k.max_element() > 0.0);
         meshes.push(mesh);
     }
     let mut desc = SceneDesc {
@@ -338,9 +344,17 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
     Ok(desc)
 }
 
-/// Adds the default camera and light ([`default_camera`], [`default_light`]) with a warning.
+/// Adds the default camera ([`default_camera`]) and, unless a mesh emits (an MTL `Ke`), the
+/// default light ([`default_light`]), with a warning.
 pub fn frame_default_view(desc: &mut SceneDesc, lo: DVec3, hi: DVec3) {
     desc.camera = default_camera(lo, hi);
+    if desc.meshes.iter().any(|m| m.emission.is_some()) {
+        desc.warnings.push(
+            "no camera in an OBJ file: added a default camera (the file's Ke materials light it)"
+                .into(),
+        );
+        return;
+    }
     desc.lights.push(default_light(lo, hi));
     desc.warnings.push(
         "no camera or light in an OBJ file: added a default camera and one sphere light".into(),

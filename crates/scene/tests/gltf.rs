@@ -140,3 +140,25 @@ fn broken_gltf_files_say_what_is_wrong() {
         }
     }
 }
+
+/// `emissiveFactor` × `KHR_materials_emissive_strength` makes a primitive an area light.
+#[test]
+fn emissive_materials_emit() {
+    let dir = scratch("emissive");
+    let p = dir.join("scene.gltf");
+    let text = gltf([0, 1, 2], "").replace(
+        r#""doubleSided": true}"#,
+        r#""doubleSided": true, "emissiveFactor": [1, 0.5, 0.25], "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 4}}}"#,
+    );
+    std::fs::write(&p, text).unwrap();
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.meshes[0].emission, Some(DVec3::new(4.0, 2.0, 1.0)));
+    // Without the extension, the factor alone.
+    let text = gltf([0, 1, 2], "").replace(
+        r#""doubleSided": true}"#,
+        r#""doubleSided": true, "emissiveFactor": [1, 0.5, 0.25]}"#,
+    );
+    std::fs::write(&p, text).unwrap();
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.meshes[0].emission, Some(DVec3::new(1.0, 0.5, 0.25)));
+}

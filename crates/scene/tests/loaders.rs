@@ -689,3 +689,23 @@ triangles = [[0, 1, 2]]
     let d = load_scene(&p).unwrap();
     assert_eq!(d.meshes[0].emission, Some(DVec3::new(1.0, 2.0, 3.0)));
 }
+
+/// An MTL `Ke` makes its faces an area light; then no default sphere light is added.
+#[test]
+fn obj_ke_materials_emit() {
+    let dir = scratch("obj-ke");
+    write(
+        &dir,
+        "m.mtl",
+        "newmtl lamp\nKd 0 0 0\nKe 5 4 3\nnewmtl wall\nKd 0.5 0.5 0.5\n",
+    );
+    let p = write(
+        &dir,
+        "s.obj",
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nusemtl lamp\nf 1 2 3\nusemtl wall\nf 1 3 4\n",
+    );
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.meshes[0].emission, Some(DVec3::new(5.0, 4.0, 3.0)));
+    assert_eq!(d.meshes[1].emission, None);
+    assert!(d.lights.is_empty());
+}
