@@ -667,7 +667,9 @@ impl<'a> Gather<'a> {
 /// to what it reflects, so glossy lattices are finer, down to an eighth.
 fn lobe_scale(bsdf: &Bsdf) -> f64 {
     match *bsdf {
-        Bsdf::Beckmann { alpha, .. } => (2.0 * alpha).clamp(0.125, 1.0),
+        Bsdf::Beckmann { alpha, .. } | Bsdf::RoughPlastic { alpha, .. } => {
+            (2.0 * alpha).clamp(0.125, 1.0)
+        }
         Bsdf::Facet { sigma, .. } => (2.0 * sigma).clamp(0.125, 1.0),
         _ => 1.0,
     }

@@ -158,6 +158,16 @@ pub fn sample_bsdf(
             let m = beckmann_normal(ns, alpha, u, v);
             m * (2.0 * m.dot(wo)) - wo
         }
+        Bsdf::RoughPlastic { alpha, .. } => {
+            // One 2D sample: `u` picks the lobe and, rescaled, samples it.
+            let p = plastic_specular_probability(bsdf, ns.dot(wo));
+            if u < p {
+                let m = beckmann_normal(ns, alpha, u / p, v);
+                m * (2.0 * m.dot(wo)) - wo
+            } else {
+                cosine_hemisphere(ns, ((u - p) / (1.0 - p)).min(1.0 - 1e-16), v)
+            }
+        }
     };
     let pdf = bsdf_pdf(bsdf, ns, wo, wi);
     if pdf <= 0.0 || ns.dot(wi) <= 0.0 {
@@ -177,14 +187,45 @@ pub fn bsdf_pdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, wi: DVec3) -> f64 {
         Bsdf::Mirror { .. } => 0.0,
         Bsdf::Diffuse { .. } => c / std::f64::consts::PI,
         Bsdf::Facet { .. } => 1.0 / (2.0 * std::f64::consts::PI),
-        Bsdf::Beckmann { alpha, .. } => {
-            let h = (wi + wo).normalize();
-            let hw = h.dot(wo);
-            if hw <= 0.0 {
-                return 0.0;
-            }
-            scene::material::beckmann_d(ns.dot(h), alpha) * ns.dot(h) / (4.0 * hw)
+        Bsdf::Beckmann { alpha, .. } => beckmann_pdf(ns, wo, wi, alpha),
+        Bsdf::RoughPlastic { alpha, .. } => {
+            let p = plastic_specular_probability(bsdf, ns.dot(wo));
+            p * beckmann_pdf(ns, wo, wi, alpha) + (1.0 - p) * c / std::f64::consts::PI
         }
+    }
+}
+
+/// The density of a reflection about a Beckmann microfacet normal sampled by `D cos θ`.
+fn beckmann_pdf(ns: DVec3, wo: DVec3, wi: DVec3, alpha: f64) -> f64 {
+    let h = (wi + wo).normalize();
+    let hw = h.dot(wo);
+    if hw <= 0.0 {
+        return 0.0;
+    }
+    scene::material::beckmann_d(ns.dot(h), alpha) * ns.dot(h) / (4.0 * hw)
+}
+
+/// How often a `roughplastic` seen at `cos θ = cos_o` samples its coat rather than its base:
+/// Mitsuba's weighting, the coat's reflectance `1 − t` against the transmittance `t`, each
+/// weighted by the mean specular and diffuse reflectance.
+fn plastic_specular_probability(bsdf: &Bsdf, cos_o: f64) -> f64 {
+    let Bsdf::RoughPlastic {
+        diffuse,
+        specular,
+        ref transmittance,
+        ..
+    } = *bsdf
+    else {
+        return 0.0;
+    };
+    let (d, s) = (diffuse.element_sum() / 3.0, specular.element_sum() / 3.0);
+    let w = if d + s > 0.0 { s / (d + s) } else { 0.5 };
+    let t = scene::plastic::lerp_table(transmittance, cos_o);
+    let (ps, pd) = ((1.0 - t) * w, t * (1.0 - w));
+    if ps + pd > 0.0 {
+        (ps / (ps + pd)).clamp(0.0, 1.0)
+    } else {
+        0.5
     }
 }
 

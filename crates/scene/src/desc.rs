@@ -134,8 +134,24 @@ impl SceneDesc {
                     format!("reflectance {colour:?}: expected finite values >= 0"),
                 ));
             }
+            if let crate::Bsdf::RoughPlastic { specular, eta, .. } = m.bsdf {
+                if !specular.is_finite() || specular.min_element() < 0.0 {
+                    return Err(err(
+                        elem,
+                        format!("specular reflectance {specular:?}: expected finite values >= 0"),
+                    ));
+                }
+                if !(eta > 0.0 && eta.is_finite() && eta != 1.0) {
+                    return Err(err(
+                        elem,
+                        format!("relative index of refraction {eta}: expected a positive number other than 1"),
+                    ));
+                }
+            }
             let rough = match m.bsdf {
-                crate::Bsdf::Beckmann { alpha, .. } => Some(("alpha", alpha)),
+                crate::Bsdf::Beckmann { alpha, .. } | crate::Bsdf::RoughPlastic { alpha, .. } => {
+                    Some(("alpha", alpha))
+                }
                 crate::Bsdf::Facet { sigma, .. } => Some(("sigma", sigma)),
                 _ => None,
             };

@@ -38,6 +38,7 @@ pub mod material;
 pub mod mesh;
 pub mod mitsuba;
 pub mod obj;
+pub mod plastic;
 pub mod ply;
 pub mod shapes;
 pub mod source;

@@ -6,6 +6,7 @@
 //! | `beckmann` | `ks · D(h) G(ωi, ωo) / (4 cos θi cos θo)`, Fresnel = 1 | `roughconductor`, `distribution="beckmann"`, `material="none"` |
 //! | `mirror` | a Dirac delta in the mirror direction, weight `ks` | `conductor`, `material="none"` |
 //! | `facet` | the thesis's §3.2 model, see [`facet_brdf`] | — |
+//! | `roughplastic` | a diffuse base under a rough (Beckmann) dielectric coat, see [`crate::plastic`] | `roughplastic`, `distribution="beckmann"` |
 //!
 //! Surfaces are one-sided unless `two_sided`: the front is where the counter-clockwise
 //! normal `(v₁ − v₀) × (v₂ − v₀)` points, and seen from behind a one-sided surface is black.
@@ -47,6 +48,25 @@ pub enum Bsdf {
         /// Reflectance per channel.
         reflectance: Rgb,
     },
+    /// A diffuse base under a rough dielectric coat (Mitsuba's `roughplastic`,
+    /// [`crate::plastic`]); build it with [`Bsdf::rough_plastic`], which tabulates the coat.
+    RoughPlastic {
+        /// The base's albedo per channel.
+        diffuse: Rgb,
+        /// The coat's specular reflectance factor per channel (Mitsuba's default 1).
+        specular: Rgb,
+        /// The coat's Beckmann roughness α, positive.
+        alpha: f64,
+        /// Relative index of refraction, interior over exterior (Mitsuba's default 1.49 /
+        /// 1.000277).
+        eta: f64,
+        /// Mitsuba's `nonlinear`: the base's colour shifts by internal scattering.
+        nonlinear: bool,
+        /// The coat's transmittance `1 − R(μ)` at the cosines `μ_i = i/63`.
+        transmittance: Vec<f64>,
+        /// The coat's internal diffuse reflectance.
+        internal: f64,
+    },
     /// The thesis's microfacet model of §3.2, with Gaussian slope deviation `sigma`.
     Facet {
         /// Reflectance factor per channel (the thesis has none: 1).
@@ -57,7 +77,29 @@ pub enum Bsdf {
 }
 
 impl Bsdf {
-    /// The colour shown by the `albedo` AOV: the reflectance factor of the model.
+    /// A `roughplastic` with its coat tabulated ([`crate::plastic::coat_tables`]).
+    #[must_use]
+    pub fn rough_plastic(
+        diffuse: Rgb,
+        specular: Rgb,
+        alpha: f64,
+        eta: f64,
+        nonlinear: bool,
+    ) -> Self {
+        let (transmittance, internal) = crate::plastic::coat_tables(eta, alpha);
+        Bsdf::RoughPlastic {
+            diffuse,
+            specular,
+            alpha,
+            eta,
+            nonlinear,
+            transmittance,
+            internal,
+        }
+    }
+
+    /// The colour shown by the `albedo` AOV: the reflectance factor of the model (the base's
+    /// for a plastic).
     #[must_use]
     pub fn albedo(&self) -> Rgb {
         match *self {
@@ -65,6 +107,16 @@ impl Bsdf {
             | Bsdf::Mirror { reflectance }
             | Bsdf::Facet { reflectance, .. } => reflectance,
             Bsdf::Beckmann { specular, .. } => specular,
+            Bsdf::RoughPlastic { diffuse, .. } => diffuse,
+        }
+    }
+
+    /// The microfacet roughness of a glossy lobe (`beckmann`, `roughplastic`), if any.
+    #[must_use]
+    pub fn roughness(&self) -> Option<f64> {
+        match *self {
+            Bsdf::Beckmann { alpha, .. } | Bsdf::RoughPlastic { alpha, .. } => Some(alpha),
+            _ => None,
         }
     }
 
@@ -84,6 +136,26 @@ impl Bsdf {
             return Rgb::ZERO;
         }
         match *self {
+            Bsdf::RoughPlastic {
+                diffuse,
+                specular,
+                alpha,
+                eta,
+                nonlinear,
+                ref transmittance,
+                internal,
+            } => crate::plastic::eval(
+                n,
+                wi,
+                wo,
+                diffuse,
+                specular,
+                alpha,
+                eta,
+                nonlinear,
+                transmittance,
+                internal,
+            ),
             Bsdf::Diffuse { reflectance } => reflectance / PI,
             Bsdf::Beckmann { specular, alpha } => {
                 let h = (wi + wo).normalize();

@@ -8,7 +8,7 @@
 //! | `film` | `hdrfilm` | `width`, `height`, `rfilter` (rendered as a box filter whatever its type) |
 //! | `sampler` | any type | `sample_count` |
 //! | `shape` | `obj`, `ply`, `rectangle`, `cube`, `disk`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`; a `sphere` with an `area` emitter is a sphere light, without one it is tessellated; a `disk` is tessellated into a 256-gon |
-//! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `twosided` | see [`parse_bsdf`](self) for the mapping |
+//! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `roughplastic`, `twosided` | see [`parse_bsdf`](self) for the mapping; `roughplastic` as Mitsuba defines it ([`crate::plastic`]), with `int_ior`/`ext_ior` as numbers or Mitsuba's names |
 //! | `rgb`, `float`, `spectrum` | colours | a `spectrum` is one constant or a `wavelength:value` list, converted to linear sRGB as Mitsuba's RGB variants do ([`crate::spectrum`]) |
 //! | `emitter` | `area`, inside a shape or at the top level with an `id` referenced by shapes | `radiance`; on a mesh shape it emits from the front faces (one-sided, as Mitsuba); other emitters are errors |
 //! | `transform` | `translate`, `rotate`, `scale`, `matrix`, `lookat` | composed in document order |
@@ -364,6 +364,43 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     format!("missing property '{name}'"),
                 )
             }),
+        }
+    }
+
+    /// An index of refraction: a `<float>`, or a `<string>` naming a material of Mitsuba's
+    /// table ([`IORS`]).
+    fn ior(&self, props: &mut Props, name: &str, default: f64) -> Result<f64, SceneError> {
+        match props.peek(name) {
+            Some(n) if n.tag_name().name() == "string" => {
+                props.get(name);
+                let v = self.required_attr(n, "value")?;
+                IORS.iter()
+                    .find(|(k, _)| *k == v.trim())
+                    .map(|&(_, x)| x)
+                    .ok_or_else(|| {
+                        let names: Vec<&str> = IORS.iter().map(|(k, _)| *k).collect();
+                        self.err(
+                            n,
+                            format!(
+                                "unknown index of refraction '{v}': expected a number or one of {}",
+                                names.join(", ")
+                            ),
+                        )
+                    })
+            }
+            _ => {
+                let v = self.float(props, name, Some(default))?;
+                if v > 0.0 {
+                    Ok(v)
+                } else {
+                    Err(self.err(
+                        props
+                            .peek(name)
+                            .unwrap_or_else(|| self.docs[0].root_element()),
+                        format!("{name} = {v}: expected a positive index of refraction"),
+                    ))
+                }
+            }
         }
     }
 
@@ -809,7 +846,9 @@ impl<'a, 'i> Ctx<'a, 'i> {
     ///
     /// `diffuse` → diffuse (`reflectance`, default 0.5); `roughconductor` → beckmann (`alpha`,
     /// default 0.1, `specular_reflectance`), Fresnel = 1 as with `material="none"`;
-    /// `conductor` → mirror (`specular_reflectance`); `twosided` makes its child two-sided.
+    /// `conductor` → mirror (`specular_reflectance`); `roughplastic` → roughplastic (`alpha`
+    /// default 0.1, `diffuse_reflectance` 0.5, `specular_reflectance` 1, `int_ior` 1.49,
+    /// `ext_ior` 1.000277, `nonlinear`); `twosided` makes its child two-sided.
     fn parse_bsdf(&mut self, n: Node<'a, 'i>, name: &str) -> Result<Material, SceneError> {
         let t = self.plugin_type(n)?;
         if t == "twosided" {
@@ -876,8 +915,30 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     Bsdf::Beckmann { specular, alpha }
                 }
             }
+            "roughplastic" => {
+                if let Some((d, node)) = self.string(&mut props, "distribution")? {
+                    if d != "beckmann" {
+                        self.warn(node, format!("microfacet distribution '{d}' rendered as 'beckmann'"));
+                    }
+                }
+                let alpha = self.float(&mut props, "alpha", Some(0.1))?;
+                if !(alpha > 0.0) {
+                    return Err(self.err(n, format!("alpha = {alpha}: expected a positive roughness")));
+                }
+                let int_ior = self.ior(&mut props, "int_ior", 1.49)?;
+                let ext_ior = self.ior(&mut props, "ext_ior", 1.000277)?;
+                if int_ior == ext_ior {
+                    return Err(self.err(n, "int_ior equals ext_ior: expected two different indices of refraction"));
+                }
+                let diffuse = self.colour_of(&mut props, "diffuse_reflectance", 0.5, crate::spectrum::Kind::Reflectance)?;
+                let specular = self.colour_of(&mut props, "specular_reflectance", 1.0, crate::spectrum::Kind::Reflectance)?;
+                let nonlinear = self.boolean(&mut props, "nonlinear")?;
+                // Read by Mitsuba's sampler only.
+                props.get("sample_visible");
+                Bsdf::rough_plastic(diffuse, specular, alpha, int_ior / ext_ior, nonlinear)
+            }
             other => {
-                return Err(self.err(n, format!("bsdf type '{other}' is not supported: expected diffuse, roughconductor, conductor or twosided")))
+                return Err(self.err(n, format!("bsdf type '{other}' is not supported: expected diffuse, roughconductor, conductor, roughplastic or twosided")))
             }
         };
         let what = format!("bsdf '{t}'");
@@ -1047,3 +1108,30 @@ impl<'a, 'i> Ctx<'a, 'i> {
         Ok(())
     }
 }
+
+/// Mitsuba's named indices of refraction (its `ior.h`), for `int_ior` and `ext_ior`.
+const IORS: &[(&str, f64)] = &[
+    ("vacuum", 1.0),
+    ("helium", 1.000036),
+    ("hydrogen", 1.000132),
+    ("air", 1.000277),
+    ("carbon dioxide", 1.00045),
+    ("water", 1.333),
+    ("acetone", 1.36),
+    ("ethanol", 1.361),
+    ("carbon tetrachloride", 1.461),
+    ("glycerol", 1.4729),
+    ("benzene", 1.501),
+    ("silicone oil", 1.52045),
+    ("bromine", 1.661),
+    ("water ice", 1.31),
+    ("fused quartz", 1.458),
+    ("pyrex", 1.47),
+    ("acrylic glass", 1.49),
+    ("polypropylene", 1.49),
+    ("bk7", 1.5046),
+    ("sodium chloride", 1.544),
+    ("amber", 1.55),
+    ("pet", 1.575),
+    ("diamond", 2.419),
+];

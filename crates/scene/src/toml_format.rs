@@ -15,7 +15,7 @@
 //! max_bounces = 1
 //!
 //! [material.grey]
-//! type = "diffuse"          # diffuse | beckmann | mirror | facet
+//! type = "diffuse"          # diffuse | beckmann | mirror | facet | roughplastic
 //! reflectance = [0.7, 0.7, 0.7]
 //!
 //! [[mesh]]
@@ -104,6 +104,28 @@ enum MaterialToml {
         #[serde(default)]
         two_sided: bool,
     },
+    /// Mitsuba's `roughplastic` (its defaults).
+    Roughplastic {
+        reflectance: [f64; 3],
+        #[serde(default = "white")]
+        specular: [f64; 3],
+        #[serde(default = "plastic_alpha")]
+        alpha: f64,
+        #[serde(default = "plastic_ior")]
+        ior: f64,
+        #[serde(default)]
+        nonlinear: bool,
+        #[serde(default)]
+        two_sided: bool,
+    },
+}
+
+fn plastic_alpha() -> f64 {
+    0.1
+}
+
+fn plastic_ior() -> f64 {
+    1.49 / 1.000277
 }
 
 fn white() -> [f64; 3] {
@@ -231,6 +253,35 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
                 },
                 two_sided,
             ),
+            MaterialToml::Roughplastic {
+                reflectance,
+                specular,
+                alpha,
+                ior,
+                nonlinear,
+                two_sided,
+            } => {
+                if !(ior > 0.0 && ior.is_finite() && ior != 1.0) {
+                    return Err(SceneError::at_element(
+                        path,
+                        format!("[material.{name}]"),
+                        format!(
+                            "ior = {ior}: expected a positive index of refraction other than 1"
+                        ),
+                    ));
+                }
+                if !(alpha > 0.0 && alpha.is_finite()) {
+                    return Err(SceneError::at_element(
+                        path,
+                        format!("[material.{name}]"),
+                        format!("alpha = {alpha}: expected a positive roughness"),
+                    ));
+                }
+                (
+                    Bsdf::rough_plastic(v3(reflectance), v3(specular), alpha, ior, nonlinear),
+                    two_sided,
+                )
+            }
         };
         materials.push(Material {
             name: name.clone(),

@@ -412,7 +412,9 @@ fn the_documented_example_loads() {
         scene::toml_format::parse(&doc[start..end], &path, &scene::source::Source::Disk).unwrap();
     d.validate().unwrap();
     assert_eq!(d.materials.len(), 4);
-    assert_eq!(d.meshes.len(), 2);
+    // Two meshes and the emitting quad (an area light).
+    assert_eq!(d.meshes.len(), 3);
+    assert_eq!(d.meshes.iter().filter(|m| m.emission.is_some()).count(), 1);
     assert_eq!(d.lights.len(), 2);
     assert!(d
         .materials
@@ -708,4 +710,38 @@ fn obj_ke_materials_emit() {
     assert_eq!(d.meshes[0].emission, Some(DVec3::new(5.0, 4.0, 3.0)));
     assert_eq!(d.meshes[1].emission, None);
     assert!(d.lights.is_empty());
+}
+
+/// `roughplastic` with Mitsuba's defaults and named indices of refraction; an unknown name is
+/// an error naming the line.
+#[test]
+fn mitsuba_roughplastic_loads_with_its_defaults_and_named_iors() {
+    let d = load_scene(&repo("scenes/mitsuba_cbox/cbox-roughplastic.xml")).unwrap();
+    let white = d.materials.iter().find(|m| m.name == "white").unwrap();
+    let Bsdf::RoughPlastic {
+        alpha,
+        eta,
+        specular,
+        nonlinear,
+        ..
+    } = white.bsdf
+    else {
+        panic!("{:?}", white.bsdf)
+    };
+    assert_eq!(alpha, 0.3);
+    assert!((eta - 1.5046 / 1.000277).abs() < 1e-12);
+    assert_eq!(specular, DVec3::ONE);
+    assert!(!nonlinear);
+    let boxes = d.materials.iter().find(|m| m.name == "box").unwrap();
+    assert!(
+        matches!(boxes.bsdf, Bsdf::RoughPlastic { eta, .. } if (eta - 1.49 / 1.000277).abs() < 1e-12)
+    );
+    assert_error(
+        &xml_error(
+            "ior",
+            "<shape type=\"cube\"><bsdf type=\"roughplastic\"><string name=\"int_ior\" value=\"unobtainium\"/></bsdf></shape>",
+        ),
+        "scene.xml:3",
+        &["unknown index of refraction 'unobtainium'", "bk7"],
+    );
 }
