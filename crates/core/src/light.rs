@@ -227,7 +227,7 @@ impl Polygon {
             .map(|p| p.abs().max_element())
             .fold(apex.abs().max_element(), f64::max);
         // Level with the plane (to rounding) or behind it, the apex receives nothing.
-        if !(h > 1e-12 * scale) {
+        if h.is_nan() || h <= 1e-12 * scale {
             return None;
         }
         let w = -self.normal;
@@ -405,13 +405,13 @@ fn convex_outline(
         )
     };
     let mut kept = Vec::with_capacity(n);
-    for i in 0..n {
+    for (i, &corner) in loop_.iter().enumerate() {
         let (t, scale) = turn(i);
         if t < -1e-12 * scale {
             return None;
         }
         if t > 1e-12 * scale {
-            kept.push(loop_[i]);
+            kept.push(corner);
         }
     }
     (kept.len() >= 3).then_some(kept)

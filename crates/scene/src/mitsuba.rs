@@ -922,7 +922,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     }
                 }
                 let alpha = self.float(&mut props, "alpha", Some(0.1))?;
-                if !(alpha > 0.0) {
+                if !(alpha > 0.0 && alpha.is_finite()) {
                     return Err(self.err(n, format!("alpha = {alpha}: expected a positive roughness")));
                 }
                 let int_ior = self.ior(&mut props, "int_ior", 1.49)?;
