@@ -169,7 +169,7 @@ pub(crate) fn unlit(
             // Only spheres are seen as lights (polygon lights are scene triangles).
             let (center, radius) = match scene.lights[l as usize].shape {
                 crate::light::Shape::Sphere { center, radius } => (center, radius),
-                crate::light::Shape::Polygon(_) => return DVec3::ZERO,
+                _ => return DVec3::ZERO,
             };
             let u = d.normalize();
             let oc = eye - center;

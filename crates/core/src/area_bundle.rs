@@ -433,7 +433,9 @@ fn collect(
     // A polygon light's own triangles never hide it, nor does what lies behind or level with
     // its plane (a segment from a point in front of it to a point of it is in front).
     let behind_light = |t: u32| match &l.shape {
-        crate::light::Shape::Sphere { .. } => false,
+        crate::light::Shape::Sphere { .. }
+        | crate::light::Shape::Point { .. }
+        | crate::light::Shape::Directional { .. } => false,
         crate::light::Shape::Polygon(p) => {
             scene.emitter[t as usize] == light || {
                 let [a, b, c] = scene.triangles[p.triangles[0] as usize].v;

@@ -321,11 +321,12 @@ impl CameraView {
                 .lights
                 .iter()
                 .map(|l| match l.shape {
-                    // Polygon lights are scene triangles: the camera sees them as such.
+                    // Polygon lights are scene triangles: the camera sees them as such; lights
+                    // without extent it does not see.
                     crate::light::Shape::Sphere { center, radius } => {
                         light_view(frame, center, radius)
                     }
-                    crate::light::Shape::Polygon(_) => None,
+                    _ => None,
                 })
                 .collect(),
         }

@@ -268,6 +268,16 @@ impl Shader<'_> {
         let n = self.shading.quality.shading_grid;
         let scale = f64::from(n);
         let scaled: Vec<DVec2> = c.window.verts.iter().map(|&p| p * scale).collect();
+        // The hard shadows of lights without extent, cut exactly ([`crate::hard_shadow`]).
+        let exact = crate::hard_shadow::exact_lights(scene);
+        let shadows = if exact == 0 {
+            Vec::new()
+        } else {
+            self.frame
+                .region_on(tri, &c.window.verts)
+                .map(|r| crate::hard_shadow::shadows(scene, self.frame, tri_id, &r, exact))
+                .unwrap_or_default()
+        };
         for_each_cell(&scaled, w * n, h * n, |sx, sy, part| {
             let part: Vec<DVec2> = part.iter().map(|&q| q / scale).collect();
             let area = signed_area(&part).abs();
@@ -283,24 +293,37 @@ impl Shader<'_> {
                     add(x, y, k, unlit_value(o, centre) * area);
                 }
             }
-            let ns = self.frame.on_plane(tri, centre).map_or(ng, |x| {
-                let n = tri.shading_normal(tri.barycentric(x));
-                if ng == tri.ng {
-                    n
-                } else {
-                    -n
+            let parts = if shadows.is_empty() {
+                vec![(part, 0)]
+            } else {
+                crate::hard_shadow::split_part(&part, &shadows, SLIVER_PIXELS)
+            };
+            for (part, hidden) in parts {
+                let area = signed_area(&part).abs();
+                if area < SLIVER_PIXELS {
+                    continue;
                 }
-            });
-            batch.push(Piece {
-                cell: (sy, sx),
-                surface: scene.connectivity.surface[tri_id as usize],
-                triangle: tri_id,
-                ng,
-                ns,
-                part,
-                area,
-                node: node.map(str::to_owned),
-            });
+                let centre = centroid(&part);
+                let ns = self.frame.on_plane(tri, centre).map_or(ng, |x| {
+                    let n = tri.shading_normal(tri.barycentric(x));
+                    if ng == tri.ng {
+                        n
+                    } else {
+                        -n
+                    }
+                });
+                batch.push(Piece {
+                    cell: (sy, sx),
+                    surface: scene.connectivity.surface[tri_id as usize],
+                    triangle: tri_id,
+                    ng,
+                    ns,
+                    part,
+                    area,
+                    node: node.map(str::to_owned),
+                    hidden: (exact, hidden),
+                });
+            }
         });
     }
 
@@ -391,15 +414,16 @@ impl Shader<'_> {
             })
             .collect();
         stats.area_seconds += t0.elapsed().as_secs_f64();
-        // Stable: pieces of a cell and surface keep the order they were made in.
-        batch.sort_by_key(|p| (p.cell, p.surface));
+        // Stable: pieces of a cell and surface keep the order they were made in. Pieces hidden
+        // from different lights without extent are shaded apart.
+        batch.sort_by_key(|p| (p.cell, p.surface, p.hidden));
         let mut start = 0;
         while start < batch.len() {
-            let key = (batch[start].cell, batch[start].surface);
+            let key = (batch[start].cell, batch[start].surface, batch[start].hidden);
             let end = start
                 + batch[start..]
                     .iter()
-                    .take_while(|p| (p.cell, p.surface) == key)
+                    .take_while(|p| (p.cell, p.surface, p.hidden) == key)
                     .count();
             let run = &batch[start..end];
             let mut groups = Vec::new();
@@ -440,6 +464,7 @@ impl Shader<'_> {
                     bsdf: &scene.materials[tri.material].bsdf,
                     group: (pieces.len() > 1).then_some(&parts[..]),
                     shared: Some(shared),
+                    hidden: Some(first.hidden),
                 };
                 let (poly, area) = if pieces.len() == 1 {
                     (first.part.clone(), first.area)
@@ -673,6 +698,7 @@ impl Shader<'_> {
             bundles,
             s.shared,
             piece,
+            s.hidden,
         );
         // Light reflected before: `max_bounces − depth − 1` reflections may precede this one.
         let before = self.max_bounces.saturating_sub(self.depth + 1);
@@ -849,6 +875,9 @@ struct Surface<'a> {
     group: Option<&'a [GroupPiece<'a>]>,
     /// The group's occluders prepared once per light ([`SharedEdges`]).
     shared: Option<&'a [SharedEdges]>,
+    /// Lights without extent whose visibility over the pieces is known (a mask), and those
+    /// they are hidden from ([`crate::hard_shadow`]).
+    hidden: Option<(u64, u64)>,
 }
 
 /// Pieces of a shading cell are shaded together only where every piece's shading normal is
@@ -881,6 +910,9 @@ struct Piece {
     area: f64,
     /// Its confined bundle's name in the bundle graph.
     node: Option<String>,
+    /// The lights without extent whose visibility is known over the piece, and those it is
+    /// hidden from ([`crate::hard_shadow::split_part`]).
+    hidden: (u64, u64),
 }
 
 /// One piece of a shading group on several triangles.

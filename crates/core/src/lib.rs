@@ -14,6 +14,7 @@
 //! | area bundles to the lights: candidate occluders | [`area_bundle`] |
 //! | light bundles per shading point: the visible part of a light | [`light_bundle`], [`silhouette`] |
 //! | direct light from the visible parts | [`shading`] |
+//! | hard shadows of point and directional lights, cut exactly on the film | [`hard_shadow`] |
 //! | light reflected more than once: gather bundles (finite sums) | [`gather`] |
 //! | the tree of bundles | [`bundle_graph`] |
 //! | exact pixel coverage, the film, the AOVs | [`coverage`], [`aov`], [`integrator`] |
@@ -32,6 +33,7 @@ pub mod camera_bundles;
 pub mod connectivity;
 pub mod coverage;
 pub mod gather;
+pub mod hard_shadow;
 pub mod integrator;
 pub mod light;
 pub mod light_bundle;

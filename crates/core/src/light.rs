@@ -55,6 +55,23 @@ pub enum Shape {
     },
     /// A convex planar polygon of emitting scene triangles, emitting from its front.
     Polygon(Polygon),
+    /// A point emitting the light's `radiance` as its intensity (W sr⁻¹), in every direction
+    /// or, with `spot`, into a cone (`scene::PunctualLight::Spot`'s falloff).
+    Point {
+        /// Where it is.
+        position: DVec3,
+        /// The spot's cone, if it is one.
+        spot: Option<scene::PunctualLight>,
+    },
+    /// Light from infinitely far along `direction` (unit, the way it travels), the light's
+    /// `radiance` being the irradiance it gives a surface facing it.
+    Directional {
+        /// The unit direction the light travels in.
+        direction: DVec3,
+        /// Points whose hull holds every segment from the scene towards the light: the
+        /// scene's bounding box moved against `direction` by twice its diagonal.
+        far: Vec<DVec3>,
+    },
 }
 
 /// A convex planar polygon light ([`Shape::Polygon`]).
@@ -84,8 +101,13 @@ pub struct LightView {
     /// the part of the light the apex sees.
     pub depth: f64,
     /// A lower bound on the distance from the apex to the light, and on how far the apex must
-    /// move for the window's directions to turn by one radian.
+    /// move for the window's directions to turn by one radian (infinite for a directional
+    /// light).
     pub dist: f64,
+    /// For a light without extent (an empty `window`): what reaches the apex from the
+    /// direction `w` when nothing hides it — `I / d²` (times a spot's falloff) for a point,
+    /// the irradiance for a directional light — per unit of the light's `radiance`.
+    pub point_weight: f64,
     /// Points whose convex hull, grown by `radius`, holds the light.
     pub hull: Vec<DVec3>,
     /// See `hull`.
@@ -112,7 +134,14 @@ impl LightView {
             dist,
             hull: vec![frame.apex + frame.w * dist],
             radius,
+            point_weight: 0.0,
         })
+    }
+
+    /// Whether the light has no extent (a point or directional light: a visibility test).
+    #[must_use]
+    pub fn is_point(&self) -> bool {
+        self.window.is_empty()
     }
 }
 
@@ -126,21 +155,56 @@ impl Light {
         }
     }
 
-    /// The centre of a sphere, the centroid of a polygon.
+    /// A point light (`spot`: a `scene::PunctualLight::Spot`, for its cone).
+    #[must_use]
+    pub fn point(position: DVec3, intensity: Rgb, spot: Option<scene::PunctualLight>) -> Self {
+        Self {
+            shape: Shape::Point { position, spot },
+            radiance: intensity,
+        }
+    }
+
+    /// A directional light in a scene with bounds `lo..hi`.
+    #[must_use]
+    pub fn directional(direction: DVec3, irradiance: Rgb, lo: DVec3, hi: DVec3) -> Self {
+        let reach = 2.0 * (hi - lo).length().max(1e-300);
+        let far = (0..8)
+            .map(|k| {
+                let c = DVec3::new(
+                    if k & 1 == 0 { lo.x } else { hi.x },
+                    if k & 2 == 0 { lo.y } else { hi.y },
+                    if k & 4 == 0 { lo.z } else { hi.z },
+                );
+                c - direction * reach
+            })
+            .collect();
+        Self {
+            shape: Shape::Directional { direction, far },
+            radiance: irradiance,
+        }
+    }
+
+    /// The centre of a sphere, the centroid of a polygon, a point light's position, the
+    /// centre of a directional light's far points.
     #[must_use]
     pub fn centre(&self) -> DVec3 {
         match &self.shape {
             Shape::Sphere { center, .. } => *center,
             Shape::Polygon(p) => p.centroid,
+            Shape::Point { position, .. } => *position,
+            Shape::Directional { far, .. } => far.iter().copied().sum::<DVec3>() / far.len() as f64,
         }
     }
 
-    /// Points whose convex hull, grown by the radius returned, holds the light.
+    /// Points whose convex hull, grown by the radius returned, holds the light (for a
+    /// directional light: every segment from the scene towards it).
     #[must_use]
     pub fn hull(&self) -> (&[DVec3], f64) {
         match &self.shape {
             Shape::Sphere { center, radius } => (std::slice::from_ref(center), *radius),
             Shape::Polygon(p) => (&p.verts, 0.0),
+            Shape::Point { position, .. } => (std::slice::from_ref(position), 0.0),
+            Shape::Directional { far, .. } => (far, 0.0),
         }
     }
 
@@ -153,12 +217,12 @@ impl Light {
         (lo - DVec3::splat(r), hi + DVec3::splat(r))
     }
 
-    /// The scene triangles the light is made of (none for a sphere).
+    /// The scene triangles the light is made of (none but for a polygon).
     #[must_use]
     pub fn triangles(&self) -> &[u32] {
         match &self.shape {
-            Shape::Sphere { .. } => &[],
             Shape::Polygon(p) => &p.triangles,
+            _ => &[],
         }
     }
 
@@ -166,6 +230,9 @@ impl Light {
     /// normal `n`: a surface there facing `n` receives nothing from it.
     #[must_use]
     pub fn wholly_below(&self, n: DVec3, a: DVec3) -> bool {
+        if let Shape::Directional { direction, .. } = self.shape {
+            return n.dot(direction) >= 0.0;
+        }
         let (points, r) = self.hull();
         points.iter().all(|&p| n.dot(p - a) <= -r)
     }
@@ -175,7 +242,7 @@ impl Light {
     #[must_use]
     pub fn faces_away_from(&self, region: &[DVec3]) -> bool {
         match &self.shape {
-            Shape::Sphere { .. } => false,
+            Shape::Sphere { .. } | Shape::Point { .. } | Shape::Directional { .. } => false,
             Shape::Polygon(p) => region.iter().all(|&q| p.normal.dot(q - p.centroid) <= 0.0),
         }
     }
@@ -186,6 +253,8 @@ impl Light {
         match &self.shape {
             Shape::Sphere { center, radius } => (*center - x).length() - radius,
             Shape::Polygon(p) => p.distance(x),
+            Shape::Point { position, .. } => (*position - x).length(),
+            Shape::Directional { .. } => f64::INFINITY,
         }
     }
 
@@ -204,6 +273,41 @@ impl Light {
                 LightView::sphere(&LightFrame::new(apex, to / dist), dist, *radius, unit)
             }
             Shape::Polygon(p) => p.view(apex),
+            Shape::Point { position, spot } => {
+                let to = *position - apex;
+                let d = to.length();
+                if d <= 0.0 {
+                    return None;
+                }
+                let w = to / d;
+                let falloff = spot.as_ref().map_or(1.0, |s| match s {
+                    scene::PunctualLight::Spot { axis, .. } => s.falloff(-w.dot(*axis)),
+                    _ => 1.0,
+                });
+                if falloff <= 0.0 {
+                    return None;
+                }
+                Some(LightView {
+                    frame: LightFrame::new(apex, w),
+                    window: Vec::new(),
+                    bound: 0.0,
+                    depth: d,
+                    dist: d,
+                    hull: vec![*position],
+                    radius: 0.0,
+                    point_weight: falloff / (d * d),
+                })
+            }
+            Shape::Directional { direction, far } => Some(LightView {
+                frame: LightFrame::new(apex, -*direction),
+                window: Vec::new(),
+                bound: 0.0,
+                depth: f64::MAX,
+                dist: f64::INFINITY,
+                hull: far.clone(),
+                radius: 0.0,
+                point_weight: 1.0,
+            }),
         }
     }
 }
@@ -253,6 +357,7 @@ impl Polygon {
             dist: self.distance(apex).max(h),
             hull: self.verts.clone(),
             radius: 0.0,
+            point_weight: 0.0,
         })
     }
 }

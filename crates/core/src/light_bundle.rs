@@ -286,6 +286,10 @@ impl SharedEdges {
                 return Self::new(candidates, centre, reach, *center, *radius)
             }
             Shape::Polygon(p) => p,
+            // A visibility test per point: nothing to sum.
+            Shape::Point { .. } | Shape::Directional { .. } => {
+                return Self::all_varying(candidates)
+            }
         };
         // The frame looks along −n from every point, and the light's plane lies at depth
         // h = n · (x − c): an occluder corner p is in front of it for every apex when
@@ -524,6 +528,9 @@ fn trace_inner<'a>(
     let counts = |margin: f64, poly: &[DVec3], normal: Option<DVec3>| {
         !piece.is_some_and(|h| margin < h.size && h.get().misses_polygon(poly, normal))
     };
+    if view.is_point() {
+        return trace_point(view, horizons, occluders, stable, &counts);
+    }
     let (frame, dist) = (&view.frame, view.dist);
     // Every window lies in the polygon's circumcircle.
     let bound = view.bound;
@@ -707,6 +714,83 @@ fn trace_inner<'a>(
     }
     if out.visible.is_empty() && out.cut && out.stable.is_infinite() {
         out.stable = 0.0;
+    }
+    out
+}
+
+/// The light bundle of a light without extent (a point or directional light): a visibility
+/// test of the direction `w` (the gnomonic origin), which an occluder hides when the origin
+/// lies inside all of its pyramid's lines. The stable margin is the origin's clearance from
+/// the nearest line, as for a window's circumcircle of radius zero. `visible` is one window
+/// holding only the origin, or none.
+fn trace_point<'a>(
+    view: &LightView,
+    horizons: &[DVec3],
+    occluders: impl IntoIterator<Item = &'a Candidate>,
+    stable: f64,
+    counts: &dyn Fn(f64, &[DVec3], Option<DVec3>) -> bool,
+) -> VisibleLight {
+    let frame = &view.frame;
+    let origin = Window {
+        edges: vec![BORDER],
+        verts: vec![DVec2::ZERO],
+    };
+    if horizons.iter().any(|n| n.dot(frame.w) <= 0.0) {
+        return VisibleLight {
+            stable: f64::INFINITY,
+            ..VisibleLight::default()
+        };
+    }
+    let mut out = VisibleLight {
+        unoccluded: vec![origin.clone()],
+        visible: vec![origin],
+        edges_tested: 0,
+        silhouette_edges: 0,
+        cut: false,
+        stable,
+    };
+    let mut lines: Vec<Line2> = Vec::with_capacity(4);
+    for candidate in occluders {
+        let tri = &candidate.v;
+        if horizons
+            .iter()
+            .any(|n| tri.iter().all(|&p| n.dot(p - frame.apex) < 0.0))
+        {
+            continue;
+        }
+        match occluder_lines(frame, view.depth, tri, candidate.cull_back, &mut lines) {
+            Occluder::Away => continue,
+            Occluder::EdgeOn => {
+                out.stable = 0.0;
+                continue;
+            }
+            Occluder::Behind(gap) => {
+                out.stable = out.stable.min(gap);
+                continue;
+            }
+            Occluder::Lines { .. } => {}
+        }
+        out.edges_tested += lines.len() as u64;
+        let per_unit = 2.0 * (1.0 / distance_to_triangle(frame.apex, tri) + 1.0 / view.dist);
+        // Each line's value at the origin is `c`: positive inside.
+        let (mut outside, mut inside) = (f64::NEG_INFINITY, f64::INFINITY);
+        for l in &lines {
+            let norm = (l.a * l.a + l.b * l.b).sqrt();
+            let margin = 1e-12 * l.c.abs();
+            outside = outside.max((-l.c - margin) / norm);
+            inside = inside.min((l.c - margin) / norm);
+        }
+        if outside > 0.0 {
+            let margin = outside / per_unit;
+            if counts(margin, tri, Some(candidate.normal)) {
+                out.stable = out.stable.min(margin);
+            }
+            continue;
+        }
+        out.cut = true;
+        out.visible.clear();
+        out.stable = if inside > 0.0 { inside / per_unit } else { 0.0 };
+        break;
     }
     out
 }

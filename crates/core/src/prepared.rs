@@ -21,7 +21,8 @@ pub struct PreparedScene {
     /// Materials by index.
     pub materials: Vec<Material>,
     /// The lights: the scene's spheres first (in its order: the BSP tree's leaves name them
-    /// by these indices), then the polygons of its emitting meshes ([`polygon_lights`]).
+    /// by these indices), then the polygons of its emitting meshes ([`polygon_lights`]), then
+    /// its point, spot and directional lights.
     pub lights: Vec<Light>,
     /// Per triangle: the polygon light it is part of, or `u32::MAX`.
     pub emitter: Vec<u32>,
@@ -82,6 +83,22 @@ impl PreparedScene {
             .map(|l| Light::sphere(l.center, l.radius, l.radiance))
             .collect();
         lights.extend(polygon_lights(&triangles, &emission, &mesh));
+        let (lo, hi) = desc.bounds().unwrap_or((DVec3::ZERO, DVec3::ONE));
+        lights.extend(desc.punctual.iter().map(|l| match *l {
+            scene::PunctualLight::Point {
+                position,
+                intensity,
+            } => Light::point(position, intensity, None),
+            scene::PunctualLight::Spot {
+                position,
+                intensity,
+                ..
+            } => Light::point(position, intensity, Some(l.clone())),
+            scene::PunctualLight::Directional {
+                direction,
+                irradiance,
+            } => Light::directional(direction, irradiance, lo, hi),
+        }));
         let mut emitter = vec![u32::MAX; triangles.len()];
         for (i, l) in lights.iter().enumerate() {
             for &t in l.triangles() {

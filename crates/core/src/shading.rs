@@ -209,7 +209,7 @@ impl<'a> Shading<'a> {
         bsdf: &Bsdf,
         bundles: &[AreaBundle],
     ) -> PointShade {
-        self.shade_point_shared(x, None, ng, ns, wo, bsdf, bundles, None, None)
+        self.shade_point_shared(x, None, ng, ns, wo, bsdf, bundles, None, None, None)
     }
 
     /// [`Shading::shade_point`] at a point `x` of scene triangle `own` (if given), which is
@@ -218,7 +218,9 @@ impl<'a> Shading<'a> {
     /// ([`SharedEdges`], one per light, for a region holding `x`, prepared from the same
     /// candidates): a penumbra bundle with more than [`crate::area_bundle::RESTRICT_MAX`]
     /// candidates (one not restricted to a part) takes its occluders from there. `piece`: what
-    /// the point stands for, where its stable margin is used ([`trace_shared`]).
+    /// the point stands for, where its stable margin is used ([`trace_shared_view`]).
+    /// `known`: lights without extent whose visibility is known at the point (a mask), and
+    /// those it is hidden from ([`crate::hard_shadow`]): they are not tested again.
     #[must_use]
     #[allow(clippy::too_many_arguments)]
     pub fn shade_point_shared(
@@ -232,6 +234,7 @@ impl<'a> Shading<'a> {
         bundles: &[AreaBundle],
         shared: Option<&[SharedEdges]>,
         piece: Option<Piece>,
+        known: Option<(u64, u64)>,
     ) -> PointShade {
         let (shading, scene, quality) = (self, self.scene, &self.quality);
         let mut out = PointShade {
@@ -257,7 +260,17 @@ impl<'a> Shading<'a> {
                 continue;
             };
             let frame = view.frame;
+            let bit = 1u64.checked_shl(b.light).unwrap_or(0);
+            let known_here = known.filter(|&(k, _)| k & bit != 0 && view.is_point());
             let vis = match shared {
+                // Known: only the horizon is tested.
+                _ if known_here.is_some() => {
+                    let mut v = trace_view(&view, horizons, std::iter::empty());
+                    if known_here.is_some_and(|(_, hidden)| hidden & bit != 0) {
+                        v.visible.clear();
+                    }
+                    v
+                }
                 // A bundle with few candidates was restricted to the point's part: its own
                 // list is shorter than the region's prepared one.
                 Some(sh)
@@ -277,6 +290,22 @@ impl<'a> Shading<'a> {
             let Some(window) = vis.unoccluded.first() else {
                 continue;
             };
+            if view.is_point() {
+                // A light without extent: `I cos θ / d²` (or `E cos θ`) where it is seen.
+                let lit = !vis.visible.is_empty();
+                if lit {
+                    let wi = frame.w;
+                    out.radiance += light.radiance
+                        * bsdf.eval_local(ns, wi, wo)
+                        * (ns.dot(wi).max(0.0) * view.point_weight);
+                }
+                if let Some(f) = out.fractions.get_mut(b.light as usize) {
+                    *f = if lit { 1.0 } else { 0.0 };
+                }
+                any_visible |= lit;
+                all_whole &= lit;
+                continue;
+            }
             let unoccluded = cosine_integral(&frame, &window.verts, ns);
             if unoccluded <= 0.0 {
                 continue;

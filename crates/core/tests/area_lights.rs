@@ -66,6 +66,7 @@ fn desc(meshes: Vec<Mesh>, materials: Vec<Material>, camera: Camera) -> SceneDes
         camera,
         hints: RenderHints::default(),
         warnings: vec![],
+        punctual: Vec::new(),
     };
     d.validate().unwrap();
     d

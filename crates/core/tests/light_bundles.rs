@@ -66,6 +66,7 @@ fn desc(
         camera,
         hints: RenderHints::default(),
         warnings: vec![],
+        punctual: Vec::new(),
     };
     d.validate().unwrap();
     d

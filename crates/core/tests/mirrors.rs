@@ -71,6 +71,7 @@ fn desc(meshes: Vec<Mesh>, light: SphereLight, eye: DVec3, target: DVec3) -> Sce
         camera: Camera::look_at(eye, target, DVec3::Y, 50.0, W, H).unwrap(),
         hints: RenderHints::default(),
         warnings: vec![],
+        punctual: Vec::new(),
     };
     d.validate().unwrap();
     d

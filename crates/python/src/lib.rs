@@ -118,6 +118,7 @@ impl PyScene {
             .expect("fixed frame"),
             hints: RenderHints::default(),
             warnings: Vec::new(),
+            punctual: Vec::new(),
         })
     }
 

@@ -12,7 +12,7 @@
 //! light never shadows another (thesis §2.3).
 
 use glam::DVec3;
-use scene::{Bsdf, Rgb};
+use scene::{Bsdf, PunctualLight, Rgb};
 
 use crate::sampler::Sampler;
 use crate::sampling::{
@@ -123,6 +123,59 @@ fn sample_emitter(
     let pdf_l = emitter_pdf(s, dist, cos_l);
     let w = power_heuristic(pdf_l, bsdf_pdf(bsdf, ns, wo, wi));
     f * s.emission[e as usize] * (ns.dot(wi) * w / pdf_l)
+}
+
+/// The light a point, spot or directional light sends from `p` (on triangle `own`) towards
+/// the viewer: one shadow ray, no sampling (the light is a delta).
+#[allow(clippy::too_many_arguments)]
+fn punctual(
+    s: &TracerScene,
+    l: &PunctualLight,
+    p: DVec3,
+    ng: DVec3,
+    ns: DVec3,
+    wo: DVec3,
+    bsdf: &Bsdf,
+    own: u32,
+) -> Rgb {
+    let (wi, t_max, weight, power) = match *l {
+        PunctualLight::Point {
+            position,
+            intensity,
+        }
+        | PunctualLight::Spot {
+            position,
+            intensity,
+            ..
+        } => {
+            let to = position - p;
+            let d = to.length();
+            if d <= 0.0 {
+                return Rgb::ZERO;
+            }
+            let wi = to / d;
+            let falloff = match *l {
+                PunctualLight::Spot { axis, .. } => l.falloff(-wi.dot(axis)),
+                _ => 1.0,
+            };
+            (wi, d * (1.0 - 1e-9), falloff / (d * d), intensity)
+        }
+        PunctualLight::Directional {
+            direction,
+            irradiance,
+        } => (-direction, f64::INFINITY, 1.0, irradiance),
+    };
+    if weight <= 0.0 || ng.dot(wi) <= 0.0 {
+        return Rgb::ZERO;
+    }
+    let f = bsdf.eval_local(ns, wi, wo);
+    if f == Rgb::ZERO
+        || s.bvh
+            .occluded(&ShearedRay::new(p, wi), 0.0, t_max, Some(own))
+    {
+        return Rgb::ZERO;
+    }
+    f * power * (ns.dot(wi) * weight)
 }
 
 /// BSDF sampling result: direction, weight `f cos / pdf`, density (0 for a Dirac delta).
@@ -318,6 +371,9 @@ pub fn trace(
             }
             if !s.emitters.is_empty() {
                 radiance += beta * sample_emitter(s, p, ng, ns, wo, &material.bsdf, h.tri, sampler);
+            }
+            for l in &s.punctual {
+                radiance += beta * punctual(s, l, p, ng, ns, wo, &material.bsdf, h.tri);
             }
         }
         let Some(bs) = sample_bsdf(&material.bsdf, ns, wo, sampler) else {

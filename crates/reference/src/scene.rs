@@ -2,7 +2,7 @@
 //! BVH; built from a validated [`SceneDesc`] and never changed.
 
 use glam::DVec3;
-use scene::{Material, Rgb, SceneDesc, SphereLight};
+use scene::{Material, PunctualLight, Rgb, SceneDesc, SphereLight};
 
 use crate::bvh::Bvh;
 
@@ -19,6 +19,8 @@ pub struct TracerScene {
     pub materials: Vec<Material>,
     /// Sphere lights.
     pub lights: Vec<SphereLight>,
+    /// Point, spot and directional lights.
+    pub punctual: Vec<PunctualLight>,
     /// Per triangle: the radiance its front emits (zero for most).
     pub emission: Vec<Rgb>,
     /// The emitting triangles, and the running sum of their areas (for picking one by area).
@@ -56,6 +58,7 @@ impl TracerScene {
             tris,
             materials: desc.materials.clone(),
             lights: desc.lights.clone(),
+            punctual: desc.punctual.clone(),
             emission,
             emitters,
             emitting_area,

@@ -37,6 +37,7 @@ fn plane_scene(rho: f64, light: SphereLight) -> SceneDesc {
             .unwrap(),
         hints: RenderHints::default(),
         warnings: vec![],
+        punctual: Vec::new(),
     }
 }
 
@@ -173,6 +174,7 @@ fn closed_room() -> SceneDesc {
         .unwrap(),
         hints: RenderHints::default(),
         warnings: vec![],
+        punctual: Vec::new(),
     }
 }
 

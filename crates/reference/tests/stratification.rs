@@ -49,6 +49,7 @@ fn scene() -> SceneDesc {
         camera: Camera::look_at(DVec3::ZERO, -DVec3::Z, DVec3::Y, 25.0, SIZE, SIZE).unwrap(),
         hints: RenderHints::default(),
         warnings: vec![],
+        punctual: Vec::new(),
     };
     d.validate().unwrap();
     d

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use glam::DVec3;
 
-use crate::{Camera, Material, Mesh, SceneError, SphereLight};
+use crate::{Camera, Material, Mesh, PunctualLight, SceneError, SphereLight};
 
 /// Render settings a scene file may carry; command-line options override them.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -31,6 +31,9 @@ pub struct SceneDesc {
     pub materials: Vec<Material>,
     /// Sphere lights.
     pub lights: Vec<SphereLight>,
+    /// Lights without extent: point, spot and directional.
+    #[serde(default)]
+    pub punctual: Vec<PunctualLight>,
     /// The pinhole camera and image size.
     pub camera: Camera,
     /// Settings the file carries.
@@ -56,7 +59,9 @@ impl SceneDesc {
     /// The number of lights: sphere lights and emitting meshes.
     #[must_use]
     pub fn light_count(&self) -> usize {
-        self.lights.len() + self.meshes.iter().filter(|m| m.emission.is_some()).count()
+        self.lights.len()
+            + self.punctual.len()
+            + self.meshes.iter().filter(|m| m.emission.is_some()).count()
     }
 
     /// The axis-aligned bounds `(min, max)` of all mesh vertices (and lights), or `None` for an
@@ -77,6 +82,13 @@ impl SceneDesc {
         for l in &self.lights {
             lo = lo.min(l.center - DVec3::splat(l.radius));
             hi = hi.max(l.center + DVec3::splat(l.radius));
+        }
+        for l in &self.punctual {
+            if let PunctualLight::Point { position, .. } | PunctualLight::Spot { position, .. } = l
+            {
+                lo = lo.min(*position);
+                hi = hi.max(*position);
+            }
         }
         (lo.x <= hi.x).then_some((lo, hi))
     }
@@ -179,6 +191,59 @@ impl SceneDesc {
                 return Err(err(
                     elem,
                     format!("radiance {:?}: expected finite values >= 0", l.radiance),
+                ));
+            }
+        }
+        for (i, l) in self.punctual.iter_mut().enumerate() {
+            let elem = format!("punctual light #{}", i + 1);
+            let (power, points) = match l {
+                PunctualLight::Point {
+                    position,
+                    intensity,
+                } => (*intensity, vec![*position]),
+                PunctualLight::Spot {
+                    position,
+                    axis,
+                    intensity,
+                    beam_width,
+                    cutoff,
+                } => {
+                    *axis = axis.normalize_or_zero();
+                    if *axis == DVec3::ZERO {
+                        return Err(err(elem, "the spot's axis is zero or not finite".into()));
+                    }
+                    if !(*cutoff > 0.0 && *cutoff <= std::f64::consts::PI)
+                        || !(*beam_width > 0.0 && *beam_width <= *cutoff)
+                    {
+                        return Err(err(
+                            elem,
+                            format!(
+                                "cutoff {}° and beam width {}°: expected 0 < beam width <= cutoff <= 180°",
+                                cutoff.to_degrees(),
+                                beam_width.to_degrees()
+                            ),
+                        ));
+                    }
+                    (*intensity, vec![*position])
+                }
+                PunctualLight::Directional {
+                    direction,
+                    irradiance,
+                } => {
+                    *direction = direction.normalize_or_zero();
+                    if *direction == DVec3::ZERO {
+                        return Err(err(elem, "the direction is zero or not finite".into()));
+                    }
+                    (*irradiance, vec![])
+                }
+            };
+            if points.iter().any(|p| !finite(*p)) {
+                return Err(err(elem, "position is not finite".into()));
+            }
+            if !power.is_finite() || power.min_element() < 0.0 {
+                return Err(err(
+                    elem,
+                    format!("intensity {power:?}: expected finite values >= 0"),
                 ));
             }
         }

@@ -11,8 +11,9 @@
 //! | `emissiveFactor` × `KHR_materials_emissive_strength` | the primitive is an area light, emitting from its front faces |
 //! | textures | ignored, with a warning (the factors are used) |
 //! | the first node with a perspective camera | the camera: its `yfov`, looking along its −Z with +Y up; 512 pixels wide, the height from `aspectRatio` (else square) |
-//! | `KHR_lights_punctual` point lights | sphere lights of radius `extras.radius`, else [`DEFAULT_LIGHT_RADIUS`] × the scene's diagonal; a sphere of radius `r` and radiance `L` has intensity `π r² L`, so `L = colour · intensity / (π r²)` (the intensity read as W/sr) |
-//! | spot and directional lights | skipped, with a warning |
+//! | `KHR_lights_punctual` point lights | with `extras.radius`, sphere lights of that radius (a sphere of radius `r` and radiance `L` has intensity `π r² L`, so `L = colour · intensity / (π r²)`, the intensity read as W/sr); without, point lights of intensity `colour · intensity` (hard shadows) |
+//! | spot lights | spot lights along the node's −Z, `innerConeAngle` and `outerConeAngle` as Mitsuba's `beam_width` and `cutoff_angle` (its linear falloff in angle between them, not glTF's smooth one) |
+//! | directional lights | directional lights along the node's −Z, irradiance `colour · intensity` |
 //!
 //! No camera, or no light (no point light and no emissive material): the OBJ loader's defaults ([`crate::obj::default_camera`],
 //! [`crate::obj::default_light`]), with a warning. Errors name the file and the element
@@ -26,12 +27,9 @@ use glam::{DMat4, DVec3};
 use crate::obj::{default_camera, default_light};
 use crate::source::Source;
 use crate::{
-    Bsdf, Camera, Location, Material, Mesh, RenderHints, Rgb, SceneDesc, SceneError, SphereLight,
+    Bsdf, Camera, Location, Material, Mesh, PunctualLight, RenderHints, Rgb, SceneDesc, SceneError,
+    SphereLight,
 };
-
-/// A point light's sphere radius when its `extras` give none, as a fraction of the scene's
-/// bounding-box diagonal.
-pub const DEFAULT_LIGHT_RADIUS: f64 = 0.01;
 
 /// Loads a `.gltf` or `.glb` file as a whole scene.
 ///
@@ -184,6 +182,7 @@ pub fn parse(bytes: &[u8], path: &Path, source: &Source) -> Result<SceneDesc, Sc
             .expect("fixed frame"),
         hints: RenderHints::default(),
         warnings,
+        punctual: Vec::new(),
     };
     let (lo, hi) = desc.bounds().ok_or_else(|| {
         err(
@@ -191,7 +190,6 @@ pub fn parse(bytes: &[u8], path: &Path, source: &Source) -> Result<SceneDesc, Sc
             "no triangles: expected at least one mesh primitive of mode TRIANGLES".into(),
         )
     })?;
-    let diagonal = (hi - lo).length().max(1e-9);
     match camera {
         Some((m, yfov, aspect)) => {
             let eye = m.transform_point3(DVec3::ZERO);
@@ -224,16 +222,32 @@ pub fn parse(bytes: &[u8], path: &Path, source: &Source) -> Result<SceneDesc, Sc
     }
     for (m, l) in lights {
         let name = format!("light {} ('{}')", l.index(), l.name().unwrap_or("unnamed"));
+        let colour = Rgb::from_array(l.color().map(f64::from));
+        let intensity = f64::from(l.intensity());
+        let position = m.transform_point3(DVec3::ZERO);
+        // glTF lights shine along their node's −Z.
+        let axis = m.transform_vector3(DVec3::NEG_Z);
         match l.kind() {
             gltf::khr_lights_punctual::Kind::Point => {}
-            k => {
-                let kind = match k {
-                    gltf::khr_lights_punctual::Kind::Directional => "directional",
-                    _ => "spot",
-                };
-                desc.warnings.push(format!(
-                    "{name}: {kind} lights are not supported (only point lights, as spheres): skipped"
-                ));
+            gltf::khr_lights_punctual::Kind::Directional => {
+                desc.punctual.push(PunctualLight::Directional {
+                    direction: axis,
+                    irradiance: colour * intensity,
+                });
+                continue;
+            }
+            gltf::khr_lights_punctual::Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => {
+                let cutoff = f64::from(outer_cone_angle).max(1e-6);
+                desc.punctual.push(PunctualLight::Spot {
+                    position,
+                    axis,
+                    intensity: colour * intensity,
+                    beam_width: f64::from(inner_cone_angle).clamp(1e-6, cutoff),
+                    cutoff,
+                });
                 continue;
             }
         }
@@ -251,17 +265,22 @@ pub fn parse(bytes: &[u8], path: &Path, source: &Source) -> Result<SceneDesc, Sc
                     format!("extras.radius {r}: expected a positive number"),
                 ));
             }
-            None => DEFAULT_LIGHT_RADIUS * diagonal,
+            // No radius: a point light, with hard shadows.
+            None => {
+                desc.punctual.push(PunctualLight::Point {
+                    position,
+                    intensity: colour * intensity,
+                });
+                continue;
+            }
         };
-        let colour = Rgb::from_array(l.color().map(f64::from));
-        let intensity = f64::from(l.intensity());
         desc.lights.push(SphereLight {
-            center: m.transform_point3(DVec3::ZERO),
+            center: position,
             radius,
             radiance: colour * (intensity / (std::f64::consts::PI * radius * radius)),
         });
     }
-    if desc.lights.is_empty() && desc.meshes.iter().all(|m| m.emission.is_none()) {
+    if desc.light_count() == 0 {
         desc.lights.push(default_light(lo, hi));
         desc.warnings
             .push("no point light in the glTF file: added a default sphere light".into());

@@ -52,7 +52,7 @@ use std::path::Path;
 pub use camera::Camera;
 pub use desc::{RenderHints, SceneDesc};
 pub use error::{Location, SceneError};
-pub use light::SphereLight;
+pub use light::{PunctualLight, SphereLight};
 pub use material::{Bsdf, Material};
 pub use mesh::Mesh;
 

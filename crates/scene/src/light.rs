@@ -43,3 +43,63 @@ impl SphereLight {
         (d2 > r2).then(|| 2.0 * std::f64::consts::PI * (1.0 - (1.0 - r2 / d2).sqrt()))
     }
 }
+
+/// A light without extent (Mitsuba's `point`, `spot` and `directional` emitters; glTF's
+/// punctual lights): it casts hard shadows, and the camera does not see it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum PunctualLight {
+    /// Emits `intensity` (W sr⁻¹ per channel) from `position` in every direction: irradiance
+    /// `I cos θ / d²` at distance `d`.
+    Point {
+        /// Where it is.
+        position: DVec3,
+        /// Radiant intensity per channel.
+        intensity: Rgb,
+    },
+    /// A point light emitting into a cone around `axis` (unit), with Mitsuba's falloff: full
+    /// within `beam_width` of the axis, falling linearly in angle to zero at `cutoff` (both in
+    /// radians, `beam_width ≤ cutoff`).
+    Spot {
+        /// Where it is.
+        position: DVec3,
+        /// The unit direction of the cone's axis.
+        axis: DVec3,
+        /// Radiant intensity per channel on the axis.
+        intensity: Rgb,
+        /// Half-angle of the cone of full intensity.
+        beam_width: f64,
+        /// Half-angle beyond which it emits nothing.
+        cutoff: f64,
+    },
+    /// Light arriving from infinitely far along `direction` (unit, the way the light travels):
+    /// irradiance `E cos θ` on a surface.
+    Directional {
+        /// The unit direction the light travels in.
+        direction: DVec3,
+        /// Irradiance per channel on a surface facing the light.
+        irradiance: Rgb,
+    },
+}
+
+impl PunctualLight {
+    /// Mitsuba's spot falloff for the cosine `cos` between the axis and the direction of
+    /// emission: 1 within `beam_width`, `(cutoff − θ)/(cutoff − beam_width)` out to `cutoff`,
+    /// then 0 (1 for other lights).
+    #[must_use]
+    pub fn falloff(&self, cos: f64) -> f64 {
+        match *self {
+            PunctualLight::Spot {
+                beam_width, cutoff, ..
+            } => {
+                if cos <= cutoff.cos() {
+                    0.0
+                } else if cos >= beam_width.cos() || cutoff <= beam_width {
+                    1.0
+                } else {
+                    (cutoff - cos.clamp(-1.0, 1.0).acos()) / (cutoff - beam_width)
+                }
+            }
+            _ => 1.0,
+        }
+    }
+}

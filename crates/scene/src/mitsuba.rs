@@ -10,7 +10,7 @@
 //! | `shape` | `obj`, `ply`, `rectangle`, `cube`, `disk`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`; a `sphere` with an `area` emitter is a sphere light, without one it is tessellated; a `disk` is tessellated into a 256-gon |
 //! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `roughplastic`, `twosided` | see [`parse_bsdf`](self) for the mapping; `roughplastic` as Mitsuba defines it ([`crate::plastic`]), with `int_ior`/`ext_ior` as numbers or Mitsuba's names |
 //! | `rgb`, `float`, `spectrum` | colours | a `spectrum` is one constant or a `wavelength:value` list, converted to linear sRGB as Mitsuba's RGB variants do ([`crate::spectrum`]) |
-//! | `emitter` | `area`, inside a shape or at the top level with an `id` referenced by shapes | `radiance`; on a mesh shape it emits from the front faces (one-sided, as Mitsuba); other emitters are errors |
+//! | `emitter` | `area`, inside a shape or at the top level with an `id` referenced by shapes; `point`, `spot`, `directional` at the top level | `area`: `radiance`; on a mesh shape it emits from the front faces (one-sided, as Mitsuba). `point`: `position` or `to_world`, `intensity`. `spot`: `to_world`, `intensity`, `cutoff_angle`, `beam_width`. `directional`: `direction` or `to_world`, `irradiance`. Other emitters are errors |
 //! | `transform` | `translate`, `rotate`, `scale`, `matrix`, `lookat` | composed in document order |
 //! | `ref`, `id` | yes | for BSDFs and area emitters |
 //! | `path` | at the top level | a folder (relative to the scene's) searched for included and mesh files before the scene's folder, the last first |
@@ -29,8 +29,8 @@ use crate::source::Source;
 use crate::transform::TransformBuilder;
 use crate::values::parse_numbers;
 use crate::{
-    shapes, Bsdf, Camera, Location, Material, Mesh, RenderHints, Rgb, SceneDesc, SceneError,
-    SphereLight,
+    shapes, Bsdf, Camera, Location, Material, Mesh, PunctualLight, RenderHints, Rgb, SceneDesc,
+    SceneError, SphereLight,
 };
 
 /// Loads a Mitsuba 3 XML scene from disk.
@@ -649,7 +649,8 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     self.emitters.insert(id, c);
                 }
                 ("area", None) => return Err(self.err(c, "an area emitter at the top level needs an 'id' to be referenced by shapes (or goes inside a <shape>)")),
-                (other, _) => return Err(self.err(c, format!("emitter type '{other}' is not supported: expected 'area' emitters on shapes"))),
+                ("point" | "spot" | "directional", _) => {}
+                (other, _) => return Err(self.err(c, format!("emitter type '{other}' is not supported: expected 'area' emitters on shapes, or point, spot or directional"))),
             }
         }
         for &c in top.iter().filter(|c| c.tag_name().name() == "bsdf") {
@@ -667,9 +668,15 @@ impl<'a, 'i> Ctx<'a, 'i> {
         let mut sensor = None;
         let mut meshes = Vec::new();
         let mut lights = Vec::new();
+        let mut punctual = Vec::new();
         for &c in &top {
             match c.tag_name().name() {
-                "default" | "bsdf" | "path" | "emitter" => {}
+                "emitter" => {
+                    if let Some(l) = self.punctual(c)? {
+                        punctual.push(l);
+                    }
+                }
+                "default" | "bsdf" | "path" => {}
                 "integrator" => hints.max_bounces = self.integrator(c)?,
                 "sensor" => {
                     if sensor.is_some() {
@@ -693,7 +700,73 @@ impl<'a, 'i> Ctx<'a, 'i> {
             camera: sensor.camera,
             hints,
             warnings: std::mem::take(&mut self.warnings),
+            punctual,
         })
+    }
+
+    /// A top-level `point`, `spot` or `directional` emitter (`None` for an `area` one, which
+    /// shapes reference).
+    fn punctual(&mut self, n: Node<'a, 'i>) -> Result<Option<PunctualLight>, SceneError> {
+        let t = self.plugin_type(n)?;
+        let mut props = self.props(n)?;
+        let label = format!("emitter '{t}'");
+        let light = match t.as_str() {
+            "point" => {
+                let m = self.to_world(&mut props)?;
+                let position = match props.get("position") {
+                    Some(p) => self.point(p)?,
+                    None => m.transform_point3(DVec3::ZERO),
+                };
+                let intensity = self.colour_of(
+                    &mut props,
+                    "intensity",
+                    1.0,
+                    crate::spectrum::Kind::Radiance,
+                )?;
+                PunctualLight::Point {
+                    position,
+                    intensity,
+                }
+            }
+            "spot" => {
+                let m = self.to_world(&mut props)?;
+                let intensity = self.colour_of(
+                    &mut props,
+                    "intensity",
+                    1.0,
+                    crate::spectrum::Kind::Radiance,
+                )?;
+                let cutoff = self.float(&mut props, "cutoff_angle", Some(20.0))?;
+                let beam = self.float(&mut props, "beam_width", Some(0.75 * cutoff))?;
+                PunctualLight::Spot {
+                    position: m.transform_point3(DVec3::ZERO),
+                    axis: m.transform_vector3(DVec3::Z),
+                    intensity,
+                    beam_width: beam.to_radians(),
+                    cutoff: cutoff.to_radians(),
+                }
+            }
+            "directional" => {
+                let m = self.to_world(&mut props)?;
+                let direction = match props.get("direction") {
+                    Some(d) => self.point(d)?,
+                    None => m.transform_vector3(DVec3::Z),
+                };
+                let irradiance = self.colour_of(
+                    &mut props,
+                    "irradiance",
+                    1.0,
+                    crate::spectrum::Kind::Radiance,
+                )?;
+                PunctualLight::Directional {
+                    direction,
+                    irradiance,
+                }
+            }
+            _ => return Ok(None),
+        };
+        self.warn_unused(&props, &label);
+        Ok(Some(light))
     }
 
     fn integrator(&mut self, n: Node<'a, 'i>) -> Result<Option<u32>, SceneError> {

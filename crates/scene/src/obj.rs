@@ -332,6 +332,7 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
             .expect("fixed frame"),
         hints: RenderHints::default(),
         warnings,
+        punctual: Vec::new(),
     };
     let (lo, hi) = desc.bounds().ok_or_else(|| {
         SceneError::new(

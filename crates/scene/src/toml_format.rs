@@ -27,7 +27,15 @@
 //! center = [-1, 2.5, 0.8]
 //! radius = 0.2
 //! radiance = [130, 130, 130]  # or `power = [...]` (W), converted by Φ = 4π² r² L
+//!
+//! [[point_light]]           # no extent: hard shadows, not seen by the camera
+//! position = [0, 2, 0]
+//! intensity = [5, 5, 5]     # W/sr
 //! ```
+//!
+//! Also `[[spot_light]]` (`position`, `look_at`, `intensity`, `cutoff` and `beam_width` in
+//! degrees, Mitsuba's defaults 20 and ¾ of it) and `[[directional_light]]` (`direction`, the
+//! way the light travels, and `irradiance`).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -38,7 +46,8 @@ use serde::Deserialize;
 use crate::source::Source;
 use crate::transform::TransformBuilder;
 use crate::{
-    Bsdf, Camera, Location, Material, Mesh, RenderHints, SceneDesc, SceneError, SphereLight,
+    Bsdf, Camera, Location, Material, Mesh, PunctualLight, RenderHints, SceneDesc, SceneError,
+    SphereLight,
 };
 
 #[derive(Deserialize)]
@@ -53,6 +62,41 @@ struct File {
     mesh: Vec<MeshToml>,
     #[serde(default)]
     light: Vec<LightToml>,
+    #[serde(default)]
+    point_light: Vec<PointToml>,
+    #[serde(default)]
+    spot_light: Vec<SpotToml>,
+    #[serde(default)]
+    directional_light: Vec<DirectionalToml>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointToml {
+    position: [f64; 3],
+    intensity: [f64; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpotToml {
+    position: [f64; 3],
+    look_at: [f64; 3],
+    intensity: [f64; 3],
+    #[serde(default = "spot_cutoff")]
+    cutoff: f64,
+    beam_width: Option<f64>,
+}
+
+fn spot_cutoff() -> f64 {
+    20.0
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DirectionalToml {
+    direction: [f64; 3],
+    irradiance: [f64; 3],
 }
 
 #[derive(Deserialize)]
@@ -375,6 +419,29 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
             radiance,
         });
     }
+    let mut punctual: Vec<PunctualLight> = file
+        .point_light
+        .iter()
+        .map(|l| PunctualLight::Point {
+            position: v3(l.position),
+            intensity: v3(l.intensity),
+        })
+        .collect();
+    punctual.extend(file.spot_light.iter().map(|l| PunctualLight::Spot {
+        position: v3(l.position),
+        axis: v3(l.look_at) - v3(l.position),
+        intensity: v3(l.intensity),
+        beam_width: l.beam_width.unwrap_or(0.75 * l.cutoff).to_radians(),
+        cutoff: l.cutoff.to_radians(),
+    }));
+    punctual.extend(
+        file.directional_light
+            .iter()
+            .map(|l| PunctualLight::Directional {
+                direction: v3(l.direction),
+                irradiance: v3(l.irradiance),
+            }),
+    );
     Ok(SceneDesc {
         file: path.to_path_buf(),
         meshes,
@@ -386,5 +453,6 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
             max_bounces: file.render.max_bounces,
         },
         warnings: Vec::new(),
+        punctual,
     })
 }

@@ -75,7 +75,7 @@ fn a_small_gltf_loads_with_its_transforms_camera_light_and_material() {
     assert!((d.camera.forward - DVec3::NEG_Z).length() < 1e-12);
     assert_eq!((d.camera.width, d.camera.height), (512, 256));
     assert!((d.camera.tan_half_y() - 0.4f64.tan()).abs() < 1e-6); // yfov is an f32
-                                                                  // The point light: radius from extras, L = colour · I / (π r²); the directional one skipped.
+                                                                  // The point light: radius from extras, L = colour · I / (π r²).
     assert_eq!(d.lights.len(), 1);
     let l = &d.lights[0];
     assert_eq!(l.center, DVec3::new(0.0, 3.0, 0.0));
@@ -85,7 +85,14 @@ fn a_small_gltf_loads_with_its_transforms_camera_light_and_material() {
         (l.radiance.x - want).abs() < 1e-3 * want
             && (l.radiance.y - 0.5 * want).abs() < 1e-3 * want
     );
-    assert!(d.warnings.iter().any(|w| w.contains("directional")));
+    // The directional light shines along its node's −Z, irradiance colour · intensity (1, 1).
+    assert_eq!(
+        d.punctual,
+        vec![scene::PunctualLight::Directional {
+            direction: DVec3::NEG_Z,
+            irradiance: DVec3::ONE
+        }]
+    );
     // Metallic, rough 0.5: Beckmann with α = 0.25, two-sided.
     let m = &d.materials[d.meshes[0].material];
     assert_eq!(m.name, "gold");
