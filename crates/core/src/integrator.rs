@@ -298,7 +298,8 @@ impl Shader<'_> {
             } else {
                 crate::hard_shadow::split_part(&part, &shadows, SLIVER_PIXELS)
             };
-            for (part, hidden) in parts {
+            let cut = parts.len() > 1;
+            for (k, (part, hidden)) in parts.into_iter().enumerate() {
                 let area = signed_area(&part).abs();
                 if area < SLIVER_PIXELS {
                     continue;
@@ -322,6 +323,7 @@ impl Shader<'_> {
                     area,
                     node: node.map(str::to_owned),
                     hidden: (exact, hidden),
+                    cut: if cut { k as u32 + 1 } else { 0 },
                 });
             }
         });
@@ -416,14 +418,24 @@ impl Shader<'_> {
         stats.area_seconds += t0.elapsed().as_secs_f64();
         // Stable: pieces of a cell and surface keep the order they were made in. Pieces hidden
         // from different lights without extent are shaded apart.
-        batch.sort_by_key(|p| (p.cell, p.surface, p.hidden));
+        // The parts of a piece cut along hard shadows are shaded each at its own centroid.
+        let key_of = |p: &Piece| {
+            (
+                p.cell,
+                p.surface,
+                p.hidden,
+                p.cut,
+                if p.cut > 0 { p.triangle } else { 0 },
+            )
+        };
+        batch.sort_by_key(key_of);
         let mut start = 0;
         while start < batch.len() {
-            let key = (batch[start].cell, batch[start].surface, batch[start].hidden);
+            let key = key_of(&batch[start]);
             let end = start
                 + batch[start..]
                     .iter()
-                    .take_while(|p| (p.cell, p.surface, p.hidden) == key)
+                    .take_while(|p| key_of(p) == key)
                     .count();
             let run = &batch[start..end];
             let mut groups = Vec::new();
@@ -913,6 +925,8 @@ struct Piece {
     /// The lights without extent whose visibility is known over the piece, and those it is
     /// hidden from ([`crate::hard_shadow::split_part`]).
     hidden: (u64, u64),
+    /// Which part of a pixel piece cut along hard shadows it is (from 1), or 0.
+    cut: u32,
 }
 
 /// One piece of a shading group on several triangles.

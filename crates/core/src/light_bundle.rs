@@ -718,6 +718,10 @@ fn trace_inner<'a>(
     out
 }
 
+/// Whether an occluder's stable margin counts (`margin`, its polygon, its normal): not when it
+/// is below the piece's size but the occluder misses the hull of the piece and the light.
+type Counts<'c> = dyn Fn(f64, &[DVec3], Option<DVec3>) -> bool + 'c;
+
 /// The light bundle of a light without extent (a point or directional light): a visibility
 /// test of the direction `w` (the gnomonic origin), which an occluder hides when the origin
 /// lies inside all of its pyramid's lines. The stable margin is the origin's clearance from
@@ -728,7 +732,7 @@ fn trace_point<'a>(
     horizons: &[DVec3],
     occluders: impl IntoIterator<Item = &'a Candidate>,
     stable: f64,
-    counts: &dyn Fn(f64, &[DVec3], Option<DVec3>) -> bool,
+    counts: &Counts<'_>,
 ) -> VisibleLight {
     let frame = &view.frame;
     let origin = Window {

@@ -212,9 +212,8 @@ impl SceneDesc {
                     if *axis == DVec3::ZERO {
                         return Err(err(elem, "the spot's axis is zero or not finite".into()));
                     }
-                    if !(*cutoff > 0.0 && *cutoff <= std::f64::consts::PI)
-                        || !(*beam_width > 0.0 && *beam_width <= *cutoff)
-                    {
+                    let ordered = *beam_width > 0.0 && *beam_width <= *cutoff;
+                    if !(ordered && *cutoff <= std::f64::consts::PI) {
                         return Err(err(
                             elem,
                             format!(

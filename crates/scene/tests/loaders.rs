@@ -745,3 +745,101 @@ fn mitsuba_roughplastic_loads_with_its_defaults_and_named_iors() {
         &["unknown index of refraction 'unobtainium'", "bk7"],
     );
 }
+
+/// Mitsuba's `point`, `spot` and `directional` emitters, and TOML's point, spot and directional
+/// lights, load as lights without extent.
+#[test]
+fn punctual_lights_load_from_mitsuba_and_toml() {
+    use scene::PunctualLight;
+    let dir = scratch("punctual");
+    let p = write(
+        &dir,
+        "s.xml",
+        r#"<scene version="3.0.0">
+  <sensor type="perspective"><float name="fov" value="45"/>
+    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/></film>
+  </sensor>
+  <shape type="rectangle"/>
+  <emitter type="point"><point name="position" x="1" y="2" z="3"/><rgb name="intensity" value="4, 5, 6"/></emitter>
+  <emitter type="spot">
+    <transform name="to_world"><lookat origin="0,3,0" target="0,0,0" up="0,0,1"/></transform>
+    <float name="cutoff_angle" value="30"/><rgb name="intensity" value="2"/>
+  </emitter>
+  <emitter type="directional"><vector name="direction" x="0" y="-1" z="0"/><rgb name="irradiance" value="0.5"/></emitter>
+</scene>"#,
+    );
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.punctual.len(), 3);
+    assert_eq!(
+        d.punctual[0],
+        PunctualLight::Point {
+            position: DVec3::new(1.0, 2.0, 3.0),
+            intensity: DVec3::new(4.0, 5.0, 6.0)
+        }
+    );
+    let PunctualLight::Spot {
+        position,
+        axis,
+        beam_width,
+        cutoff,
+        ..
+    } = d.punctual[1]
+    else {
+        panic!("{:?}", d.punctual[1])
+    };
+    assert!((position - DVec3::new(0.0, 3.0, 0.0)).length() < 1e-12);
+    assert!((axis - DVec3::NEG_Y).length() < 1e-12);
+    assert!((cutoff - 30f64.to_radians()).abs() < 1e-12);
+    assert!((beam_width - 22.5f64.to_radians()).abs() < 1e-12);
+    assert!(
+        matches!(d.punctual[2], PunctualLight::Directional { direction, .. } if direction == DVec3::NEG_Y)
+    );
+    let t = write(
+        &dir,
+        "s.toml",
+        r#"[camera]
+position = [0, 0, 5]
+look_at = [0, 0, 0]
+fov = 40
+width = 8
+height = 8
+[material.m]
+type = "diffuse"
+reflectance = [0.5, 0.5, 0.5]
+[[mesh]]
+material = "m"
+positions = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+triangles = [[0, 1, 2]]
+[[point_light]]
+position = [0, 2, 0]
+intensity = [1, 1, 1]
+[[spot_light]]
+position = [0, 2, 0]
+look_at = [0, 0, 0]
+intensity = [1, 1, 1]
+cutoff = 40
+[[directional_light]]
+direction = [0, -2, 0]
+irradiance = [1, 1, 1]
+"#,
+    );
+    let d = load_scene(&t).unwrap();
+    assert_eq!(d.punctual.len(), 3);
+    // Directions are made unit by validation.
+    assert!(
+        matches!(d.punctual[2], PunctualLight::Directional { direction, .. } if direction == DVec3::NEG_Y)
+    );
+    let bad = write(
+        &dir,
+        "bad.toml",
+        &std::fs::read_to_string(&t)
+            .unwrap()
+            .replace("cutoff = 40", "cutoff = 400"),
+    );
+    let e = load_scene(&bad).unwrap_err().to_string();
+    assert!(
+        e.contains("punctual light #2") && e.contains("cutoff"),
+        "{e}"
+    );
+}
