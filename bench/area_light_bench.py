@@ -26,7 +26,7 @@ import tempfile
 
 import numpy as np
 
-from benchlib import MITSUBA_VARIANT, machine, mitsuba_render, read_pfm, replace_section
+from benchlib import MITSUBA_VARIANT, machine, mitsuba_render, noise_var, read_pfm, replace_section
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "bench"))
@@ -50,11 +50,6 @@ def depth_xml(scene, bounces):
     with open(out, "w") as f:
         f.write(text)
     return out, frag
-
-
-def noise_var(a, b, keep):
-    """One image's noise variance from two independent images."""
-    return float((((a - b)[keep]) ** 2).mean() / 2.0)
 
 
 def main():

@@ -71,3 +71,8 @@ def mitsuba_render(xml, spp, seed=0):
     t = time.perf_counter()
     img = np.array(mi.render(_scenes[xml], spp=spp, seed=seed), dtype=np.float64)
     return time.perf_counter() - t, img
+
+
+def noise_var(a, b, keep):
+    """One image's noise variance from two independent images (over the pixels `keep`)."""
+    return float((((a - b)[keep]) ** 2).mean() / 2.0)

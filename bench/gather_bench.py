@@ -34,7 +34,7 @@ import time
 
 import numpy as np
 
-from benchlib import MITSUBA_VARIANT, machine, mitsuba_render, replace_section
+from benchlib import MITSUBA_VARIANT, machine, mitsuba_render, noise_var, replace_section
 from light_bench import ROOT, light_mask, light_radiances, read_pfm, render, timed
 
 SCENES = ["cornell", "glossy"]
@@ -53,11 +53,6 @@ def mitsuba_xml(scene, size, bounces, tmp):
         f.write(text)
     return out
 
-
-
-def noise_var(a, b, keep):
-    """One image's noise variance from two independent images."""
-    return float((((a - b)[keep]) ** 2).mean() / 2.0)
 
 
 def main():

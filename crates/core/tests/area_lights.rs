@@ -8,12 +8,12 @@ mod common;
 
 use std::f64::consts::PI;
 
-use bt_core::area_bundle::{area_bundle, AreaBundle, AreaClass};
+use bt_core::area_bundle::AreaClass;
 use bt_core::integrator::{render, Output};
 use bt_core::light::Shape;
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::{Quality, Shading};
-use common::{agreement, oracle};
+use common::{agreement, bundles_at, oracle};
 use glam::DVec3;
 use scene::{Bsdf, Camera, Material, Mesh, RenderHints, Rgb, SceneDesc};
 
@@ -88,20 +88,6 @@ fn corner(a: f64, b: f64, h: f64) -> f64 {
 fn rect_integral(p: DVec3, x0: f64, x1: f64, z0: f64, z1: f64, h: f64) -> f64 {
     let (a0, a1, b0, b1) = (x0 - p.x, x1 - p.x, z0 - p.z, z1 - p.z);
     corner(a1, b1, h) - corner(a0, b1, h) - corner(a1, b0, h) + corner(a0, b0, h)
-}
-
-/// The area bundles, per light, of a small square region around `x` on the floor.
-fn bundles_at(p: &PreparedScene, source: u32, x: DVec3, eye: DVec3) -> Vec<AreaBundle> {
-    let e = 1e-3;
-    let region = [
-        x + DVec3::new(-e, 0.0, -e),
-        x + DVec3::new(-e, 0.0, e),
-        x + DVec3::new(e, 0.0, e),
-        x + DVec3::new(e, 0.0, -e),
-    ];
-    (0..p.lights.len() as u32)
-        .map(|l| area_bundle(p, source, &region, eye, l))
-        .collect()
 }
 
 fn camera(eye: DVec3, target: DVec3, w: u32, h: u32) -> Camera {

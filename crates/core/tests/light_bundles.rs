@@ -11,7 +11,7 @@ use bt_core::area_bundle::{area_bundle, AreaBundle, AreaClass, Candidate};
 use bt_core::integrator::{render, Output};
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::{LitClass, Quality, Shading};
-use common::{mean, near_lights};
+use common::{bundles_at, mean, near_lights};
 use film::Film;
 use glam::DVec3;
 use scene::{Bsdf, Camera, Material, Mesh, RenderHints, Rgb, SceneDesc, SphereLight};
@@ -82,20 +82,6 @@ fn light(c: DVec3, r: f64, l: Rgb) -> SphereLight {
 
 fn camera(eye: DVec3, target: DVec3, w: u32, h: u32) -> Camera {
     Camera::look_at(eye, target, DVec3::Y, 50.0, w, h).unwrap()
-}
-
-/// The area bundles, per light, of a small square region around `x` on the floor.
-fn bundles_at(p: &PreparedScene, source: u32, x: DVec3, eye: DVec3) -> Vec<AreaBundle> {
-    let e = 1e-3;
-    let region = [
-        x + DVec3::new(-e, 0.0, -e),
-        x + DVec3::new(-e, 0.0, e),
-        x + DVec3::new(e, 0.0, e),
-        x + DVec3::new(e, 0.0, -e),
-    ];
-    (0..p.lights.len() as u32)
-        .map(|l| area_bundle(p, source, &region, eye, l))
-        .collect()
 }
 
 const FINE: Quality = Quality {

@@ -7,12 +7,11 @@ mod common;
 
 use std::f64::consts::PI;
 
-use bt_core::area_bundle::{area_bundle, AreaBundle};
 use bt_core::camera_bundles::Frame;
 use bt_core::integrator::{render, Output};
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::{Quality, Shading};
-use common::{agreement, oracle};
+use common::{agreement, bundles_at, oracle};
 use glam::{DVec2, DVec3};
 use scene::{Bsdf, Camera, Material, Mesh, PunctualLight, RenderHints, Rgb, SceneDesc};
 
@@ -65,19 +64,6 @@ fn desc(meshes: Vec<Mesh>, punctual: Vec<PunctualLight>, camera: Camera) -> Scen
     d
 }
 
-fn bundles_at(p: &PreparedScene, x: DVec3, eye: DVec3) -> Vec<AreaBundle> {
-    let e = 1e-3;
-    let region = [
-        x + DVec3::new(-e, 0.0, -e),
-        x + DVec3::new(-e, 0.0, e),
-        x + DVec3::new(e, 0.0, e),
-        x + DVec3::new(e, 0.0, -e),
-    ];
-    (0..p.lights.len() as u32)
-        .map(|l| area_bundle(p, 0, &region, eye, l))
-        .collect()
-}
-
 #[test]
 fn point_spot_and_directional_lights_match_their_closed_forms() {
     let pos = DVec3::new(0.3, 2.0, -0.2);
@@ -113,7 +99,7 @@ fn point_spot_and_directional_lights_match_their_closed_forms() {
     for k in 0..40 {
         let t = f64::from(k) / 40.0;
         let x = DVec3::new(-2.0 + 3.0 * t, 0.0, 1.5 - 2.5 * t * t);
-        let b = bundles_at(&p, x, eye);
+        let b = bundles_at(&p, 0, x, eye);
         let wo = (eye - x).normalize();
         let got = Shading::new(&p, Quality::DEFAULT)
             .shade_point(x, DVec3::Y, DVec3::Y, wo, &p.materials[0].bsdf, &b)

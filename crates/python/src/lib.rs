@@ -298,6 +298,64 @@ impl PyScene {
         Ok(())
     }
 
+    /// Adds a point light of radiant `intensity` (W/sr per channel): hard shadows, not seen
+    /// by the camera.
+    fn add_point_light(&mut self, position: [f64; 3], intensity: [f64; 3]) -> PyResult<()> {
+        let light = scene::PunctualLight::Point {
+            position: vec3(position, "position")?,
+            intensity: vec3(intensity, "intensity")?,
+        };
+        self.desc_mut().punctual.push(light);
+        Ok(())
+    }
+
+    /// Adds a spot light at `position` aimed at `look_at`, with Mitsuba's falloff: full within
+    /// `beam_width` degrees of its axis (default ¾ of `cutoff`), none beyond `cutoff`.
+    #[pyo3(signature = (position, look_at, intensity, cutoff=20.0, beam_width=None))]
+    fn add_spot_light(
+        &mut self,
+        position: [f64; 3],
+        look_at: [f64; 3],
+        intensity: [f64; 3],
+        cutoff: f64,
+        beam_width: Option<f64>,
+    ) -> PyResult<()> {
+        let beam = beam_width.unwrap_or(0.75 * cutoff);
+        if !(beam > 0.0 && beam <= cutoff && cutoff <= 180.0) {
+            return Err(value_error(format!(
+                "spot light: cutoff {cutoff}° and beam width {beam}°: expected 0 < beam_width <= cutoff <= 180"
+            )));
+        }
+        let (p, t) = (vec3(position, "position")?, vec3(look_at, "look_at")?);
+        if p == t {
+            return Err(value_error("spot light: look_at equals position"));
+        }
+        let light = scene::PunctualLight::Spot {
+            position: p,
+            axis: (t - p).normalize(),
+            intensity: vec3(intensity, "intensity")?,
+            beam_width: beam.to_radians(),
+            cutoff: cutoff.to_radians(),
+        };
+        self.desc_mut().punctual.push(light);
+        Ok(())
+    }
+
+    /// Adds a directional light: light travelling along `direction`, giving `irradiance` to a
+    /// surface facing it.
+    fn add_directional_light(&mut self, direction: [f64; 3], irradiance: [f64; 3]) -> PyResult<()> {
+        let d = vec3(direction, "direction")?;
+        if d.length_squared() == 0.0 {
+            return Err(value_error("directional light: the direction is zero"));
+        }
+        let light = scene::PunctualLight::Directional {
+            direction: d.normalize(),
+            irradiance: vec3(irradiance, "irradiance")?,
+        };
+        self.desc_mut().punctual.push(light);
+        Ok(())
+    }
+
     /// Sets the pinhole camera: position, the point looked at, the up direction, the
     /// horizontal field of view in degrees, and the image size.
     #[pyo3(signature = (position, look_at, up=[0.0, 1.0, 0.0], fov=45.0, width=512, height=512))]

@@ -50,6 +50,28 @@ def test_a_scene_built_from_arrays_renders_alike_with_both_integrators():
     assert abs(float(r.mean()) - float(b.mean())) < 0.02 * float(b.mean())
 
 
+def test_emitting_meshes_and_lights_without_extent_render_alike_with_both_integrators():
+    s = bt.Scene()
+    s.add_material("floor", reflectance=(0.7, 0.7, 0.7))
+    s.add_mesh(np.array([[-3, 0, -3], [-3, 0, 3], [3, 0, 3], [3, 0, -3]], float),
+               np.array([[0, 1, 2], [0, 2, 3]]), "floor")
+    # A lamp facing down, a point, a spot and a directional light.
+    s.add_mesh(np.array([[-0.3, 2, -0.3], [0.3, 2, -0.3], [0.3, 2, 0.3], [-0.3, 2, 0.3]], float),
+               np.array([[0, 1, 2], [0, 2, 3]]), "floor", emission=[10, 10, 10])
+    s.add_point_light([1, 1.5, 0], [2, 2, 2])
+    s.add_spot_light([-1, 2, 1], [-1, 0, 0.5], [3, 3, 3], cutoff=30)
+    s.add_directional_light([0.2, -1, 0.1], [0.2, 0.2, 0.2])
+    assert s.light_count == 4
+    s.set_camera([0, 2.5, 5], [0, 0.3, 0], fov=50, width=24, height=24)
+    b = bt.render(s)
+    r = bt.render(s, integrator="reference", spp=256, threads=2)
+    assert abs(float(r.mean()) - float(b.mean())) < 0.02 * float(b.mean())
+    with pytest.raises(ValueError, match="beam"):
+        s.add_spot_light([0, 1, 0], [0, 0, 0], [1, 1, 1], cutoff=10, beam_width=20)
+    with pytest.raises(ValueError, match="emission"):
+        s.add_mesh(np.zeros((3, 3)), np.array([[0, 1, 2]]), "floor", emission=[-1, 0, 0])
+
+
 def test_max_bounces_adds_interreflection_like_the_reference_tracer():
     s = box_on_floor(16)
     one = bt.render(s, quality="low")

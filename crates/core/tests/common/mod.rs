@@ -96,3 +96,24 @@ pub fn agreement(b: &Film, o: &[Film; 2], skip: &[bool]) -> Agreement {
         oracle_mean: so / n,
     }
 }
+
+/// The area bundles, per light, of a small square region (half-side 1e-3) around `x` on a
+/// horizontal surface, triangle `source`, seen from `eye`.
+pub fn bundles_at(
+    p: &bt_core::prepared::PreparedScene,
+    source: u32,
+    x: glam::DVec3,
+    eye: glam::DVec3,
+) -> Vec<bt_core::area_bundle::AreaBundle> {
+    use glam::DVec3;
+    let e = 1e-3;
+    let region = [
+        x + DVec3::new(-e, 0.0, -e),
+        x + DVec3::new(-e, 0.0, e),
+        x + DVec3::new(e, 0.0, e),
+        x + DVec3::new(e, 0.0, -e),
+    ];
+    (0..p.lights.len() as u32)
+        .map(|l| bt_core::area_bundle::area_bundle(p, source, &region, eye, l))
+        .collect()
+}

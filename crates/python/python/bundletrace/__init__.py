@@ -14,7 +14,8 @@ frame of a camera path (``bt.load_camera_path``); scenes pickle exactly, and
 ``bundletrace.distributed`` spreads tiles and frames over a Dask cluster.
 
 Scenes can be built from NumPy arrays too: ``bt.Scene()``, then ``add_material``,
-``add_mesh``, ``add_light`` and ``set_camera``. Rendering releases the GIL. Errors are
+``add_mesh`` (``emission=`` for area lights), ``add_light`` (spheres), ``add_point_light``,
+``add_spot_light``, ``add_directional_light`` and ``set_camera``. Rendering releases the GIL. Errors are
 ``ValueError`` (bad values or file contents) and ``OSError`` (files that cannot be read or
 written), with the same messages as the ``bundletrace`` command.
 """

@@ -29,8 +29,10 @@ class Scene:
         triangles: npt.ArrayLike,
         material: str,
         normals: Optional[npt.ArrayLike] = None,
+        emission: Optional[_Vec3] = None,
     ) -> None:
-        """Adds a mesh: positions (N, 3), triangles (M, 3) indices, optional normals (N, 3)."""
+        """Adds a mesh: positions (N, 3), triangles (M, 3) indices, optional normals (N, 3);
+        with emission, its front faces emit that radiance (an area light)."""
     def add_light(
         self,
         center: _Vec3,
@@ -39,6 +41,19 @@ class Scene:
         power: Optional[_Vec3] = None,
     ) -> None:
         """Adds a sphere light by radiance, or by power (L = power / (4 pi^2 r^2))."""
+    def add_point_light(self, position: _Vec3, intensity: _Vec3) -> None:
+        """Adds a point light (intensity in W/sr): hard shadows, unseen by the camera."""
+    def add_spot_light(
+        self,
+        position: _Vec3,
+        look_at: _Vec3,
+        intensity: _Vec3,
+        cutoff: float = 20.0,
+        beam_width: Optional[float] = None,
+    ) -> None:
+        """Adds a spot light with Mitsuba's falloff (degrees; beam_width default 3/4 cutoff)."""
+    def add_directional_light(self, direction: _Vec3, irradiance: _Vec3) -> None:
+        """Adds a directional light travelling along direction."""
     def set_camera(
         self,
         position: _Vec3,
