@@ -40,6 +40,7 @@ pub mod mitsuba;
 pub mod obj;
 pub mod plastic;
 pub mod ply;
+pub mod serialized;
 pub mod shapes;
 pub mod source;
 pub mod spectrum;

@@ -7,7 +7,7 @@
 //! | `sensor` | `perspective` | `fov`, `fov_axis` (`x`, `y`, `diagonal`, `smaller`, `larger`), `to_world` |
 //! | `film` | `hdrfilm` | `width`, `height`, `rfilter` (rendered as a box filter whatever its type) |
 //! | `sampler` | any type | `sample_count` |
-//! | `shape` | `obj`, `ply`, `rectangle`, `cube`, `disk`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`; a `sphere` with an `area` emitter is a sphere light, without one it is tessellated; a `disk` is tessellated into a 256-gon |
+//! | `shape` | `obj`, `ply`, `serialized`, `rectangle`, `cube`, `disk`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`, `shape_index` (`serialized`, [`crate::serialized`]); a `sphere` with an `area` emitter is a sphere light, without one it is tessellated; a `disk` is tessellated into a 256-gon |
 //! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `roughplastic`, `twosided` | see [`parse_bsdf`](self) for the mapping; `roughplastic` as Mitsuba defines it ([`crate::plastic`]), with `int_ior`/`ext_ior` as numbers or Mitsuba's names |
 //! | `rgb`, `float`, `spectrum` | colours | a `spectrum` is one constant or a `wavelength:value` list, converted to linear sRGB as Mitsuba's RGB variants do ([`crate::spectrum`]) |
 //! | `emitter` | `area`, inside a shape or at the top level with an `id` referenced by shapes; `point`, `spot`, `directional` at the top level | `area`: `radiance`; on a mesh shape it emits from the front faces (one-sided, as Mitsuba). `point`: `position` or `to_world`, `intensity`. `spot`: `to_world`, `intensity`, `cutoff_angle`, `beam_width`. `directional`: `direction` or `to_world`, `irradiance`. Other emitters are errors |
@@ -1132,17 +1132,26 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 s.transform(&(DMat4::from_translation(world_center) * DMat4::from_scale(DVec3::splat(world_radius))));
                 s
             }
-            "obj" | "ply" => {
+            "obj" | "ply" | "serialized" => {
                 let (file, fnode) = self.string(&mut props, "filename")?.ok_or_else(|| self.err(n, format!("shape '{t}' needs a <string name=\"filename\">")))?;
                 let p = find_file(&self.search, &self.dir, self.file_of(fnode), &file);
+                let mut flat = false;
                 let mut mesh = if t == "obj" {
                     let text = self.source.read_text(&p).map_err(|e| self.err(fnode, format!("{e}")))?;
                     crate::obj::parse_obj(&text, &p)?.merged(&file)
                 } else {
                     let bytes = self.source.read_bytes(&p).map_err(|e| self.err(fnode, format!("{e}")))?;
-                    crate::ply::parse_ply(&bytes, &p, &file)?
+                    if t == "ply" {
+                        crate::ply::parse_ply(&bytes, &p, &file)?
+                    } else {
+                        let index = self.integer(&mut props, "shape_index")?.unwrap_or(0);
+                        let index = usize::try_from(index).map_err(|_| self.err(n, format!("shape_index {index}: expected 0 or more")))?;
+                        let (m, f) = crate::serialized::parse_serialized(&bytes, &p, &file, index)?;
+                        flat = f;
+                        m
+                    }
                 };
-                let face_normals = self.boolean(&mut props, "face_normals")?;
+                let face_normals = self.boolean(&mut props, "face_normals")? || flat;
                 if face_normals {
                     mesh.normals = None;
                 }
@@ -1165,7 +1174,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 mesh
             }
             other => {
-                return Err(self.err(n, format!("shape type '{other}' is not supported: expected obj, ply, rectangle, cube, disk or sphere")))
+                return Err(self.err(n, format!("shape type '{other}' is not supported: expected obj, ply, serialized, rectangle, cube, disk or sphere")))
             }
         };
         if self.boolean(&mut props, "flip_normals")? {

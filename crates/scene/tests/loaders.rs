@@ -843,3 +843,74 @@ irradiance = [1, 1, 1]
         "{e}"
     );
 }
+
+/// Mitsuba's `serialized` meshes (zlib-compressed, several per file), by `shape_index`.
+#[test]
+fn mitsuba_serialized_meshes_load() {
+    use std::io::Write;
+    let dir = scratch("serialized");
+    // Two meshes: a triangle, then a quad (single precision, version 4), and the offsets.
+    let record = |positions: &[[f32; 3]], tris: &[[u32; 3]]| {
+        let mut body = Vec::new();
+        body.extend(0x1000u32.to_le_bytes());
+        body.extend(b"part\0");
+        body.extend((positions.len() as u64).to_le_bytes());
+        body.extend((tris.len() as u64).to_le_bytes());
+        for p in positions.iter().flatten() {
+            body.extend(p.to_le_bytes());
+        }
+        for i in tris.iter().flatten() {
+            body.extend(i.to_le_bytes());
+        }
+        let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+        z.write_all(&body).unwrap();
+        let mut out = vec![0x1C, 0x04, 4, 0];
+        out.extend(z.finish().unwrap());
+        out
+    };
+    let a = record(
+        &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        &[[0, 1, 2]],
+    );
+    let b = record(
+        &[
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ],
+        &[[0, 1, 2], [0, 2, 3]],
+    );
+    let mut file = a.clone();
+    file.extend(&b);
+    file.extend(0u64.to_le_bytes());
+    file.extend((a.len() as u64).to_le_bytes());
+    file.extend(2u32.to_le_bytes());
+    std::fs::write(dir.join("m.serialized"), file).unwrap();
+    let p = write(
+        &dir,
+        "s.xml",
+        r#"<scene version="3.0.0">
+  <sensor type="perspective"><float name="fov" value="45"/>
+    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/></film>
+  </sensor>
+  <shape type="serialized"><string name="filename" value="m.serialized"/><integer name="shape_index" value="1"/></shape>
+  <shape type="serialized"><string name="filename" value="m.serialized"/></shape>
+</scene>"#,
+    );
+    let d = load_scene(&p).unwrap();
+    assert_eq!(d.meshes[0].triangles.len(), 2);
+    assert_eq!(d.meshes[1].triangles.len(), 1);
+    // No normals in the file: smoothed, as Mitsuba does.
+    assert!(d.meshes[0].normals.is_some());
+    let bad = write(
+        &dir,
+        "bad.xml",
+        &std::fs::read_to_string(&p)
+            .unwrap()
+            .replace("value=\"1\"", "value=\"5\""),
+    );
+    let e = load_scene(&bad).unwrap_err().to_string();
+    assert!(e.contains("shape_index 5") && e.contains("holds 2"), "{e}");
+}

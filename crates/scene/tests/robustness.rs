@@ -73,6 +73,12 @@ proptest! {
     fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400), kind in 0usize..4) {
         check_text(["xml", "toml", "obj", "mtl"][kind], &bytes);
         let _ = scene::ply::parse_ply(&bytes, Path::new("fuzz.ply"), "fuzz");
+        // Past the serialized header, into the zlib stream and the offsets at the end.
+        let mut s = vec![0x1C, 0x04, 4, 0];
+        s.extend(&bytes);
+        for index in 0..3 {
+            let _ = scene::serialized::parse_serialized(&s, Path::new("fuzz.serialized"), "fuzz", index);
+        }
     }
 
     #[test]
