@@ -667,9 +667,9 @@ impl<'a> Gather<'a> {
 /// to what it reflects, so glossy lattices are finer, down to an eighth.
 fn lobe_scale(bsdf: &Bsdf) -> f64 {
     match *bsdf {
-        Bsdf::Beckmann { alpha, .. } | Bsdf::RoughPlastic { alpha, .. } => {
-            (2.0 * alpha).clamp(0.125, 1.0)
-        }
+        Bsdf::Beckmann { alpha, .. }
+        | Bsdf::RoughConductor { alpha, .. }
+        | Bsdf::RoughPlastic { alpha, .. } => (2.0 * alpha).clamp(0.125, 1.0),
         Bsdf::Facet { sigma, .. } => (2.0 * sigma).clamp(0.125, 1.0),
         _ => 1.0,
     }
@@ -742,7 +742,9 @@ struct Arrival {
 fn windows(p: &SurfacePoint, g: u32, lobe: bool) -> Vec<(Frame, Window)> {
     let n = p.ng;
     let half_angle = match *p.bsdf {
-        Bsdf::Beckmann { alpha, .. } => Some((3.0 * alpha).atan()),
+        Bsdf::Beckmann { alpha, .. } | Bsdf::RoughConductor { alpha, .. } => {
+            Some((3.0 * alpha).atan())
+        }
         Bsdf::Facet { sigma, .. } => Some((3.0 * sigma).min(1.0).asin()),
         _ => None,
     };

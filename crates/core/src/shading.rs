@@ -315,9 +315,10 @@ impl<'a> Shading<'a> {
             let grid = match bsdf {
                 Bsdf::Diffuse { .. } => 1,
                 Bsdf::Mirror { .. } => 0,
-                Bsdf::Beckmann { .. } | Bsdf::Facet { .. } | Bsdf::RoughPlastic { .. } => {
-                    quality.glossy_grid
-                }
+                Bsdf::Beckmann { .. }
+                | Bsdf::RoughConductor { .. }
+                | Bsdf::Facet { .. }
+                | Bsdf::RoughPlastic { .. } => quality.glossy_grid,
             };
             // The finite-sum grid over the silhouette's bounding square (about the gnomonic
             // origin for a sphere, whose window is centred there).

@@ -326,26 +326,39 @@ fn a_lamp_room_agrees_with_the_reference_tracer() {
 }
 
 #[test]
-fn a_roughplastic_floor_agrees_with_the_reference_tracer() {
-    // Mitsuba's `roughplastic` (a glossy coat over a diffuse base) on the floor of the lamp
-    // room: the coat's lobe through the finite sums over the light, the base exactly.
-    let mut d = lamp_room(32, 24);
-    d.materials[0].bsdf = Bsdf::rough_plastic(Rgb::new(0.6, 0.4, 0.3), Rgb::ONE, 0.15, 1.49, false);
-    let p = PreparedScene::new(&d);
-    let (b, _) = render(
-        &p,
-        &d.camera,
-        &[Output::Radiance],
-        &Quality::DEFAULT,
-        &|_| {},
-    );
-    let o = oracle(&d, 1024, 1, [31, 32]);
-    let a = agreement(&b[0], &o, &vec![false; b[0].pixels.len()]);
-    assert!(
-        a.relative_mean_error() < 5e-3,
-        "mean {} vs {}",
-        a.mean,
-        a.oracle_mean
-    );
-    assert!(a.rms < 2.0 * a.noise, "rms {} vs noise {}", a.rms, a.noise);
+fn roughplastic_and_gold_floors_agree_with_the_reference_tracer() {
+    // Mitsuba's `roughplastic` (a glossy coat over a diffuse base) and gold (a conductor
+    // preset's Fresnel on Beckmann microfacets) on the floor of the lamp room: the lobes through
+    // the finite sums over the light, the plastic's base exactly.
+    let gold = Bsdf::RoughConductor {
+        specular: Rgb::ONE,
+        alpha: 0.2,
+        eta: Rgb::new(0.143, 0.375, 1.442),
+        k: Rgb::new(3.983, 2.386, 1.603),
+    };
+    for bsdf in [
+        Bsdf::rough_plastic(Rgb::new(0.6, 0.4, 0.3), Rgb::ONE, 0.15, 1.49, false),
+        gold,
+    ] {
+        let mut d = lamp_room(32, 24);
+        d.materials[0].bsdf = bsdf;
+        let p = PreparedScene::new(&d);
+        let (b, _) = render(
+            &p,
+            &d.camera,
+            &[Output::Radiance],
+            &Quality::DEFAULT,
+            &|_| {},
+        );
+        let o = oracle(&d, 1024, 1, [31, 32]);
+        let a = agreement(&b[0], &o, &vec![false; b[0].pixels.len()]);
+        assert!(
+            a.relative_mean_error() < 5e-3,
+            "{:?}: mean {} vs {}",
+            d.materials[0].bsdf,
+            a.mean,
+            a.oracle_mean
+        );
+        assert!(a.rms < 2.0 * a.noise, "rms {} vs noise {}", a.rms, a.noise);
+    }
 }

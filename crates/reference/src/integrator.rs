@@ -207,7 +207,7 @@ pub fn sample_bsdf(
         }
         Bsdf::Diffuse { .. } => cosine_hemisphere(ns, u, v),
         Bsdf::Facet { .. } => uniform_hemisphere(ns, u, v),
-        Bsdf::Beckmann { alpha, .. } => {
+        Bsdf::Beckmann { alpha, .. } | Bsdf::RoughConductor { alpha, .. } => {
             let m = beckmann_normal(ns, alpha, u, v);
             m * (2.0 * m.dot(wo)) - wo
         }
@@ -240,7 +240,9 @@ pub fn bsdf_pdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, wi: DVec3) -> f64 {
         Bsdf::Mirror { .. } => 0.0,
         Bsdf::Diffuse { .. } => c / std::f64::consts::PI,
         Bsdf::Facet { .. } => 1.0 / (2.0 * std::f64::consts::PI),
-        Bsdf::Beckmann { alpha, .. } => beckmann_pdf(ns, wo, wi, alpha),
+        Bsdf::Beckmann { alpha, .. } | Bsdf::RoughConductor { alpha, .. } => {
+            beckmann_pdf(ns, wo, wi, alpha)
+        }
         Bsdf::RoughPlastic { alpha, .. } => {
             let p = plastic_specular_probability(bsdf, ns.dot(wo));
             p * beckmann_pdf(ns, wo, wi, alpha) + (1.0 - p) * c / std::f64::consts::PI

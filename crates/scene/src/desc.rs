@@ -146,6 +146,17 @@ impl SceneDesc {
                     format!("reflectance {colour:?}: expected finite values >= 0"),
                 ));
             }
+            if let crate::Bsdf::RoughConductor { eta, k, .. } = m.bsdf {
+                if !(eta.is_finite() && k.is_finite())
+                    || eta.min_element() < 0.0
+                    || k.min_element() < 0.0
+                {
+                    return Err(err(
+                        elem,
+                        format!("conductor eta {eta:?}, k {k:?}: expected finite values >= 0"),
+                    ));
+                }
+            }
             if let crate::Bsdf::RoughPlastic { specular, eta, .. } = m.bsdf {
                 if !specular.is_finite() || specular.min_element() < 0.0 {
                     return Err(err(
@@ -161,9 +172,9 @@ impl SceneDesc {
                 }
             }
             let rough = match m.bsdf {
-                crate::Bsdf::Beckmann { alpha, .. } | crate::Bsdf::RoughPlastic { alpha, .. } => {
-                    Some(("alpha", alpha))
-                }
+                crate::Bsdf::Beckmann { alpha, .. }
+                | crate::Bsdf::RoughConductor { alpha, .. }
+                | crate::Bsdf::RoughPlastic { alpha, .. } => Some(("alpha", alpha)),
                 crate::Bsdf::Facet { sigma, .. } => Some(("sigma", sigma)),
                 _ => None,
             };

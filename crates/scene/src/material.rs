@@ -4,6 +4,7 @@
 //! |---|---|---|
 //! | `diffuse` | `ρ / π` | `diffuse` |
 //! | `beckmann` | `ks · D(h) G(ωi, ωo) / (4 cos θi cos θo)`, Fresnel = 1 | `roughconductor`, `distribution="beckmann"`, `material="none"` |
+//! | `roughconductor` | `beckmann` times a conductor's Fresnel term [`fresnel_conductor`] | `roughconductor` with a `material` preset or `eta`, `k` |
 //! | `mirror` | a Dirac delta in the mirror direction, weight `ks` | `conductor`, `material="none"` |
 //! | `facet` | the thesis's §3.2 model, see [`facet_brdf`] | — |
 //! | `roughplastic` | a diffuse base under a rough (Beckmann) dielectric coat, see [`crate::plastic`] | `roughplastic`, `distribution="beckmann"` |
@@ -42,6 +43,19 @@ pub enum Bsdf {
         specular: Rgb,
         /// Roughness α (the RMS slope of the microfacets), positive.
         alpha: f64,
+    },
+    /// Beckmann microfacet reflection with a conductor's Fresnel term (Mitsuba's
+    /// `roughconductor` with a `material` preset or `eta`/`k`): `Beckmann`, times the
+    /// unpolarised Fresnel reflectance of complex index `eta + i k` at the microfacet.
+    RoughConductor {
+        /// Specular reflectance factor per channel.
+        specular: Rgb,
+        /// Roughness α, positive.
+        alpha: f64,
+        /// Real part of the relative index of refraction, per channel.
+        eta: Rgb,
+        /// Imaginary part (absorption), per channel.
+        k: Rgb,
     },
     /// A perfect mirror.
     Mirror {
@@ -107,6 +121,9 @@ impl Bsdf {
             | Bsdf::Mirror { reflectance }
             | Bsdf::Facet { reflectance, .. } => reflectance,
             Bsdf::Beckmann { specular, .. } => specular,
+            Bsdf::RoughConductor {
+                specular, eta, k, ..
+            } => specular * fresnel_conductor(1.0, eta, k),
             Bsdf::RoughPlastic { diffuse, .. } => diffuse,
         }
     }
@@ -115,7 +132,9 @@ impl Bsdf {
     #[must_use]
     pub fn roughness(&self) -> Option<f64> {
         match *self {
-            Bsdf::Beckmann { alpha, .. } | Bsdf::RoughPlastic { alpha, .. } => Some(alpha),
+            Bsdf::Beckmann { alpha, .. }
+            | Bsdf::RoughConductor { alpha, .. }
+            | Bsdf::RoughPlastic { alpha, .. } => Some(alpha),
             _ => None,
         }
     }
@@ -166,6 +185,20 @@ impl Bsdf {
                 let g = smith_g1(wi, h, n, alpha) * smith_g1(wo, h, n, alpha);
                 specular * (d * g / (4.0 * ci * co))
             }
+            Bsdf::RoughConductor {
+                specular,
+                alpha,
+                eta,
+                k,
+            } => {
+                let h = (wi + wo).normalize();
+                if h.dot(wi) <= 0.0 {
+                    return Rgb::ZERO;
+                }
+                let d = beckmann_d(n.dot(h), alpha);
+                let g = smith_g1(wi, h, n, alpha) * smith_g1(wo, h, n, alpha);
+                specular * fresnel_conductor(h.dot(wi), eta, k) * (d * g / (4.0 * ci * co))
+            }
             Bsdf::Mirror { .. } => Rgb::ZERO,
             Bsdf::Facet { reflectance, sigma } => reflectance * facet_brdf(n, wi, wo, sigma),
         }
@@ -197,6 +230,27 @@ impl Material {
             None
         }
     }
+}
+
+/// The unpolarised Fresnel reflectance of a conductor of complex relative index `eta + i k`
+/// (per channel) for `cos_i = cos θ` of the incident direction (the exact formula, as in pbrt
+/// and Mitsuba); 1 for `eta = 0, k = 1` (Mitsuba's `material="none"`).
+#[must_use]
+pub fn fresnel_conductor(cos_i: f64, eta: Rgb, k: Rgb) -> Rgb {
+    let c = cos_i.clamp(0.0, 1.0);
+    let (c2, s2) = (c * c, 1.0 - c * c);
+    let one = |eta: f64, k: f64| {
+        let (e2, k2) = (eta * eta, k * k);
+        let t0 = e2 - k2 - s2;
+        let a2b2 = (t0 * t0 + 4.0 * e2 * k2).sqrt();
+        let a = (0.5 * (a2b2 + t0)).max(0.0).sqrt();
+        let (t1, t2) = (a2b2 + c2, 2.0 * c * a);
+        let rs = (t1 - t2) / (t1 + t2);
+        let (t3, t4) = (c2 * a2b2 + s2 * s2, t2 * s2);
+        let rp = rs * (t3 - t4) / (t3 + t4);
+        0.5 * (rp + rs)
+    };
+    Rgb::new(one(eta.x, k.x), one(eta.y, k.y), one(eta.z, k.z))
 }
 
 /// The Beckmann distribution of microfacet normals, `D(m) = exp(−tan²θ/α²) / (π α² cos⁴θ)`,
