@@ -9,7 +9,7 @@
 //! | `sampler` | any type | `sample_count` |
 //! | `shape` | `obj`, `ply`, `serialized`, `rectangle`, `cube`, `disk`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`, `shape_index` (`serialized`, [`crate::serialized`]); a `sphere` with an `area` emitter is a sphere light, without one it is tessellated; a `disk` is tessellated into a 256-gon |
 //! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `roughplastic`, `twosided` | see [`parse_bsdf`](self) for the mapping; `roughplastic` as Mitsuba defines it ([`crate::plastic`]), with `int_ior`/`ext_ior` as numbers or Mitsuba's names |
-//! | `rgb`, `float`, `spectrum` | colours | a `spectrum` is one constant or a `wavelength:value` list, converted to linear sRGB as Mitsuba's RGB variants do ([`crate::spectrum`]) |
+//! | `rgb`, `float`, `spectrum` | colours | a `spectrum` is one constant, a `wavelength:value` list or a `filename` (Mitsuba's `.spd`: lines of wavelength and value), converted to linear sRGB as Mitsuba's RGB variants do ([`crate::spectrum`]) |
 //! | `emitter` | `area`, inside a shape or at the top level with an `id` referenced by shapes; `point`, `spot`, `directional` at the top level | `area`: `radiance`; on a mesh shape it emits from the front faces (one-sided, as Mitsuba). `point`: `position` or `to_world`, `intensity`. `spot`: `to_world`, `intensity`, `cutoff_angle`, `beam_width`. `directional`: `direction` or `to_world`, `irradiance`. Other emitters are errors |
 //! | `transform` | `translate`, `rotate`, `scale`, `matrix`, `lookat` | composed in document order |
 //! | `ref`, `id` | yes | for BSDFs and area emitters |
@@ -455,7 +455,40 @@ impl<'a, 'i> Ctx<'a, 'i> {
     ) -> Result<Rgb, SceneError> {
         if let Some(n) = props.peek(name) {
             if n.tag_name().name() == "spectrum" {
-                let v = self.required_attr(n, "value")?;
+                // A spectrum file (Mitsuba's `.spd`): lines of "wavelength value", `#` comments.
+                let v = match self.attr(n, "filename")? {
+                    Some(f) => {
+                        let path = find_file(&self.search, &self.dir, self.file_of(n), &f);
+                        let text = self
+                            .source
+                            .read_text(&path)
+                            .map_err(|e| self.err(n, format!("{e}")))?;
+                        let mut pairs = Vec::new();
+                        for (k, line) in text.lines().enumerate() {
+                            let line = line.split('#').next().unwrap_or("").trim();
+                            if line.is_empty() {
+                                continue;
+                            }
+                            let fields: Vec<&str> = line.split_whitespace().collect();
+                            let [w, x] = fields.as_slice() else {
+                                return Err(SceneError::at_line(
+                                    &path,
+                                    k + 1,
+                                    format!("'{line}': expected a wavelength and a value"),
+                                ));
+                            };
+                            pairs.push(format!("{w}:{x}"));
+                        }
+                        if pairs.is_empty() {
+                            return Err(self.err(
+                                n,
+                                format!("spectrum file '{f}' holds no wavelength:value pairs"),
+                            ));
+                        }
+                        pairs.join(", ")
+                    }
+                    None => self.required_attr(n, "value")?,
+                };
                 if v.contains(':') {
                     props.get(name);
                     let (w, vals) = crate::spectrum::parse(&v)

@@ -914,3 +914,49 @@ fn mitsuba_serialized_meshes_load() {
     let e = load_scene(&bad).unwrap_err().to_string();
     assert!(e.contains("shape_index 5") && e.contains("holds 2"), "{e}");
 }
+
+/// `<spectrum filename=...>`: a Mitsuba `.spd` file converts as the same list given inline.
+#[test]
+fn mitsuba_spectrum_files_convert_as_inline_lists() {
+    let dir = scratch("spd");
+    write(
+        &dir,
+        "lamp.spd",
+        "# Mitsuba spectrum file\n400 0\n500 8\n600 15.6\n700 18.4\n",
+    );
+    write(&dir, "bad.spd", "400 0\n500\n");
+    let scene_with = |radiance: &str| {
+        format!(
+            r#"<scene version="3.0.0">
+  <sensor type="perspective"><float name="fov" value="45"/>
+    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
+  </sensor>
+  <shape type="rectangle"><emitter type="area">{radiance}</emitter></shape>
+</scene>"#
+        )
+    };
+    let file = write(
+        &dir,
+        "f.xml",
+        &scene_with(r#"<spectrum name="radiance" filename="lamp.spd"/>"#),
+    );
+    let inline = write(
+        &dir,
+        "i.xml",
+        &scene_with(r#"<spectrum name="radiance" value="400:0, 500:8, 600:15.6, 700:18.4"/>"#),
+    );
+    let a = load_scene(&file).unwrap().meshes[0].emission;
+    let b = load_scene(&inline).unwrap().meshes[0].emission;
+    assert!(a.is_some() && a == b, "{a:?} vs {b:?}");
+    let bad = write(
+        &dir,
+        "b.xml",
+        &scene_with(r#"<spectrum name="radiance" filename="bad.spd"/>"#),
+    );
+    let e = load_scene(&bad).unwrap_err().to_string();
+    assert!(
+        e.contains("bad.spd:2") && e.contains("expected a wavelength and a value"),
+        "{e}"
+    );
+}
