@@ -95,7 +95,7 @@ fn cases() -> Vec<Case> {
         case("xml-root", "s.xml", "<film/>", &["expected <scene>"]),
         case("xml-no-sensor", "s.xml", &format!("<scene version=\"3.0.0\">{RECT}{LIGHT}</scene>"), &["no <sensor>", "expected a perspective sensor"]),
         case("xml-unknown-element", "s.xml", &xml("<volume/>"), &["<volume>", "expected integrator, sensor, shape, bsdf, default, path or include"]),
-        case("xml-shape-type", "s.xml", &xml("<shape type=\"hair\"/>"), &["shape type 'hair'", "expected obj, ply, serialized, rectangle, cube, disk or sphere"]),
+        case("xml-shape-type", "s.xml", &xml("<shape type=\"hair\"/>"), &["shape type 'hair'", "expected obj, ply, serialized, rectangle, cube, disk, cylinder or sphere"]),
         case("xml-bsdf-type", "s.xml", &xml("<shape type=\"rectangle\"><bsdf type=\"plastic\"/></shape>"), &["bsdf type 'plastic'", "expected diffuse, roughconductor, conductor, roughplastic or twosided"]),
         case("xml-bsdf-ref", "s.xml", &xml("<shape type=\"rectangle\"><ref id=\"nope\"/></shape>"), &["no bsdf with id 'nope'"]),
         case("xml-texture", "s.xml", &xml("<shape type=\"rectangle\"><bsdf type=\"diffuse\"><texture name=\"reflectance\" type=\"bitmap\"/></bsdf></shape>"), &["texture", "expected <rgb> or <float>"]),

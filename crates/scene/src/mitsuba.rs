@@ -7,7 +7,7 @@
 //! | `sensor` | `perspective` | `fov`, `fov_axis` (`x`, `y`, `diagonal`, `smaller`, `larger`), `to_world` |
 //! | `film` | `hdrfilm` | `width`, `height`, `rfilter` (rendered as a box filter whatever its type) |
 //! | `sampler` | any type | `sample_count` |
-//! | `shape` | `obj`, `ply`, `serialized`, `rectangle`, `cube`, `disk`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`, `shape_index` (`serialized`, [`crate::serialized`]); a `sphere` with an `area` emitter is a sphere light, without one it is tessellated; a `disk` is tessellated into a 256-gon |
+//! | `shape` | `obj`, `ply`, `serialized`, `rectangle`, `cube`, `disk`, `cylinder`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`, `shape_index` (`serialized`, [`crate::serialized`]); a `sphere` with an `area` emitter is a sphere light, without one it is tessellated; a `disk` is tessellated into a 256-gon, a `cylinder` (`p0`, `p1`, `radius`) into 128 quads with smooth normals |
 //! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `roughplastic`, `twosided` | see [`parse_bsdf`](self) for the mapping; `roughplastic` as Mitsuba defines it ([`crate::plastic`]), with `int_ior`/`ext_ior` as numbers or Mitsuba's names |
 //! | `rgb`, `float`, `spectrum` | colours | a `spectrum` is one constant, a `wavelength:value` list or a `filename` (Mitsuba's `.spd`: lines of wavelength and value), converted to linear sRGB as Mitsuba's RGB variants do ([`crate::spectrum`]) |
 //! | `emitter` | `area`, inside a shape or at the top level with an `id` referenced by shapes; `point`, `spot`, `directional` at the top level | `area`: `radiance`; on a mesh shape it emits from the front faces (one-sided, as Mitsuba). `point`: `position` or `to_world`, `intensity`. `spot`: `to_world`, `intensity`, `cutoff_angle`, `beam_width`. `directional`: `direction` or `to_world`, `irradiance`. Other emitters are errors |
@@ -1219,6 +1219,22 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 }
                 mesh
             }
+            "cylinder" => {
+                let p0 = match props.get("p0") { Some(c) => self.point(c)?, None => DVec3::ZERO };
+                let p1 = match props.get("p1") { Some(c) => self.point(c)?, None => DVec3::Z };
+                let radius = self.float(&mut props, "radius", Some(1.0))?;
+                let axis = p1 - p0;
+                if !(radius > 0.0 && radius.is_finite() && axis.length_squared() > 0.0) {
+                    return Err(self.err(n, "a cylinder needs a positive radius and p0 ≠ p1"));
+                }
+                let turn = glam::DQuat::from_rotation_arc(DVec3::Z, axis.normalize());
+                let place = DMat4::from_translation(p0) * DMat4::from_quat(turn) * DMat4::from_scale(DVec3::new(radius, radius, axis.length()));
+                let m = self.to_world(&mut props)?;
+                self.warn(n, format!("a cylinder is tessellated into {} quads (smooth normals)", shapes::CYLINDER_SEGMENTS));
+                let mut mesh = shapes::cylinder(&label, shapes::CYLINDER_SEGMENTS);
+                mesh.transform(&(m * place));
+                mesh
+            }
             "rectangle" | "cube" | "disk" => {
                 let mut mesh = match t.as_str() {
                     "cube" => shapes::cube(&label),
@@ -1230,7 +1246,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 mesh
             }
             other => {
-                return Err(self.err(n, format!("shape type '{other}' is not supported: expected obj, ply, serialized, rectangle, cube, disk or sphere")))
+                return Err(self.err(n, format!("shape type '{other}' is not supported: expected obj, ply, serialized, rectangle, cube, disk, cylinder or sphere")))
             }
         };
         if self.boolean(&mut props, "flip_normals")? {

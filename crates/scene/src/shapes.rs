@@ -145,3 +145,36 @@ pub fn disk(name: &str, segments: u32) -> Mesh {
         emission: None,
     }
 }
+
+/// Segments around a tessellated `cylinder`.
+pub const CYLINDER_SEGMENTS: u32 = 128;
+
+/// Mitsuba's `cylinder` before its own placement: the open tube of radius 1 around the z axis
+/// from `z = 0` to `z = 1`, front faces outward, as `segments` quads with radial vertex
+/// normals (smooth shading, as Mitsuba's analytic cylinder).
+#[must_use]
+pub fn cylinder(name: &str, segments: u32) -> Mesh {
+    let mut positions = Vec::with_capacity(2 * segments as usize);
+    let mut normals = Vec::with_capacity(2 * segments as usize);
+    for i in 0..segments {
+        let t = std::f64::consts::TAU * f64::from(i) / f64::from(segments);
+        let n = DVec3::new(t.cos(), t.sin(), 0.0);
+        positions.extend([n, n + DVec3::Z]);
+        normals.extend([n, n]);
+    }
+    let triangles = (0..segments)
+        .flat_map(|i| {
+            let j = (i + 1) % segments;
+            let (a, b, c, d) = (2 * i, 2 * j, 2 * j + 1, 2 * i + 1);
+            [[a, b, c], [a, c, d]]
+        })
+        .collect();
+    Mesh {
+        name: name.into(),
+        positions,
+        normals: Some(normals),
+        triangles,
+        material: 0,
+        emission: None,
+    }
+}

@@ -960,3 +960,40 @@ fn mitsuba_spectrum_files_convert_as_inline_lists() {
         "{e}"
     );
 }
+
+/// Mitsuba's `cylinder`: an open tube from `p0` to `p1`, tessellated, facing outward.
+#[test]
+fn mitsuba_cylinders_are_tessellated_tubes() {
+    let dir = scratch("cylinder");
+    let p = write(
+        &dir,
+        "s.xml",
+        r#"<scene version="3.0.0">
+  <sensor type="perspective"><float name="fov" value="45"/>
+    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
+  </sensor>
+  <shape type="cylinder"><point name="p0" x="1" y="0" z="0"/><point name="p1" x="1" y="2" z="0"/>
+    <float name="radius" value="0.5"/></shape>
+</scene>"#,
+    );
+    let d = load_scene(&p).unwrap();
+    let m = &d.meshes[0];
+    assert_eq!(m.triangles.len(), 256);
+    for q in &m.positions {
+        let r = ((q.x - 1.0).powi(2) + q.z.powi(2)).sqrt();
+        assert!(
+            (r - 0.5).abs() < 1e-12 && (q.y.abs() < 1e-12 || (q.y - 2.0).abs() < 1e-12),
+            "{q}"
+        );
+    }
+    for t in 0..m.triangles.len() {
+        let [a, b, c] = m.corners(t);
+        let centre = (a + b + c) / 3.0;
+        let out = DVec3::new(centre.x - 1.0, 0.0, centre.z);
+        assert!(
+            (b - a).cross(c - a).dot(out) > 0.0,
+            "triangle {t} faces inward"
+        );
+    }
+}
