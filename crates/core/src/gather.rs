@@ -588,13 +588,8 @@ impl<'a> Gather<'a> {
         let tri = &scene.triangles[t as usize];
         let material = &scene.materials[tri.material];
         // An emitting triangle seen from its front in a mirror adds its radiance, as a light.
-        let emitter = scene.emitter[t as usize];
-        let [a, b, c] = tri.v;
-        let emission = if emitted
-            && emitter != u32::MAX
-            && orient3d(a, b, c, frame.lens.apex) == Sign::Positive
-        {
-            scene.lights[emitter as usize].radiance
+        let emission = if emitted {
+            scene.emission_towards(t, frame.lens.apex)
         } else {
             Rgb::ZERO
         };

@@ -16,8 +16,6 @@ use std::time::Instant;
 
 use film::Film;
 use glam::{DVec2, DVec3};
-use pga::predicates::orient3d;
-use pga::Sign;
 use rayon::prelude::*;
 use scene::{Bsdf, Camera};
 
@@ -229,13 +227,8 @@ impl Shader<'_> {
         // An emitting triangle seen from its front adds its radiance (seen directly or in
         // mirrors: light bundles never carry it there).
         if let Target::Triangle(t) = c.target {
-            let l = self.scene.emitter[t as usize];
-            let [a, b, cc] = self.scene.triangles[t as usize].v;
-            if l != u32::MAX
-                && self.lighting
-                && orient3d(a, b, cc, self.frame.lens.apex) == Sign::Positive
-            {
-                let radiance = self.scene.lights[l as usize].radiance;
+            let radiance = self.scene.emission_towards(t, self.frame.lens.apex);
+            if self.lighting && radiance != DVec3::ZERO {
                 for_each_pixel(&c.window.verts, w, h, |x, y, area, _| {
                     for (k, &o) in self.outputs.iter().enumerate() {
                         if o == Output::Radiance {

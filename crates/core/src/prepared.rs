@@ -121,3 +121,22 @@ impl PreparedScene {
         }
     }
 }
+
+impl PreparedScene {
+    /// The radiance triangle `t` emits towards `apex` (an eye, or an eye mirrored): its
+    /// polygon light's, seen from the front; zero for a triangle that does not emit or is seen
+    /// from behind (emission is one-sided, as Mitsuba's `area` emitter).
+    #[must_use]
+    pub fn emission_towards(&self, t: u32, apex: DVec3) -> scene::Rgb {
+        let l = self.emitter[t as usize];
+        if l == u32::MAX {
+            return scene::Rgb::ZERO;
+        }
+        let [a, b, c] = self.triangles[t as usize].v;
+        if pga::predicates::orient3d(a, b, c, apex) == pga::Sign::Positive {
+            self.lights[l as usize].radiance
+        } else {
+            scene::Rgb::ZERO
+        }
+    }
+}

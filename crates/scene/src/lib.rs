@@ -2,15 +2,17 @@
 //!
 //! ## Brief overview
 //!
-//! Loaders turn files into a [`SceneDesc`]: indexed triangle meshes, named materials, sphere
-//! lights and a pinhole camera, plus render hints (`spp`, `max_bounces`) the file may carry.
+//! Loaders turn files into a [`SceneDesc`]: indexed triangle meshes (some of them emitting:
+//! area lights), named materials, sphere lights, lights without extent ([`PunctualLight`]) and a
+//! pinhole camera, plus render hints (`spp`, `max_bounces`) the file may carry.
 //! [`SceneDesc::validate`] then checks it (finite numbers, indices in range, positive light
 //! radii, non-zero image size) and drops degenerate triangles with a warning. Renderers read a
 //! validated `SceneDesc` and build their own render-time structures from it (the bundle
 //! tracer its BSP tree, the reference path tracer its BVH); they never change it.
 //!
 //! The thesis (§1.2) renders "a scene with triangles, light sources and a camera"; its lights
-//! are spheres (§2.3), which is what [`SphereLight`] is.
+//! are spheres (§2.3), which is what [`SphereLight`] is. Scenes people have are also lit by
+//! emitting meshes ([`Mesh::emission`]) and by point, spot and directional lights.
 //!
 //! | format | module | entry point |
 //! |---|---|---|

@@ -1,7 +1,9 @@
-//! Sphere lights (thesis §2.3: "the light sources used in this project are spherical and
-//! omnidirectional"). A light emits a uniform radiance from every point of its surface, in
-//! every outward direction; it is seen by the camera, but it casts no shadow (as in the
-//! thesis, lights "are not physical objects, but solely emitters of light").
+//! Lights of the scene model: sphere lights (thesis §2.3: "the light sources used in this
+//! project are spherical and omnidirectional") and lights without extent ([`PunctualLight`]).
+//! A sphere emits a uniform radiance from every point of its surface, in every outward
+//! direction; it is seen by the camera, but it casts no shadow (as in the thesis, lights "are
+//! not physical objects, but solely emitters of light"). Emitting meshes are meshes
+//! ([`crate::Mesh::emission`]). The renderers' one light type is `bt_core::light::Light`.
 
 use glam::DVec3;
 
