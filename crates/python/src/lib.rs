@@ -141,8 +141,9 @@ impl PyScene {
     }
 
     /// Adds a material: `kind` is "diffuse" (`reflectance`), "beckmann" (`reflectance` as the
-    /// specular factor, `roughness` = α), "mirror" (`reflectance`) or "facet" (`reflectance`,
-    /// `roughness` = σ). Returns its index.
+    /// specular factor, `roughness` = α), "mirror" (`reflectance`), "facet" (`reflectance`,
+    /// `roughness` = σ) or "roughplastic" (Mitsuba's: `reflectance` of the base, `roughness` =
+    /// the coat's α, default 0.1). Returns its index.
     #[pyo3(signature = (name, kind="diffuse", reflectance=(0.8, 0.8, 0.8), roughness=None, two_sided=false))]
     fn add_material(
         &mut self,
@@ -177,11 +178,18 @@ impl PyScene {
                 reflectance: r,
                 sigma: rough("sigma")?,
             },
-            _ => {
-                return Err(value_error(format!(
-                    "material kind '{kind}': expected diffuse, beckmann, mirror or facet"
-                )))
-            }
+            // Mitsuba's `roughplastic` with its defaults: a diffuse base of `reflectance` under
+            // a Beckmann coat (roughness = alpha, default 0.1) of index 1.49.
+            "roughplastic" => Bsdf::rough_plastic(
+                r,
+                Rgb::ONE,
+                roughness.map_or(Ok(0.1), |_| rough("alpha"))?,
+                1.49 / 1.000277,
+                false,
+            ),
+            _ => return Err(value_error(format!(
+                "material kind '{kind}': expected diffuse, beckmann, mirror, facet or roughplastic"
+            ))),
         };
         self.desc_mut().materials.push(Material {
             name: name.to_string(),

@@ -62,6 +62,9 @@ def test_emitting_meshes_and_lights_without_extent_render_alike_with_both_integr
     s.add_spot_light([-1, 2, 1], [-1, 0, 0.5], [3, 3, 3], cutoff=30)
     s.add_directional_light([0.2, -1, 0.1], [0.2, 0.2, 0.2])
     assert s.light_count == 4
+    s.add_material("plastic", "roughplastic", reflectance=(0.6, 0.3, 0.2), roughness=0.2)
+    s.add_mesh(np.array([[-1, 0.01, -1], [-1, 0.01, 0], [0, 0.01, 0]], float),
+               np.array([[0, 1, 2]]), "plastic")
     s.set_camera([0, 2.5, 5], [0, 0.3, 0], fov=50, width=24, height=24)
     b = bt.render(s)
     r = bt.render(s, integrator="reference", spp=256, threads=2)

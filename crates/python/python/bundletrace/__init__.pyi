@@ -21,8 +21,9 @@ class Scene:
         roughness: Optional[float] = None,
         two_sided: bool = False,
     ) -> int:
-        """Adds a material: "diffuse", "beckmann" (roughness = alpha), "mirror" or "facet"
-        (roughness = sigma). Returns its index."""
+        """Adds a material: "diffuse", "beckmann" (roughness = alpha), "mirror", "facet"
+        (roughness = sigma) or "roughplastic" (Mitsuba's, roughness = alpha, default 0.1).
+        Returns its index."""
     def add_mesh(
         self,
         positions: npt.ArrayLike,
