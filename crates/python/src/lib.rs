@@ -187,9 +187,11 @@ impl PyScene {
                 1.49 / 1.000277,
                 false,
             ),
-            _ => return Err(value_error(format!(
+            _ => {
+                return Err(value_error(format!(
                 "material kind '{kind}': expected diffuse, beckmann, mirror, facet or roughplastic"
-            ))),
+            )))
+            }
         };
         self.desc_mut().materials.push(Material {
             name: name.to_string(),

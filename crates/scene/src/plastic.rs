@@ -16,7 +16,8 @@
 //! What the tables hold was measured through Mitsuba 3.6's own `eval` (`tests/plastic.rs`):
 //! its transmittance is `1 −` the Fresnel reflectance averaged over the normals visible from
 //! the incident direction (without the reflected direction's masking), its internal
-//! reflectance integrates the masked lobe; both match its values to 2e-6, and the BSDF to 3e-4
+//! reflectance integrates the masked lobe (within 2e-6 of its value; the transmittance's profile
+//! within 1e-4), and the BSDF matches Mitsuba's to 3e-4
 //! (Mitsuba's single precision). Mitsuba integrates by Gauss–Legendre quadrature over sampled
 //! visible normals; here the same integrals are taken over half-vectors, by Gauss–Legendre in
 //! `1 − exp(−tan²θ/α²)` and the trapezoid rule in φ.
