@@ -573,24 +573,15 @@ fn trace_inner<'a>(
     let mut all: Vec<(usize, usize, u32)> = Vec::new();
     for (id, candidate) in occluders.into_iter().enumerate() {
         let tri = &candidate.v;
-        // Wholly below a horizon, it hides only what the horizon has cut away already.
-        if horizons
-            .iter()
-            .any(|n| tri.iter().all(|&p| n.dot(p - frame.apex) < 0.0))
-        {
+        let Some(back) = pyramid(
+            frame,
+            horizons,
+            depth,
+            candidate,
+            &mut lines,
+            &mut out.stable,
+        ) else {
             continue;
-        }
-        let back = match occluder_lines(frame, depth, tri, candidate.cull_back, &mut lines) {
-            Occluder::Away => continue,
-            Occluder::EdgeOn => {
-                out.stable = 0.0;
-                continue;
-            }
-            Occluder::Behind(gap) => {
-                out.stable = out.stable.min(gap);
-                continue;
-            }
-            Occluder::Lines { back } => back,
         };
         out.edges_tested += lines.len() as u64;
         // How far the apex may move before this occluder's projection moves by one unit: its
@@ -756,23 +747,17 @@ fn trace_point<'a>(
     let mut lines: Vec<Line2> = Vec::with_capacity(4);
     for candidate in occluders {
         let tri = &candidate.v;
-        if horizons
-            .iter()
-            .any(|n| tri.iter().all(|&p| n.dot(p - frame.apex) < 0.0))
+        if pyramid(
+            frame,
+            horizons,
+            view.depth,
+            candidate,
+            &mut lines,
+            &mut out.stable,
+        )
+        .is_none()
         {
             continue;
-        }
-        match occluder_lines(frame, view.depth, tri, candidate.cull_back, &mut lines) {
-            Occluder::Away => continue,
-            Occluder::EdgeOn => {
-                out.stable = 0.0;
-                continue;
-            }
-            Occluder::Behind(gap) => {
-                out.stable = out.stable.min(gap);
-                continue;
-            }
-            Occluder::Lines { .. } => {}
         }
         out.edges_tested += lines.len() as u64;
         let per_unit = 2.0 * (1.0 / distance_to_triangle(frame.apex, tri) + 1.0 / view.dist);
@@ -835,6 +820,39 @@ pub fn distance_to_triangle(p: DVec3, t: &[DVec3; 3]) -> f64 {
     let denom = 1.0 / (va + vb + vc);
     let (v, w) = (vb * denom, vc * denom);
     (p - (a + ab * v + ac * w)).length()
+}
+
+/// The lines of `candidate`'s pyramid from the apex (into `lines`), and whether the apex lies
+/// behind it; `None` when it hides nothing: wholly below a horizon (it hides only what the
+/// horizon cut away already), a closed mesh's face turned away, in the apex's plane or wholly
+/// behind the light's plane (those two bound `stable`).
+fn pyramid(
+    frame: &LightFrame,
+    horizons: &[DVec3],
+    depth: f64,
+    candidate: &Candidate,
+    lines: &mut Vec<Line2>,
+    stable: &mut f64,
+) -> Option<bool> {
+    let tri = &candidate.v;
+    if horizons
+        .iter()
+        .any(|n| tri.iter().all(|&p| n.dot(p - frame.apex) < 0.0))
+    {
+        return None;
+    }
+    match occluder_lines(frame, depth, tri, candidate.cull_back, lines) {
+        Occluder::Away => None,
+        Occluder::EdgeOn => {
+            *stable = 0.0;
+            None
+        }
+        Occluder::Behind(gap) => {
+            *stable = stable.min(gap);
+            None
+        }
+        Occluder::Lines { back } => Some(back),
+    }
 }
 
 /// What an occluder is to a light bundle.
