@@ -40,6 +40,17 @@ for name in mirror glossy; do
   "$bt" compare "$tmp/${name}_bundle.exr" "$tmp/${name}_oracle.exr" \
     --mask-above 50 --scale 0.05 -o "$out/${name}_diff.png" > "$out/${name}_diff.txt"
 done
+# Lights of any shape (issue 14): Mitsuba's own Cornell box (a quad area emitter on a mesh) and
+# point, spot and directional lights with hard shadows, direct light.
+for name in mitsuba_cbox punctual; do
+  scene=scenes/punctual/scene.xml
+  [ "$name" = mitsuba_cbox ] && scene=scenes/mitsuba_cbox/cbox-rgb.xml
+  render "$scene" --max-bounces 1 -o "$out/${name}_bundle.png" -o "$tmp/${name}_bundle.exr"
+  render "$scene" --max-bounces 1 --integrator reference --spp "$spp" \
+    -o "$out/${name}_oracle.png" -o "$tmp/${name}_oracle.exr"
+  "$bt" compare "$tmp/${name}_bundle.exr" "$tmp/${name}_oracle.exr" \
+    --mask-above 5 --scale 0.05 -o "$out/${name}_diff.png" > "$out/${name}_diff.txt"
+done
 # The bundle tree of a 1-pixel view of the mirror scene (needs Graphviz's dot).
 if command -v dot >/dev/null; then
   "$bt" render scenes/examples/mirror.toml --width 1 --height 1 --max-bounces 2 -q \
