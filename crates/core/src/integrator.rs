@@ -150,6 +150,8 @@ struct Shader<'a> {
     /// The render's stop signal, polled inside tiles too (per confined bundle and per pixel
     /// group): a tile still running when it turns `true` is discarded.
     stop: &'a (dyn Fn() -> bool + Sync),
+    /// The lights whose hard shadows are cut on the film ([`crate::hard_shadow::exact_lights`]).
+    exact: u64,
 }
 
 /// For each mirror triangle, its slot in a list of lazily built views of the camera's frame
@@ -262,7 +264,7 @@ impl Shader<'_> {
         let scale = f64::from(n);
         let scaled: Vec<DVec2> = c.window.verts.iter().map(|&p| p * scale).collect();
         // The hard shadows of lights without extent, cut exactly ([`crate::hard_shadow`]).
-        let exact = crate::hard_shadow::exact_lights(scene);
+        let exact = self.exact;
         let shadows = if exact == 0 {
             Vec::new()
         } else {
@@ -315,7 +317,7 @@ impl Shader<'_> {
                     part,
                     area,
                     node: node.map(str::to_owned),
-                    hidden: (exact, hidden),
+                    hidden,
                     cut: if cut { k as u32 + 1 } else { 0 },
                 });
             }
@@ -469,7 +471,7 @@ impl Shader<'_> {
                     bsdf: &scene.materials[tri.material].bsdf,
                     group: (pieces.len() > 1).then_some(&parts[..]),
                     shared: Some(shared),
-                    hidden: Some(first.hidden),
+                    hidden: Some((self.exact, first.hidden)),
                 };
                 let (poly, area) = if pieces.len() == 1 {
                     (first.part.clone(), first.area)
@@ -915,9 +917,9 @@ struct Piece {
     area: f64,
     /// Its confined bundle's name in the bundle graph.
     node: Option<String>,
-    /// The lights without extent whose visibility is known over the piece, and those it is
-    /// hidden from ([`crate::hard_shadow::split_part`]).
-    hidden: (u64, u64),
+    /// The lights without extent it is hidden from, of those whose shadows are cut
+    /// ([`Shader::exact`], [`crate::hard_shadow::split_part`]).
+    hidden: u64,
     /// Which part of a pixel piece cut along hard shadows it is (from 1), or 0.
     cut: u32,
 }
@@ -1252,6 +1254,7 @@ pub fn render_with(
         gather: &gather,
         graph,
         stop,
+        exact: crate::hard_shadow::exact_lights(scene),
     };
     struct TileOut {
         x0: u32,

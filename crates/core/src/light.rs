@@ -374,13 +374,12 @@ pub fn polygon_lights(
     emission: &[Option<Rgb>],
     mesh: &[u32],
 ) -> Vec<Light> {
-    let key = bits;
     // Directed edge → the emitting triangle that runs it.
     let mut edges: EdgeMap = HashMap::new();
     for (t, tri) in triangles.iter().enumerate() {
         if emission[t].is_some() {
             for i in 0..3 {
-                edges.insert((key(tri.v[i]), key(tri.v[(i + 1) % 3])), t as u32);
+                edges.insert((bits(tri.v[i]), bits(tri.v[(i + 1) % 3])), t as u32);
             }
         }
     }
@@ -421,7 +420,7 @@ pub fn polygon_lights(
             let v = triangles[r].v;
             for i in 0..3 {
                 let (a, b) = (v[i], v[(i + 1) % 3]);
-                if let Some(&o) = edges.get(&(key(b), key(a))) {
+                if let Some(&o) = edges.get(&(bits(b), bits(a))) {
                     let o = o as usize;
                     if !used[o] && joins(r, o, a, b) {
                         used[o] = true;

@@ -13,7 +13,7 @@ use bt_core::integrator::{render, Output};
 use bt_core::light::Shape;
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::{Quality, Shading};
-use common::{agreement, bundles_at, oracle};
+use common::{assert_agrees, bundles_at, oracle};
 use glam::DVec3;
 use scene::{Bsdf, Camera, Material, Mesh, RenderHints, Rgb, SceneDesc};
 
@@ -296,15 +296,8 @@ fn a_lamp_room_agrees_with_the_reference_tracer() {
         &|_| {},
     );
     let o = oracle(&d, 1024, 1, [21, 22]);
-    let a = agreement(&b[0], &o, &vec![false; b[0].pixels.len()]);
-    assert!(
-        a.relative_mean_error() < 5e-3,
-        "mean {} vs {}",
-        a.mean,
-        a.oracle_mean
-    );
     // Per pixel within the oracle's own noise (its mean's spread, with room for the sum).
-    assert!(a.rms < 2.0 * a.noise, "rms {} vs noise {}", a.rms, a.noise);
+    assert_agrees("lamp room", &b[0], &o, 5e-3, 2.0);
     // The lamp is seen (from below) and lights the room.
     assert!(b[0].pixels.iter().any(|p| p[0] > 10.0));
     // The same bits on one thread as on two.
@@ -351,14 +344,6 @@ fn roughplastic_and_gold_floors_agree_with_the_reference_tracer() {
             &|_| {},
         );
         let o = oracle(&d, 1024, 1, [31, 32]);
-        let a = agreement(&b[0], &o, &vec![false; b[0].pixels.len()]);
-        assert!(
-            a.relative_mean_error() < 5e-3,
-            "{:?}: mean {} vs {}",
-            d.materials[0].bsdf,
-            a.mean,
-            a.oracle_mean
-        );
-        assert!(a.rms < 2.0 * a.noise, "rms {} vs noise {}", a.rms, a.noise);
+        assert_agrees(&format!("{:?}", d.materials[0].bsdf), &b[0], &o, 5e-3, 2.0);
     }
 }

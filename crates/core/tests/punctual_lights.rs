@@ -11,7 +11,7 @@ use bt_core::camera_bundles::Frame;
 use bt_core::integrator::{render, Output};
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::{Quality, Shading};
-use common::{agreement, bundles_at, oracle};
+use common::{assert_agrees, bundles_at, oracle};
 use glam::{DVec2, DVec3};
 use scene::{Bsdf, Camera, Material, Mesh, PunctualLight, RenderHints, Rgb, SceneDesc};
 
@@ -273,12 +273,5 @@ fn hard_shadows_agree_with_the_reference_tracer() {
         &|_| {},
     );
     let o = oracle(&d, 1024, 1, [41, 42]);
-    let a = agreement(&b[0], &o, &vec![false; b[0].pixels.len()]);
-    assert!(
-        a.relative_mean_error() < 2e-3,
-        "mean {} vs {}",
-        a.mean,
-        a.oracle_mean
-    );
-    assert!(a.rms < 1.5 * a.noise, "rms {} vs noise {}", a.rms, a.noise);
+    assert_agrees("point and directional", &b[0], &o, 2e-3, 1.5);
 }

@@ -180,13 +180,15 @@ fn degenerate_triangles_are_dropped_with_a_warning() {
 
 const SENSOR: &str = r#"<sensor type="perspective"><float name="fov" value="45"/><film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/><rfilter type="box"/></film></sensor>"#;
 
+/// A Mitsuba scene of `body` with a small sensor ([`SENSOR`]): the sensor is line 2, `body`
+/// starts on line 3.
+fn xml_scene(body: &str) -> String {
+    format!("<scene version=\"3.0.0\">\n{SENSOR}\n{body}\n</scene>\n")
+}
+
 fn xml_error(name: &str, body: &str) -> SceneError {
     let dir = scratch(name);
-    let p = write(
-        &dir,
-        "scene.xml",
-        &format!("<scene version=\"3.0.0\">\n{SENSOR}\n{body}\n</scene>\n"),
-    );
+    let p = write(&dir, "scene.xml", &xml_scene(body));
     error_of(&p)
 }
 
@@ -649,14 +651,10 @@ fn mitsuba_area_emitters_on_meshes_emit_from_their_front() {
     let p = write(
         &dir,
         "s.xml",
-        r#"<scene version="3.0.0">
-  <sensor type="perspective"><float name="fov" value="45"/>
-    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
-    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/></film>
-  </sensor>
-  <shape type="disk"><emitter type="area"/></shape>
-  <shape type="rectangle"><emitter type="area"><rgb name="radiance" value="0, 0, 0"/></emitter></shape>
-</scene>"#,
+        &xml_scene(
+            r#"  <shape type="disk"><emitter type="area"/></shape>
+  <shape type="rectangle"><emitter type="area"><rgb name="radiance" value="0, 0, 0"/></emitter></shape>"#,
+        ),
     );
     let d = load_scene(&p).unwrap();
     assert_eq!(d.meshes[0].emission, Some(DVec3::ONE));
@@ -755,19 +753,15 @@ fn punctual_lights_load_from_mitsuba_and_toml() {
     let p = write(
         &dir,
         "s.xml",
-        r#"<scene version="3.0.0">
-  <sensor type="perspective"><float name="fov" value="45"/>
-    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
-    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/></film>
-  </sensor>
-  <shape type="rectangle"/>
+        &xml_scene(
+            r#"  <shape type="rectangle"/>
   <emitter type="point"><point name="position" x="1" y="2" z="3"/><rgb name="intensity" value="4, 5, 6"/></emitter>
   <emitter type="spot">
     <transform name="to_world"><lookat origin="0,3,0" target="0,0,0" up="0,0,1"/></transform>
     <float name="cutoff_angle" value="30"/><rgb name="intensity" value="2"/>
   </emitter>
-  <emitter type="directional"><vector name="direction" x="0" y="-1" z="0"/><rgb name="irradiance" value="0.5"/></emitter>
-</scene>"#,
+  <emitter type="directional"><vector name="direction" x="0" y="-1" z="0"/><rgb name="irradiance" value="0.5"/></emitter>"#,
+        ),
     );
     let d = load_scene(&p).unwrap();
     assert_eq!(d.punctual.len(), 3);
@@ -890,14 +884,10 @@ fn mitsuba_serialized_meshes_load() {
     let p = write(
         &dir,
         "s.xml",
-        r#"<scene version="3.0.0">
-  <sensor type="perspective"><float name="fov" value="45"/>
-    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
-    <film type="hdrfilm"><integer name="width" value="16"/><integer name="height" value="16"/></film>
-  </sensor>
-  <shape type="serialized"><string name="filename" value="m.serialized"/><integer name="shape_index" value="1"/></shape>
-  <shape type="serialized"><string name="filename" value="m.serialized"/></shape>
-</scene>"#,
+        &xml_scene(
+            r#"  <shape type="serialized"><string name="filename" value="m.serialized"/><integer name="shape_index" value="1"/></shape>
+  <shape type="serialized"><string name="filename" value="m.serialized"/></shape>"#,
+        ),
     );
     let d = load_scene(&p).unwrap();
     assert_eq!(d.meshes[0].triangles.len(), 2);
@@ -926,15 +916,9 @@ fn mitsuba_spectrum_files_convert_as_inline_lists() {
     );
     write(&dir, "bad.spd", "400 0\n500\n");
     let scene_with = |radiance: &str| {
-        format!(
-            r#"<scene version="3.0.0">
-  <sensor type="perspective"><float name="fov" value="45"/>
-    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
-    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
-  </sensor>
-  <shape type="rectangle"><emitter type="area">{radiance}</emitter></shape>
-</scene>"#
-        )
+        xml_scene(&format!(
+            r#"<shape type="rectangle"><emitter type="area">{radiance}</emitter></shape>"#
+        ))
     };
     let file = write(
         &dir,
@@ -968,14 +952,10 @@ fn mitsuba_cylinders_are_tessellated_tubes() {
     let p = write(
         &dir,
         "s.xml",
-        r#"<scene version="3.0.0">
-  <sensor type="perspective"><float name="fov" value="45"/>
-    <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
-    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
-  </sensor>
-  <shape type="cylinder"><point name="p0" x="1" y="0" z="0"/><point name="p1" x="1" y="2" z="0"/>
-    <float name="radius" value="0.5"/></shape>
-</scene>"#,
+        &xml_scene(
+            r#"  <shape type="cylinder"><point name="p0" x="1" y="0" z="0"/><point name="p1" x="1" y="2" z="0"/>
+    <float name="radius" value="0.5"/></shape>"#,
+        ),
     );
     let d = load_scene(&p).unwrap();
     let m = &d.meshes[0];

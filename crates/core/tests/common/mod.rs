@@ -117,3 +117,22 @@ pub fn bundles_at(
         .map(|l| bt_core::area_bundle::area_bundle(p, source, &region, eye, l))
         .collect()
 }
+
+/// Asserts that `b` agrees with the two oracle images `o` over every pixel: the mean within
+/// `mean_tol` (relative), the per-pixel RMS difference within `noise_factor` times the
+/// oracles' own noise ([`agreement`]).
+pub fn assert_agrees(label: &str, b: &Film, o: &[Film; 2], mean_tol: f64, noise_factor: f64) {
+    let a = agreement(b, o, &vec![false; b.pixels.len()]);
+    assert!(
+        a.relative_mean_error() < mean_tol,
+        "{label}: mean {} vs {}",
+        a.mean,
+        a.oracle_mean
+    );
+    assert!(
+        a.rms < noise_factor * a.noise,
+        "{label}: rms {} vs noise {}",
+        a.rms,
+        a.noise
+    );
+}
