@@ -65,6 +65,7 @@ use crate::camera_bundles::{subdivide_window, CameraView, Confined, Frame, Mirro
 use crate::coverage::for_each_cell;
 use crate::light_bundle::cosine_integral_of;
 use crate::prepared::PreparedScene;
+use crate::records::{Site, Sites, LOOKUP};
 use crate::shading::Shading;
 use crate::window::{centroid, signed_area, split, Window, BORDER};
 
@@ -79,10 +80,24 @@ pub const NODE_INSET: f64 = 1e-6;
 /// Lattices per triangle: where a lattice triangle holds a node inside an object, the point
 /// reads the next lattice, with four times as many steps per edge; after the last, it gathers
 /// for itself.
-pub const REFINEMENTS: usize = 3;
+pub const LATTICE_REFINEMENTS: usize = 3;
 
 /// The most lattice steps along a triangle's edge (of the first lattice).
 pub const MAX_LATTICE: u32 = 64;
+
+/// Refinements of the record sites: each halves the spacing of the one before.
+pub const SITE_REFINEMENTS: usize = 4;
+
+/// A point reads the records of a refinement whose usable weights sum to at least this.
+pub const MIN_WEIGHT: f64 = 0.5;
+
+/// A record's radius per harmonic mean distance of what its gather sees (Ward's `a`, as a
+/// radius): records near other geometry, where light changes fast, stand for less.
+pub const RADIUS_PER_HARMONIC: f64 = 0.5;
+
+/// Records whose shading normal differs from the point's by this angle or more weigh
+/// nothing (the cosine).
+const COS_NORMALS: f64 = 0.866_025_403_784_438_6;
 
 /// Parts smaller than this (in the gather window's cells squared) are not shaded.
 const SLIVER_CELLS: f64 = 1e-12;
@@ -139,19 +154,10 @@ fn bump(a: &[AtomicU64; 8], level: u32, by: u64) {
     a[(level as usize).min(7)].fetch_add(by, Ordering::Relaxed);
 }
 
-/// A gathered value at a lattice node: the reflected radiance (diffuse surfaces, and glossy
-/// ones for the camera's eye), or the incident field for any viewer (glossy surfaces seen
-/// by gathers or in mirrors).
-#[derive(Clone, Debug)]
-struct Node {
-    value: NodeValue,
-    usable: bool,
-}
-
-/// What a lattice holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// What a record holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum Kind {
-    /// Diffuse: reflected radiance, the same for every viewer.
+    /// Diffuse: the irradiance, the same for every viewer and every diffuse albedo.
     Diffuse,
     /// Glossy, seen by the camera: reflected radiance towards the eye.
     CameraGlossy,
@@ -160,9 +166,29 @@ enum Kind {
 }
 
 #[derive(Clone, Debug)]
-enum NodeValue {
+enum Value {
+    Irradiance(Rgb),
     Radiance(Rgb),
     Field(Arc<[(DVec3, Rgb)]>),
+}
+
+/// A gather made at a site: its value, whether it may be interpolated from (it does not lie
+/// inside an object), and the radius over which it stands for its neighbourhood.
+#[derive(Clone, Debug)]
+struct Record {
+    value: Value,
+    usable: bool,
+    radius: f64,
+}
+
+/// The sites of one kind of record at one bounce level: one set per refinement.
+type Refinements = [OnceLock<Sites<Record>>; SITE_REFINEMENTS];
+
+/// A gathered value at a lattice node, and whether it may be interpolated from.
+#[derive(Clone, Debug)]
+struct Node {
+    value: Value,
+    usable: bool,
 }
 
 /// One triangle's lattice for one side and bounce level: nodes `(i, j)` with `i + j ≤ n`,
@@ -174,20 +200,55 @@ struct Lattice {
 }
 
 /// One triangle's lattices: per side (+ 2 for incident fields) and refinement.
-type TriangleLattices = [[OnceLock<Lattice>; REFINEMENTS]; 4];
+type TriangleLattices = [[OnceLock<Lattice>; LATTICE_REFINEMENTS]; 4];
 
-/// The gather bundles of one render: settings, the lattices, the counts.
+/// What a lookup of indirect light is for: reflections left before the point's own, the
+/// gather level, the kind of value, and the first lattice's (or the sites') spacing.
+#[derive(Clone, Copy, Debug)]
+struct Lookup {
+    bounces: u32,
+    level: u32,
+    kind: Kind,
+    step: f64,
+}
+
+/// The steps per edge of a triangle's first lattice at spacing `step`: 1 for a triangle no
+/// longer than the step (it reads the shared records instead).
+fn lattice_steps(tri: &scene::flat::Triangle, step: f64) -> u32 {
+    let longest = (0..3)
+        .map(|k| (tri.v[(k + 1) % 3] - tri.v[k]).length())
+        .fold(0.0, f64::max);
+    ((longest / step).ceil() as u32).clamp(1, MAX_LATTICE)
+}
+
+/// A node's or record's value for the point `p`.
+fn value_at(v: &Value, p: &SurfacePoint) -> Rgb {
+    match v {
+        Value::Irradiance(e) => match *p.bsdf {
+            Bsdf::Diffuse { reflectance } => reflectance * *e / std::f64::consts::PI,
+            _ => Rgb::ZERO,
+        },
+        Value::Radiance(l) => *l,
+        Value::Field(f) => reflect(f, p),
+    }
+}
+
+/// The gather bundles of one render: settings, the records, the counts.
 pub struct Gather<'a> {
     scene: &'a PreparedScene,
     shading: &'a Shading<'a>,
-    /// The camera's eye: the viewer of the glossy lattices.
+    /// The camera's eye: the viewer of the glossy records.
     eye: DVec3,
     max_bounces: u32,
-    /// Node spacing at level 0.
+    /// Site spacing at level 0 (diffuse).
     spacing: f64,
+    /// The corner of the scene's bounding box: the origin of the voxel grids.
+    origin: DVec3,
     /// Lattices per (bounces left − 1, triangle, side + 2 for incident fields, refinement);
     /// a triangle's are allocated when first read.
     lattices: Vec<Vec<OnceLock<Box<TriangleLattices>>>>,
+    /// Per bounces left − 1: the diffuse records, and the glossy ones per (material, kind).
+    records: Vec<(Refinements, HashMap<(usize, Kind), Refinements>)>,
     /// The counts.
     pub counters: GatherCounters,
     /// The bundle graph, when one is recorded.
@@ -214,6 +275,15 @@ pub struct SurfacePoint<'b> {
     pub bsdf: &'b Bsdf,
 }
 
+/// What a gather bundle saw: the light arriving per part (or cell) as `(ω_c, L · ∫cos dω)`,
+/// the fraction of the cosine-weighted view that is back faces of one-sided surfaces, and the
+/// harmonic mean distance of what it sees (Ward's `R`).
+struct Incident {
+    field: Vec<(DVec3, Rgb)>,
+    inside: f64,
+    harmonic: f64,
+}
+
 impl<'a> Gather<'a> {
     /// The gathers of a render of `scene` seen from `eye` with paths of up to `max_bounces`
     /// reflections.
@@ -231,12 +301,28 @@ impl<'a> Gather<'a> {
                 hi = hi.max(v);
             }
         }
-        let diagonal = if scene.triangles.is_empty() {
-            1.0
+        let (diagonal, origin) = if scene.triangles.is_empty() {
+            (1.0, DVec3::ZERO)
         } else {
-            (hi - lo).length()
+            ((hi - lo).length(), lo)
         };
+        let glossy: Vec<usize> = (0..scene.materials.len())
+            .filter(|&m| {
+                let b = &scene.materials[m].bsdf;
+                !b.is_dirac() && !matches!(b, Bsdf::Diffuse { .. })
+            })
+            .collect();
         let levels = max_bounces.saturating_sub(1) as usize;
+        let records = (0..levels)
+            .map(|_| {
+                let per_material = glossy
+                    .iter()
+                    .flat_map(|&m| [(m, Kind::CameraGlossy), (m, Kind::Field)])
+                    .map(|key| (key, Refinements::default()))
+                    .collect();
+                (Refinements::default(), per_material)
+            })
+            .collect();
         let lattices = (0..levels)
             .map(|_| {
                 (0..scene.triangles.len())
@@ -250,7 +336,9 @@ impl<'a> Gather<'a> {
             eye,
             max_bounces,
             spacing: diagonal / f64::from(shading.quality.gather_nodes.max(1)),
+            origin,
             lattices,
+            records,
             counters: GatherCounters::default(),
             graph: None,
             stop: &|| false,
@@ -282,6 +370,10 @@ impl<'a> Gather<'a> {
     /// (by other surfaces), with up to `bounces` (≥ 1) reflections before `p`'s own.
     /// `from_camera`: the viewer is the camera's eye, not a gather's point or a mirror image.
     /// `parent`: the bundle asking, in the bundle graph.
+    ///
+    /// A triangle longer than the gather spacing reads its own lattice
+    /// ([`Gather::from_lattice`]); smaller triangles (dense meshes) share records placed in
+    /// world space ([`Gather::from_records`]).
     #[must_use]
     pub fn indirect(
         &self,
@@ -297,37 +389,64 @@ impl<'a> Gather<'a> {
         if self.shading.quality.gather_nodes == 0 {
             // No lattice: every shading point gathers for itself.
             bump(&self.counters.own_gathers, level, 1);
-            return self.gather_at(p, bounces, level, None).0;
+            return self.own_gather(p, bounces, level, parent);
         }
         let kind = match p.bsdf {
             Bsdf::Diffuse { .. } => Kind::Diffuse,
             _ if from_camera && level == 0 => Kind::CameraGlossy,
             _ => Kind::Field,
         };
-        let tri = &self.scene.triangles[p.triangle as usize];
-        let side = usize::from(p.ng.dot(tri.ng) < 0.0);
-        let slots = &self.lattices[(bounces - 1) as usize][p.triangle as usize]
-            .get_or_init(Box::default)[side + if kind == Kind::Field { 2 } else { 0 }];
         let scale = if kind == Kind::CameraGlossy {
             lobe_scale(p.bsdf)
         } else {
             1.0
         };
-        // The first lattice's steps per edge (computed when a lattice is first made).
-        let n0 = || {
-            let step = self.spacing * f64::from(1u32 << level.min(16)) * scale;
-            let longest = (0..3)
-                .map(|k| (tri.v[(k + 1) % 3] - tri.v[k]).length())
-                .fold(0.0, f64::max);
-            ((longest / step).ceil() as u32).clamp(1, MAX_LATTICE)
+        let step = self.spacing * f64::from(1u32 << level.min(16)) * scale;
+        let n0 = lattice_steps(&self.scene.triangles[p.triangle as usize], step);
+        let at = Lookup {
+            bounces,
+            level,
+            kind,
+            step,
         };
+        let found = if n0 > 1 {
+            self.from_lattice(p, &at, n0, parent)
+        } else {
+            self.from_records(p, &at, parent)
+        };
+        found.unwrap_or_else(|| {
+            bump(&self.counters.own_gathers, level, 1);
+            self.own_gather(p, bounces, level, parent)
+        })
+    }
+
+    /// The value at `p` interpolated linearly over the lattice triangle holding it, on the
+    /// first lattice of `n0` steps per edge or a finer one where that holds a node inside an
+    /// object; `None` where no node is usable (the point then gathers for itself).
+    fn from_lattice(
+        &self,
+        p: &SurfacePoint,
+        at: &Lookup,
+        n0: u32,
+        parent: Option<&str>,
+    ) -> Option<Rgb> {
+        let Lookup {
+            bounces,
+            level,
+            kind,
+            ..
+        } = *at;
+        let tri = &self.scene.triangles[p.triangle as usize];
+        let side = usize::from(p.ng.dot(tri.ng) < 0.0);
+        let slots = &self.lattices[(bounces - 1) as usize][p.triangle as usize]
+            .get_or_init(Box::default)[side + if kind == Kind::Field { 2 } else { 0 }];
         let b = tri.barycentric(p.x);
         let (mut partial, mut plain_value) = (None, Rgb::ZERO);
         // Later bounces, coarser, read the first lattice only.
-        let lattices = if level == 0 { REFINEMENTS } else { 1 };
+        let lattices = if level == 0 { LATTICE_REFINEMENTS } else { 1 };
         for (r, slot) in slots.iter().enumerate().take(lattices) {
             let lattice = slot.get_or_init(|| Lattice {
-                n: n0() << (2 * r),
+                n: n0 << (2 * r),
                 nodes: RwLock::new(HashMap::new()),
             });
             let value = |ci: u32, cj: u32| -> (Rgb, bool) {
@@ -342,49 +461,123 @@ impl<'a> Gather<'a> {
                 });
                 let cached = lattice.nodes.read().ok().and_then(|m| m.get(&key).cloned());
                 let node = cached.unwrap_or_else(|| {
-                    let v = self.node(
-                        p,
-                        tri,
-                        side,
-                        lattice.n,
-                        key,
-                        (bounces, level),
-                        kind,
-                        id.as_deref(),
-                    );
+                    let v = self.node(p, tri, side, lattice.n, key, at, id.as_deref());
                     if let Ok(mut m) = lattice.nodes.write() {
                         m.insert(key, v.clone());
                     }
                     v
                 });
-                let v = match &node.value {
-                    NodeValue::Radiance(r) => *r,
-                    NodeValue::Field(f) => reflect(f, p),
-                };
-                (v, node.usable)
+                (value_at(&node.value, p), node.usable)
             };
             let (sum, weight, plain) = interpolate(lattice.n, b, value);
             if weight >= 1.0 - 1e-12 {
-                return sum / weight;
+                return Some(sum / weight);
             }
             partial = (weight > 0.0).then(|| sum / weight);
             plain_value = plain;
         }
         // After the finest lattice, the usable nodes alone (a sixteenth of a cell from the
         // object's edge); at later bounces, all nodes where none is usable.
-        if let Some(v) = partial {
-            return v;
+        if partial.is_some() {
+            return partial;
+        }
+        (level > 0).then_some(plain_value)
+    }
+
+    /// The value at `p` from the records near it ([`crate::records`]), fitted by [`fit`]
+    /// over the records that weigh anything ([`record_weight`]: `R` is
+    /// [`RADIUS_PER_HARMONIC`] times the harmonic mean distance of what the record's gather
+    /// sees, at most [`LOOKUP`] spacings). Where the usable records' weights sum to less than
+    /// [`MIN_WEIGHT`], the next refinement (half the spacing) is read; after the last, the
+    /// usable records alone. Later bounces read the first refinement only, and every record
+    /// there where none is usable. `None` where no record is found.
+    fn from_records(&self, p: &SurfacePoint, at: &Lookup, parent: Option<&str>) -> Option<Rgb> {
+        let Lookup {
+            bounces,
+            level,
+            kind,
+            step,
+        } = *at;
+        let material = self.scene.triangles[p.triangle as usize].material;
+        let (diffuse, glossy) = &self.records[(bounces - 1) as usize];
+        let sets = match kind {
+            Kind::Diffuse => diffuse,
+            _ => glossy.get(&(material, kind))?,
+        };
+        let (mut partial, mut plain) = (None, None);
+        // Later bounces, coarser, read the first refinement only.
+        let refinements = if level == 0 { SITE_REFINEMENTS } else { 1 };
+        for (r, set) in sets.iter().enumerate().take(refinements) {
+            let sites = set.get_or_init(|| {
+                let scene = self.scene;
+                // Sites on the triangles that read records: those no longer than the step.
+                Sites::new(scene, step / f64::from(1u32 << r), self.origin, |t| {
+                    let tri = &scene.triangles[t as usize];
+                    let ok = match kind {
+                        Kind::Diffuse => {
+                            matches!(scene.materials[tri.material].bsdf, Bsdf::Diffuse { .. })
+                        }
+                        _ => tri.material == material,
+                    };
+                    ok && lattice_steps(tri, step) == 1
+                })
+            });
+            let max_radius = sites.spacing * LOOKUP;
+            let (mut usable, mut every) = (Vec::new(), Vec::new());
+            for (i, site) in sites.near(p.x) {
+                // The most a record can weigh (at the largest radius), before making it.
+                if record_weight(p, site, max_radius) == 0.0 {
+                    continue;
+                }
+                let record = sites.record(i, |site| {
+                    let id = self.graph.map(|g| {
+                        let id = format!("gather b{bounces} {kind:?} m{material} r{r} site {i}");
+                        g.edge(parent, &id);
+                        id
+                    });
+                    self.record(site, at, max_radius, id.as_deref())
+                });
+                let w = record_weight(p, site, record.radius);
+                if w == 0.0 {
+                    continue;
+                }
+                let v = value_at(&record.value, p);
+                if record.usable {
+                    usable.push((site.x, v, w));
+                }
+                every.push((site.x, v, w));
+            }
+            let weight: f64 = usable.iter().map(|r| r.2).sum();
+            if weight >= MIN_WEIGHT {
+                return Some(fit(p, &usable));
+            }
+            if weight > 0.0 {
+                partial = Some(fit(p, &usable));
+            }
+            if !every.is_empty() {
+                plain = Some(fit(p, &every));
+            }
+        }
+        if partial.is_some() {
+            return partial;
         }
         if level > 0 {
-            return plain_value;
+            return plain;
         }
-        bump(&self.counters.own_gathers, level, 1);
+        None
+    }
+
+    /// The gather bundle at `p` itself, recorded in the bundle graph below `parent`.
+    fn own_gather(&self, p: &SurfacePoint, bounces: u32, level: u32, parent: Option<&str>) -> Rgb {
         let id = self.graph.map(|g| {
             let id = format!("own gather b{bounces} t{} at {:.6}", p.triangle, p.x);
             g.edge(parent, &id);
             id
         });
-        self.gather_at(p, bounces, level, id.as_deref()).0
+        reflect(
+            &self.incident(p, bounces, level, true, id.as_deref()).field,
+            p,
+        )
     }
 
     /// The gathered value at node `(i, j)` of a lattice of `n` steps on `tri` (side `side`).
@@ -396,8 +589,7 @@ impl<'a> Gather<'a> {
         side: usize,
         n: u32,
         (i, j): (u32, u32),
-        (bounces, level): (u32, u32),
-        kind: Kind,
+        at: &Lookup,
         id: Option<&str>,
     ) -> Node {
         // Nodes on the triangle's edges are moved a little inside: where a wall meets the
@@ -411,45 +603,54 @@ impl<'a> Gather<'a> {
         let x = tri.v[0] + (tri.v[1] - tri.v[0]) * u + (tri.v[2] - tri.v[0]) * v;
         let ns = tri.shading_normal([1.0 - u - v, u, v]);
         let ns = if side == 0 { ns } else { -ns };
-        let wo = match kind {
+        let wo = match at.kind {
             Kind::CameraGlossy => (self.eye - x).normalize(),
             Kind::Diffuse | Kind::Field => ns,
         };
         let q = SurfacePoint { x, ns, wo, ..*p };
-        let (value, inside) = match kind {
-            Kind::Field => {
-                let (field, inside) = self.incident(&q, bounces, level, false, id);
-                (NodeValue::Field(field.into()), inside)
-            }
-            Kind::Diffuse | Kind::CameraGlossy => {
-                let (r, inside) = self.gather_at(&q, bounces, level, id);
-                (NodeValue::Radiance(r), inside)
-            }
+        let seen = self.incident(&q, at.bounces, at.level, at.kind != Kind::Field, id);
+        let value = match at.kind {
+            Kind::Field => Value::Field(seen.field.into()),
+            Kind::Diffuse | Kind::CameraGlossy => Value::Radiance(reflect(&seen.field, &q)),
         };
         Node {
             value,
-            usable: inside <= INSIDE_FRACTION,
+            usable: seen.inside <= INSIDE_FRACTION,
         }
     }
 
-    /// The gather bundle at `p`: the radiance reflected towards `p.wo` of the light arriving
-    /// from the surfaces seen (with `bounces` reflections left for them), and the fraction of
-    /// the cosine-weighted view that is back faces of one-sided surfaces.
-    fn gather_at(
-        &self,
-        p: &SurfacePoint,
-        bounces: u32,
-        level: u32,
-        id: Option<&str>,
-    ) -> (Rgb, f64) {
-        let (field, inside) = self.incident(p, bounces, level, true, id);
-        (reflect(&field, p), inside)
+    /// The record of the gather made at `site`; its radius at most `max_radius`.
+    fn record(&self, site: &Site, at: &Lookup, max_radius: f64, id: Option<&str>) -> Record {
+        let tri = &self.scene.triangles[site.triangle as usize];
+        let bsdf = &self.scene.materials[tri.material].bsdf;
+        let wo = match at.kind {
+            Kind::CameraGlossy => (self.eye - site.x).normalize(),
+            Kind::Diffuse | Kind::Field => site.ns,
+        };
+        let q = SurfacePoint {
+            triangle: site.triangle,
+            x: site.x,
+            ng: site.ng,
+            ns: site.ns,
+            wo,
+            bsdf,
+        };
+        let seen = self.incident(&q, at.bounces, at.level, at.kind == Kind::CameraGlossy, id);
+        let value = match at.kind {
+            Kind::Diffuse => Value::Irradiance(seen.field.iter().map(|&(_, l)| l).sum()),
+            Kind::CameraGlossy => Value::Radiance(reflect(&seen.field, &q)),
+            Kind::Field => Value::Field(seen.field.into()),
+        };
+        Record {
+            value,
+            usable: seen.inside <= INSIDE_FRACTION,
+            radius: (RADIUS_PER_HARMONIC * seen.harmonic).min(max_radius),
+        }
     }
 
-    /// The light arriving at `p` through its gather bundle, as `(ω_c, L · ∫cos dω)` per part
-    /// (the finite sum's terms before the BRDF), and the fraction of the cosine-weighted view
-    /// that is back faces of one-sided surfaces. `lobe`: the window may be `p`'s glossy
-    /// lobe (for `p.wo` only); otherwise it is the hemicube, for any viewer.
+    /// The light arriving at `p` through its gather bundle ([`Incident`]): `(ω_c, L · ∫cos
+    /// dω)` per part (the finite sum's terms before the BRDF). `lobe`: the window may be
+    /// `p`'s glossy lobe (for `p.wo` only); otherwise it is the hemicube, for any viewer.
     fn incident(
         &self,
         p: &SurfacePoint,
@@ -457,7 +658,7 @@ impl<'a> Gather<'a> {
         level: u32,
         lobe: bool,
         id: Option<&str>,
-    ) -> (Vec<(DVec3, Rgb)>, f64) {
+    ) -> Incident {
         let g = (self.shading.quality.gather_grid >> level.min(16)).max(2) & !1;
         let tri = &self.scene.triangles[p.triangle as usize];
         let [a, b, c] = tri.v;
@@ -465,14 +666,18 @@ impl<'a> Gather<'a> {
         let side = orient3d(a, b, c, a + p.ng * longest);
         let mut field = Vec::new();
         if side == Sign::Zero {
-            return (field, 0.0);
+            return Incident {
+                field,
+                inside: 0.0,
+                harmonic: 0.0,
+            };
         }
         let clip = MirrorClip {
             triangle: p.triangle,
             verts: tri.v,
             side,
         };
-        let (mut inside, mut all) = (0.0, 0.0);
+        let (mut inside, mut all, mut per_distance) = (0.0, 0.0, 0.0);
         let (mut faces, mut confined) = (0, 0);
         for (frame, window) in windows(p, g, lobe) {
             if window.is_empty() {
@@ -492,13 +697,14 @@ impl<'a> Gather<'a> {
             let (cw, ch) = (frame.sensor.width, frame.sensor.height);
             let mut cells =
                 vec![(DVec3::ZERO, Rgb::ZERO); if lobe { 0 } else { (cw * ch) as usize }];
-            let mut sink = |part: &[DVec2], radiance: Rgb, behind: bool| {
+            let mut sink = |part: &[DVec2], radiance: Rgb, behind: bool, distance: f64| {
                 let dirs: Vec<DVec3> = part
                     .iter()
                     .map(|&q| frame.direction(q).normalize())
                     .collect();
                 let w = cosine_integral_of(&dirs, p.ng);
                 all += w;
+                per_distance += w / distance;
                 if behind {
                     inside += w;
                 } else if radiance != Rgb::ZERO {
@@ -534,6 +740,12 @@ impl<'a> Gather<'a> {
             );
         }
         let inside = if all > 0.0 { inside / all } else { 0.0 };
+        // Lights and what is seen past mirrors count as far away.
+        let harmonic = if per_distance > 0.0 {
+            all / per_distance
+        } else {
+            f64::INFINITY
+        };
         if let (Some(g), Some(id)) = (self.graph, id) {
             g.node(id, NodeKind::Gather, || {
                 format!(
@@ -543,13 +755,17 @@ impl<'a> Gather<'a> {
                 )
             });
         }
-        (field, inside)
+        Incident {
+            field,
+            inside,
+            harmonic,
+        }
     }
 
-    /// Calls `sink(part, radiance, behind)` for each part of confined bundle `cc` of `frame`
+    /// Calls `sink(part, radiance, behind, distance)` for each part of confined bundle `cc` of `frame`
     /// cut along the frame's cells: the radiance arriving at the apex through the part, with
     /// `bounces` reflections left for what it sees; `behind` where it sees the back of a
-    /// one-sided surface. Lights add only when `emitted` (seen in a mirror); `weight` is the
+    /// one-sided surface, and `distance` to what it sees (infinite for lights and past mirrors). Lights add only when `emitted` (seen in a mirror); `weight` is the
     /// mirrors' reflectance on the way.
     fn arriving(
         &self,
@@ -557,7 +773,7 @@ impl<'a> Gather<'a> {
         cc: &Confined,
         at: Arrival,
         id: Option<&str>,
-        sink: &mut dyn FnMut(&[DVec2], Rgb, bool),
+        sink: &mut dyn FnMut(&[DVec2], Rgb, bool, f64),
     ) {
         let Arrival {
             bounces,
@@ -566,21 +782,42 @@ impl<'a> Gather<'a> {
             level,
         } = at;
         let (w, h) = (frame.sensor.width, frame.sensor.height);
-        let each_part = |sink: &mut dyn FnMut(&[DVec2], Rgb, bool), value: Rgb, behind: bool| {
+        let each_part = |sink: &mut dyn FnMut(&[DVec2], Rgb, bool, f64),
+                         value: Rgb,
+                         behind: bool,
+                         plane: Option<&scene::flat::Triangle>| {
             for_each_cell(&cc.window.verts, w, h, |_, _, part| {
                 if signed_area(part).abs() >= SLIVER_CELLS {
-                    sink(part, value, behind);
+                    let distance = match (plane, emitted) {
+                        (Some(tri), false) => frame
+                            .on_plane(tri, centroid(part))
+                            .map_or(f64::INFINITY, |y| (y - frame.lens.apex).length()),
+                        _ => f64::INFINITY,
+                    };
+                    sink(part, value, behind, distance);
                 }
             });
         };
         let t = match cc.target {
             Target::Light(l) => {
+                let light = &self.scene.lights[l as usize];
                 let value = if emitted {
-                    self.scene.lights[l as usize].radiance * weight
+                    light.radiance * weight
                 } else {
                     Rgb::ZERO
                 };
-                return each_part(sink, value, false);
+                // A light hides what lies behind it: it counts at its distance.
+                let distance = if emitted {
+                    f64::INFINITY
+                } else {
+                    light.distance(frame.lens.apex).max(0.0)
+                };
+                for_each_cell(&cc.window.verts, w, h, |_, _, part| {
+                    if signed_area(part).abs() >= SLIVER_CELLS {
+                        sink(part, value, false, distance);
+                    }
+                });
+                return;
             }
             Target::Triangle(t) => t,
         };
@@ -595,10 +832,10 @@ impl<'a> Gather<'a> {
         };
         let mid = centroid(&cc.window.verts);
         let Some((ng, _)) = material.oriented_normals(tri.ng, tri.ng, -frame.direction(mid)) else {
-            return each_part(sink, Rgb::ZERO, true);
+            return each_part(sink, Rgb::ZERO, true, Some(tri));
         };
         if bounces == 0 {
-            return each_part(sink, emission * weight, false);
+            return each_part(sink, emission * weight, false, Some(tri));
         }
         if let Bsdf::Mirror { reflectance } = material.bsdf {
             let Some((mirrored, clip)) = frame.reflected_in(tri, t) else {
@@ -652,7 +889,12 @@ impl<'a> Gather<'a> {
                 };
                 radiance += self.indirect(&q, bounces - 1, false, id);
             }
-            sink(part, (radiance + emission) * weight, false);
+            let distance = if emitted {
+                f64::INFINITY
+            } else {
+                (y - frame.lens.apex).length()
+            };
+            sink(part, (radiance + emission) * weight, false, distance);
         });
     }
 }
@@ -668,6 +910,69 @@ fn lobe_scale(bsdf: &Bsdf) -> f64 {
         Bsdf::Facet { sigma, .. } => (2.0 * sigma).clamp(0.125, 1.0),
         _ => 1.0,
     }
+}
+
+/// The weight of a record at `site` of radius `radius` for point `p`: `(1 − t)²` for
+/// `t = d/R + √((1 − n·nᵢ)/(1 − cos 30°)) + 4 |(x − xᵢ)·nᵢ| / R` below 1, else 0. It only
+/// grows with the radius.
+fn record_weight(p: &SurfacePoint, site: &Site, radius: f64) -> f64 {
+    if radius <= 0.0 {
+        return 0.0;
+    }
+    let d = p.x - site.x;
+    let cos = p.ns.dot(site.ns);
+    if cos <= COS_NORMALS {
+        return 0.0;
+    }
+    let t = d.length() / radius
+        + ((1.0 - cos).max(0.0) / (1.0 - COS_NORMALS)).sqrt()
+        + 4.0 * d.dot(site.ns).abs() / radius;
+    if t >= 1.0 {
+        0.0
+    } else {
+        (1.0 - t) * (1.0 - t)
+    }
+}
+
+/// The value at `p` of the weighted records `(xᵢ, vᵢ, wᵢ)` (weights positive): a linear
+/// function over `p`'s tangent plane fitted by weighted least squares (moving least squares:
+/// it keeps a gradient where the weighted mean would flatten it), clamped to the records'
+/// range; the weighted mean where the records do not span the plane.
+fn fit(p: &SurfacePoint, records: &[(DVec3, Rgb, f64)]) -> Rgb {
+    let total: f64 = records.iter().map(|r| r.2).sum();
+    let mean = records.iter().map(|&(_, v, w)| v * w).sum::<Rgb>() / total;
+    if records.len() < 3 {
+        return mean;
+    }
+    let (t1, t2) = p.ns.any_orthonormal_pair();
+    // Normal equations of [a, b₁, b₂]: Σ w [1 u₁ u₂]ᵀ[1 u₁ u₂] · c = Σ w [1 u₁ u₂]ᵀ v.
+    let mut m = glam::DMat3::ZERO;
+    let (mut r0, mut r1, mut r2) = (Rgb::ZERO, Rgb::ZERO, Rgb::ZERO);
+    let mut scale = 0.0f64;
+    for &(x, v, w) in records {
+        let d = x - p.x;
+        let u = DVec3::new(1.0, d.dot(t1), d.dot(t2));
+        scale = scale.max(u.y.abs()).max(u.z.abs());
+        m += glam::DMat3::from_cols(u * (w * u.x), u * (w * u.y), u * (w * u.z));
+        r0 += v * (w * u.x);
+        r1 += v * (w * u.y);
+        r2 += v * (w * u.z);
+    }
+    // Ill-conditioned (records along a line, or one heavy record): the mean.
+    let det = m.determinant();
+    if !(det.abs() > 1e-6 * total * total * total * scale.powi(4)) {
+        return mean;
+    }
+    let inv = m.inverse();
+    // a = first row of M⁻¹ times the right-hand sides.
+    let row = DVec3::new(inv.x_axis.x, inv.y_axis.x, inv.z_axis.x);
+    let a = r0 * row.x + r1 * row.y + r2 * row.z;
+    let (mut lo, mut hi) = (Rgb::splat(f64::INFINITY), Rgb::splat(f64::NEG_INFINITY));
+    for &(_, v, _) in records {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    a.clamp(lo, hi)
 }
 
 /// The finite sum `Σ f(ω_c, ωo) · L_c ∫cos dω` of an incident field at `p`.

@@ -39,6 +39,7 @@ pub mod light;
 pub mod light_bundle;
 pub mod polygon;
 pub mod prepared;
+pub mod records;
 pub mod remesh;
 pub mod shading;
 pub mod silhouette;
