@@ -197,6 +197,55 @@ impl Frame {
         ))
     }
 
+    /// Whether no point of the convex hull of `points` can be seen through the film
+    /// rectangle `r`: all of them lie behind the eye's plane, or all beyond one side of the
+    /// pyramid from the eye through `r` (each side is a plane through the eye, so the hull's
+    /// part in front of the eye lies beyond it too). Conservative: a point within rounding
+    /// of a side counts as inside. For bounds that reach the eye's plane, where
+    /// [`Frame::film_bounds`] cannot say (a gather's apex lies among the scene's boxes).
+    fn outside(&self, points: &[DVec3], r: &[f64; 4]) -> bool {
+        // The pyramid's sides as linear functions of the camera-space point, ≥ 0 inside:
+        // sx = x / (z tan_x) ≥ a₀ ⇔ x − a₀ tan_x z ≥ 0, and so on.
+        let (a0, a1) = (2.0 * r[0] / self.width - 1.0, 2.0 * r[2] / self.width - 1.0);
+        let (b_top, b_bottom) = (
+            1.0 - 2.0 * r[1] / self.height,
+            1.0 - 2.0 * r[3] / self.height,
+        );
+        let mut inside = [false; 5];
+        for &p in points {
+            let d = p - self.lens.apex;
+            let (x, y, z) = (d.dot(self.right), d.dot(self.up), d.dot(self.forward));
+            let tol = 1e-9 * (x.abs() + y.abs() + z.abs());
+            let (zx, zy) = (z * self.tan_x, z * self.tan_y);
+            let sides = [
+                z,
+                x - a0 * zx,
+                a1 * zx - x,
+                b_top * zy - y,
+                y - b_bottom * zy,
+            ];
+            for (k, v) in sides.into_iter().enumerate() {
+                inside[k] |= v >= -tol;
+            }
+            if inside.iter().all(|&i| i) {
+                return false;
+            }
+        }
+        inside.iter().any(|&i| !i)
+    }
+
+    /// Whether no point of box `b` can be seen through film rectangle `r` ([`Frame::outside`]).
+    fn box_outside(&self, b: &Aabb, r: &[f64; 4]) -> bool {
+        let corners: [DVec3; 8] = std::array::from_fn(|k| {
+            DVec3::new(
+                if k & 1 == 0 { b.lo.x } else { b.hi.x },
+                if k & 2 == 0 { b.lo.y } else { b.hi.y },
+                if k & 4 == 0 { b.lo.z } else { b.hi.z },
+            )
+        });
+        self.outside(&corners, r)
+    }
+
     /// A film rectangle holding every point of `b` that can be seen, or `None` when `b`
     /// reaches the eye's plane (then anything may be seen).
     fn film_bounds(&self, b: &Aabb) -> Option<[f64; 4]> {
@@ -704,6 +753,11 @@ pub fn subdivide_window(
                 if film_rect.is_some_and(|r| !overlaps(&r, &bounds.get())) {
                     return true;
                 }
+                // Reaching the eye's plane (a gather's apex among the triangles): seen only
+                // if part of it lies inside the pieces' pyramid.
+                if film_rect.is_none() && frame.outside(&frag.polygon, &bounds.get()) {
+                    return true;
+                }
                 let [a, b, c] = scene.triangles[frag.triangle as usize].v;
                 // Seen edge-on, a triangle covers nothing.
                 if orient3d(eye, a, b, c) == Sign::Zero {
@@ -756,9 +810,14 @@ pub fn subdivide_window(
                 .bsp
                 .front_to_back_in(&p.order, |n, _| keep_rect(&p.node_rects[n as usize]), visit)
         }
-        None => scene
-            .bsp
-            .front_to_back(eye, |b| keep_rect(&frame.film_bounds(b)), visit),
+        None => scene.bsp.front_to_back(
+            eye,
+            |b| match frame.film_bounds(b) {
+                Some(r) => overlaps(&r, &bounds.get()),
+                None => !frame.box_outside(b, &bounds.get()),
+            },
+            visit,
+        ),
     }
     let (mut out, pieces) = (tile.out, tile.pieces);
     out.escaped_area = pieces

@@ -53,21 +53,19 @@ use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock, RwLock};
 
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 use pga::predicates::orient3d;
 use pga::Sign;
 use scene::{Bsdf, Rgb};
 
-use crate::area_bundle::{area_bundle, AreaBundle};
-use crate::bundle::Target;
 use crate::bundle_graph::{BundleGraph, NodeKind};
-use crate::camera_bundles::{subdivide_window, CameraView, Confined, Frame, MirrorClip};
-use crate::coverage::for_each_cell;
+use crate::camera_bundles::{subdivide_window, CameraView, Frame, MirrorClip};
+use crate::integrator::{Cell, LightStats, MirrorViews, Seen, Shader, Sink};
 use crate::light_bundle::cosine_integral_of;
 use crate::prepared::PreparedScene;
 use crate::records::{Site, Sites, LOOKUP};
 use crate::shading::Shading;
-use crate::window::{centroid, signed_area, split, Window, BORDER};
+use crate::window::{centroid, split, Line2, Window, BORDER};
 
 /// A lattice node whose cosine-weighted view is more than this fraction back faces of
 /// one-sided surfaces lies inside an object, and is not interpolated from.
@@ -94,6 +92,11 @@ pub const MIN_WEIGHT: f64 = 0.5;
 /// A record's radius per harmonic mean distance of what its gather sees (Ward's `a`, as a
 /// radius): records near other geometry, where light changes fast, stand for less.
 pub const RADIUS_PER_HARMONIC: f64 = 0.5;
+
+/// A record's radius is at least this fraction of the largest ([`LOOKUP`] spacings): on a
+/// rough scan, bumps close by make every gather's harmonic mean distance small, and records
+/// of a radius below their spacing would leave points between them with none.
+pub const MIN_RADIUS: f64 = 0.5;
 
 /// Records whose shading normal differs from the point's by this angle or more weigh
 /// nothing (the cosine).
@@ -251,6 +254,10 @@ pub struct Gather<'a> {
     records: Vec<(Refinements, HashMap<(usize, Kind), Refinements>)>,
     /// The counts.
     pub counters: GatherCounters,
+    /// The shading of what gathers see: one shading cell per window cell, no refinement.
+    own_shading: Shading<'a>,
+    /// Gathers build every mirrored frame when they need it.
+    mirror_views: MirrorViews,
     /// The bundle graph, when one is recorded.
     graph: Option<&'a BundleGraph>,
     /// Polled before each gather face: once it returns `true` (a time limit), gathers return
@@ -340,6 +347,15 @@ impl<'a> Gather<'a> {
             lattices,
             records,
             counters: GatherCounters::default(),
+            own_shading: Shading::new(
+                scene,
+                crate::shading::Quality {
+                    shading_grid: 1,
+                    max_refine: 0,
+                    ..shading.quality
+                },
+            ),
+            mirror_views: MirrorViews::none(),
             graph: None,
             stop: &|| false,
         }
@@ -489,8 +505,8 @@ impl<'a> Gather<'a> {
     /// [`RADIUS_PER_HARMONIC`] times the harmonic mean distance of what the record's gather
     /// sees, at most [`LOOKUP`] spacings). Where the usable records' weights sum to less than
     /// [`MIN_WEIGHT`], the next refinement (half the spacing) is read; after the last, the
-    /// usable records alone. Later bounces read the first refinement only, and every record
-    /// there where none is usable. `None` where no record is found.
+    /// usable records alone, and every record where none is usable. Later bounces read the
+    /// first refinement only. `None` where no record is found.
     fn from_records(&self, p: &SurfacePoint, at: &Lookup, parent: Option<&str>) -> Option<Rgb> {
         let Lookup {
             bounces,
@@ -558,13 +574,10 @@ impl<'a> Gather<'a> {
                 plain = Some(fit(p, &every));
             }
         }
-        if partial.is_some() {
-            return partial;
-        }
-        if level > 0 {
-            return plain;
-        }
-        None
+        // After the finest refinement: the usable records alone, else every record there
+        // (a point next to where an object stands on a dense mesh; a gather of its own
+        // would cost as much as all its neighbours' records).
+        partial.or(plain)
     }
 
     /// The gather bundle at `p` itself, recorded in the bundle graph below `parent`.
@@ -644,13 +657,20 @@ impl<'a> Gather<'a> {
         Record {
             value,
             usable: seen.inside <= INSIDE_FRACTION,
-            radius: (RADIUS_PER_HARMONIC * seen.harmonic).min(max_radius),
+            radius: (RADIUS_PER_HARMONIC * seen.harmonic)
+                .clamp(max_radius * MIN_RADIUS, max_radius),
         }
     }
 
     /// The light arriving at `p` through its gather bundle ([`Incident`]): `(ω_c, L · ∫cos
     /// dω)` per part (the finite sum's terms before the BRDF). `lobe`: the window may be
     /// `p`'s glossy lobe (for `p.wo` only); otherwise it is the hemicube, for any viewer.
+    ///
+    /// Each face's confined bundles go through the camera's shading kernel
+    /// ([`crate::integrator`]'s `Shader`, with this gather's sink): the pieces of one window
+    /// cell on one smooth or flat surface are shaded once, with area bundles shared by the
+    /// face, so a gather seeing a dense mesh shades about one point per cell and surface, not
+    /// one per triangle.
     fn incident(
         &self,
         p: &SurfacePoint,
@@ -688,50 +708,49 @@ impl<'a> Gather<'a> {
             }
             bump(&self.counters.gathers, level, 1);
             let view = CameraView::lazy(self.scene, &frame);
-            let result = subdivide_window(self.scene, &frame, &view, window, Some(clip));
-            bump(&self.counters.confined, level, result.confined.len() as u64);
+            // Subdivided in tiles, as the camera's image is: a fragment meets every
+            // unconfined piece left in its window, so a window seeing a dense mesh whole
+            // costs about the square of the triangles it sees.
+            let mut result = Vec::new();
+            for sub in tiles(&window, tiles_per_side(self.scene.triangles.len())) {
+                result
+                    .extend(subdivide_window(self.scene, &frame, &view, sub, Some(clip)).confined);
+            }
+            bump(&self.counters.confined, level, result.len() as u64);
             faces += 1;
-            confined += result.confined.len();
+            confined += result.len();
+            let (cw, ch) = (frame.sensor.width, frame.sensor.height);
+            let mut sink = GatherSink {
+                scene: self.scene,
+                frame: &frame,
+                ng: p.ng,
+                lobe,
+                width: cw,
+                cells: vec![(DVec3::ZERO, Rgb::ZERO); if lobe { 0 } else { (cw * ch) as usize }],
+                field: &mut field,
+                all: 0.0,
+                inside: 0.0,
+                per_distance: 0.0,
+            };
+            let shader = Shader::for_gather(
+                self.scene,
+                &frame,
+                &self.own_shading,
+                self,
+                &self.mirror_views,
+                self.graph,
+                self.stop,
+                bounces,
+            );
+            let mut stats = LightStats::default();
+            shader.shade(&result, &|_| DVec3::ZERO, id, &mut sink, &mut stats);
+            bump(&self.counters.shading_points, level, stats.shading_points);
+            all += sink.all;
+            inside += sink.inside;
+            per_distance += sink.per_distance;
             // A field (for any viewer) keeps one term per cell: the cosine-weighted mean
             // direction and the summed light of the parts in it.
-            let (cw, ch) = (frame.sensor.width, frame.sensor.height);
-            let mut cells =
-                vec![(DVec3::ZERO, Rgb::ZERO); if lobe { 0 } else { (cw * ch) as usize }];
-            let mut sink = |part: &[DVec2], radiance: Rgb, behind: bool, distance: f64| {
-                let dirs: Vec<DVec3> = part
-                    .iter()
-                    .map(|&q| frame.direction(q).normalize())
-                    .collect();
-                let w = cosine_integral_of(&dirs, p.ng);
-                all += w;
-                per_distance += w / distance;
-                if behind {
-                    inside += w;
-                } else if radiance != Rgb::ZERO {
-                    let c = centroid(part);
-                    let d = frame.direction(c).normalize();
-                    if lobe {
-                        field.push((d, radiance * w));
-                    } else {
-                        let (x, y) = (
-                            c.x.floor().clamp(0.0, f64::from(cw - 1)),
-                            c.y.floor().clamp(0.0, f64::from(ch - 1)),
-                        );
-                        let cell = &mut cells[(y as u32 * cw + x as u32) as usize];
-                        cell.0 += d * w;
-                        cell.1 += radiance * w;
-                    }
-                }
-            };
-            for cc in &result.confined {
-                let at = Arrival {
-                    bounces,
-                    emitted: false,
-                    weight: Rgb::ONE,
-                    level,
-                };
-                self.arriving(&frame, cc, at, id, &mut sink);
-            }
+            let cells = std::mem::take(&mut sink.cells);
             field.extend(
                 cells
                     .into_iter()
@@ -761,141 +780,70 @@ impl<'a> Gather<'a> {
             harmonic,
         }
     }
+}
 
-    /// Calls `sink(part, radiance, behind, distance)` for each part of confined bundle `cc` of `frame`
-    /// cut along the frame's cells: the radiance arriving at the apex through the part, with
-    /// `bounces` reflections left for what it sees; `behind` where it sees the back of a
-    /// one-sided surface, and `distance` to what it sees (infinite for lights and past mirrors). Lights add only when `emitted` (seen in a mirror); `weight` is the
-    /// mirrors' reflectance on the way.
-    fn arriving(
-        &self,
-        frame: &Frame,
-        cc: &Confined,
-        at: Arrival,
-        id: Option<&str>,
-        sink: &mut dyn FnMut(&[DVec2], Rgb, bool, f64),
-    ) {
-        let Arrival {
-            bounces,
-            emitted,
-            weight,
-            level,
-        } = at;
-        let (w, h) = (frame.sensor.width, frame.sensor.height);
-        let each_part = |sink: &mut dyn FnMut(&[DVec2], Rgb, bool, f64),
-                         value: Rgb,
-                         behind: bool,
-                         plane: Option<&scene::flat::Triangle>| {
-            for_each_cell(&cc.window.verts, w, h, |_, _, part| {
-                if signed_area(part).abs() >= SLIVER_CELLS {
-                    let distance = match (plane, emitted) {
-                        (Some(tri), false) => frame
-                            .on_plane(tri, centroid(part))
-                            .map_or(f64::INFINITY, |y| (y - frame.lens.apex).length()),
-                        _ => f64::INFINITY,
-                    };
-                    sink(part, value, behind, distance);
-                }
-            });
-        };
-        let t = match cc.target {
-            Target::Light(l) => {
-                let light = &self.scene.lights[l as usize];
-                let value = if emitted {
-                    light.radiance * weight
-                } else {
-                    Rgb::ZERO
-                };
-                // A light hides what lies behind it: it counts at its distance.
-                let distance = if emitted {
-                    f64::INFINITY
-                } else {
-                    light.distance(frame.lens.apex).max(0.0)
-                };
-                for_each_cell(&cc.window.verts, w, h, |_, _, part| {
-                    if signed_area(part).abs() >= SLIVER_CELLS {
-                        sink(part, value, false, distance);
-                    }
-                });
-                return;
-            }
-            Target::Triangle(t) => t,
-        };
-        let scene = self.scene;
-        let tri = &scene.triangles[t as usize];
-        let material = &scene.materials[tri.material];
-        // An emitting triangle seen from its front in a mirror adds its radiance, as a light.
-        let emission = if emitted {
-            scene.emission_towards(t, frame.lens.apex)
-        } else {
-            Rgb::ZERO
-        };
-        let mid = centroid(&cc.window.verts);
-        let Some((ng, _)) = material.oriented_normals(tri.ng, tri.ng, -frame.direction(mid)) else {
-            return each_part(sink, Rgb::ZERO, true, Some(tri));
-        };
-        if bounces == 0 {
-            return each_part(sink, emission * weight, false, Some(tri));
-        }
-        if let Bsdf::Mirror { reflectance } = material.bsdf {
-            let Some((mirrored, clip)) = frame.reflected_in(tri, t) else {
-                return;
-            };
-            let view = CameraView::lazy(scene, &mirrored);
-            let result = subdivide_window(scene, &mirrored, &view, cc.window.clone(), Some(clip));
-            bump(&self.counters.confined, level, result.confined.len() as u64);
-            for m in &result.confined {
-                let next = Arrival {
-                    bounces: bounces - 1,
-                    emitted: true,
-                    weight: weight * reflectance,
-                    level,
-                };
-                self.arriving(&mirrored, m, next, id, sink);
-            }
+/// A gather face's sink: each piece the shading kernel hands over weighs `∫cos θ dω` over its
+/// directions (Lambert's closed form, exact); lit pieces add `(ω_c, L · ∫cos dω)` to the field
+/// (per piece for a lobe, per cell for a field for any viewer), pieces on back faces of
+/// one-sided surfaces count towards the inside fraction, and every piece towards the
+/// harmonic mean distance (lights at their distance, what is seen in mirrors as far away).
+struct GatherSink<'f> {
+    scene: &'f PreparedScene,
+    frame: &'f Frame,
+    ng: DVec3,
+    lobe: bool,
+    width: u32,
+    cells: Vec<(DVec3, Rgb)>,
+    field: &'f mut Vec<(DVec3, Rgb)>,
+    all: f64,
+    inside: f64,
+    per_distance: f64,
+}
+
+impl Sink for GatherSink<'_> {
+    fn add(&mut self, cell: Cell, v: DVec3, seen: Seen, depth: u32) {
+        if cell.area < SLIVER_CELLS {
             return;
         }
-        let region = frame
-            .region_on(tri, &cc.window.verts)
-            .unwrap_or_else(|| tri.v.to_vec());
-        let bundles: Vec<AreaBundle> = (0..scene.lights.len() as u32)
-            .map(|l| area_bundle(scene, t, &region, frame.lens.apex, l))
+        let frame = self.frame;
+        let dirs: Vec<DVec3> = cell
+            .part
+            .iter()
+            .map(|&q| frame.direction(q).normalize())
             .collect();
-        for_each_cell(&cc.window.verts, w, h, |_, _, part| {
-            if signed_area(part).abs() < SLIVER_CELLS {
+        let w = cosine_integral_of(&dirs, self.ng);
+        let c = centroid(cell.part);
+        if seen != Seen::Emission {
+            let apex = frame.lens.apex;
+            let distance = match seen {
+                _ if depth > 0 => f64::INFINITY,
+                Seen::Triangle(t) | Seen::Behind(t) => frame
+                    .on_plane(&self.scene.triangles[t as usize], c)
+                    .map_or(f64::INFINITY, |y| (y - apex).length()),
+                Seen::Light(l) => self.scene.lights[l as usize].distance(apex).max(0.0),
+                Seen::Emission => f64::INFINITY,
+            };
+            self.all += w;
+            self.per_distance += w / distance;
+            if matches!(seen, Seen::Behind(_)) {
+                self.inside += w;
                 return;
             }
-            let centre = centroid(part);
-            let Some(y) = frame.on_plane(tri, centre) else {
-                return;
-            };
-            let b = &bundles;
-            let ns = tri.shading_normal(tri.barycentric(y));
-            let ns = if ng == tri.ng { ns } else { -ns };
-            let wo = (frame.lens.apex - y).normalize();
-            bump(&self.counters.shading_points, level, 1);
-            let mut radiance = self
-                .shading
-                .shade_point(y, ng, ns, wo, &material.bsdf, b)
-                .radiance;
-            if bounces >= 2 {
-                let q = SurfacePoint {
-                    triangle: t,
-                    x: y,
-                    ng,
-                    ns,
-                    wo,
-                    bsdf: &material.bsdf,
-                };
-                radiance += self.indirect(&q, bounces - 1, false, id);
-            }
-            let distance = if emitted {
-                f64::INFINITY
-            } else {
-                (y - frame.lens.apex).length()
-            };
-            sink(part, (radiance + emission) * weight, false, distance);
-        });
+        }
+        let radiance = v / cell.area;
+        if radiance == Rgb::ZERO {
+            return;
+        }
+        let d = frame.direction(c).normalize();
+        if self.lobe {
+            self.field.push((d, radiance * w));
+        } else {
+            let ch = self.cells.len() as u32 / self.width;
+            let (x, y) = (cell.x.min(self.width - 1), cell.y.min(ch - 1));
+            let slot = &mut self.cells[(y * self.width + x) as usize];
+            slot.0 += d * w;
+            slot.1 += radiance * w;
+        }
     }
 }
 
@@ -1025,15 +973,78 @@ fn interpolate(
     (sum / total, weight / total, plain / total)
 }
 
-/// What the light arriving through a confined bundle of a gather may still do: reflections
-/// left for what it sees, whether lights count (seen in a mirror), the mirrors' reflectance
-/// on the way, and the gather's level.
-#[derive(Clone, Copy, Debug)]
-struct Arrival {
-    bounces: u32,
-    emitted: bool,
-    weight: Rgb,
-    level: u32,
+/// Triangles per tile of a gather window: a window is subdivided in `k × k` tiles for about
+/// this many of the scene's triangles per tile (as the camera's tiles, [`crate::aov::tile_size`]).
+pub const TRIANGLES_PER_TILE: usize = 96;
+
+/// Tiles per side of a gather window for a scene of `triangles` triangles (after merging):
+/// 1 up to [`TRIANGLES_PER_TILE`], at most 64.
+fn tiles_per_side(triangles: usize) -> u32 {
+    ((triangles as f64 / TRIANGLES_PER_TILE as f64).sqrt().ceil() as u32).clamp(1, 64)
+}
+
+/// `window` cut into the `k × k` tiles of its bounding box (the parts that are not empty);
+/// the window itself for `k = 1`.
+fn tiles(window: &Window, k: u32) -> Vec<Window> {
+    if k <= 1 {
+        return vec![window.clone()];
+    }
+    let (mut lo, mut hi) = (window.verts[0], window.verts[0]);
+    for &p in &window.verts {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let at = |a: f64, b: f64, i: u32| a + (b - a) * f64::from(i) / f64::from(k);
+    let mut out = Vec::new();
+    for j in 0..k {
+        let (v0, v1) = (at(lo.y, hi.y, j), at(lo.y, hi.y, j + 1));
+        let (row, _) = split(
+            window,
+            &Line2 {
+                a: 0.0,
+                b: 1.0,
+                c: -v0,
+            },
+            BORDER,
+        );
+        let (row, _) = split(
+            &row,
+            &Line2 {
+                a: 0.0,
+                b: -1.0,
+                c: v1,
+            },
+            BORDER,
+        );
+        if row.is_empty() {
+            continue;
+        }
+        for i in 0..k {
+            let (u0, u1) = (at(lo.x, hi.x, i), at(lo.x, hi.x, i + 1));
+            let (t, _) = split(
+                &row,
+                &Line2 {
+                    a: 1.0,
+                    b: 0.0,
+                    c: -u0,
+                },
+                BORDER,
+            );
+            let (t, _) = split(
+                &t,
+                &Line2 {
+                    a: -1.0,
+                    b: 0.0,
+                    c: u1,
+                },
+                BORDER,
+            );
+            if !t.is_empty() {
+                out.push(t);
+            }
+        }
+    }
+    out
 }
 
 /// The windows of the gather bundle at `p` with `g` cells per side: the hemicube's five

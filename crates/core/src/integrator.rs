@@ -28,7 +28,7 @@ use crate::bundle_graph::{BundleGraph, NodeKind};
 use crate::camera_bundles::{
     subdivide_tile, subdivide_window, CameraView, Confined, Frame, TileResult, SLIVER_PIXELS,
 };
-use crate::coverage::{for_each_cell, for_each_pixel, split_axis};
+use crate::coverage::{for_each_cell, split_axis};
 use crate::gather::{Gather, GatherStats, SurfacePoint};
 use crate::light_bundle::SharedEdges;
 use crate::prepared::PreparedScene;
@@ -126,9 +126,12 @@ pub struct RenderStats {
     pub gather: GatherStats,
 }
 
-/// The per-tile shading context: the bundles of one frame (the camera's, or a mirrored
-/// one's), how many mirror reflections led to it, and what they let through.
-struct Shader<'a> {
+/// The shading kernel: the confined bundles of one frame (the camera's tile, a gather bundle's
+/// face, or either mirrored) cut into pieces along the frame's cells, shaded in groups
+/// ([`Shader::shade_batch`]), and handed to a [`Sink`]: the tile's pixels for the camera, the
+/// gather's finite sum for a gather ([`crate::gather`]). It also knows how many mirror
+/// reflections led to the frame, and what they let through.
+pub(crate) struct Shader<'a> {
     scene: &'a PreparedScene,
     frame: &'a Frame,
     shading: &'a Shading<'a>,
@@ -152,16 +155,83 @@ struct Shader<'a> {
     stop: &'a (dyn Fn() -> bool + Sync),
     /// The lights whose hard shadows are cut on the film ([`crate::hard_shadow::exact_lights`]).
     exact: u64,
+    /// Whether the frame is the camera's (or mirrored from it): lights seen add their
+    /// radiance, mirrors add their own pieces (for the AOVs). A gather's frame sees lights
+    /// only in mirrors.
+    camera: bool,
+}
+
+/// What a piece handed to a [`Sink`] sees.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Seen {
+    /// A triangle's front (or a two-sided one's back).
+    Triangle(u32),
+    /// The back of a one-sided triangle.
+    Behind(u32),
+    /// A light.
+    Light(u32),
+    /// The emission of a triangle whose piece is handed over again, as `Triangle`.
+    Emission,
+}
+
+/// A piece of a confined bundle in one cell of its frame, for one output.
+pub(crate) struct Cell<'p> {
+    /// The cell's column.
+    pub x: u32,
+    /// The cell's row.
+    pub y: u32,
+    /// The output's index.
+    pub output: usize,
+    /// The piece, in film coordinates.
+    pub part: &'p [DVec2],
+    /// Its area.
+    pub area: f64,
+}
+
+/// Where the shading kernel puts what it computes: `add(cell, v, seen, depth)` with `v` the
+/// value integrated over the cell's piece (film area times the value), `depth` the mirror
+/// reflections on the way.
+pub(crate) trait Sink {
+    /// Adds one piece's value.
+    fn add(&mut self, cell: Cell, v: DVec3, seen: Seen, depth: u32);
+}
+
+/// The camera's sink: a tile's pixels, one vector per output; a pixel's value is the sum of
+/// its pieces' integrals (the exact box filter).
+struct TileSink {
+    rect: (u32, u32, u32, u32),
+    values: Vec<Vec<DVec3>>,
+}
+
+impl Sink for TileSink {
+    fn add(&mut self, cell: Cell, v: DVec3, _: Seen, _: u32) {
+        let (x0, y0, x1, y1) = self.rect;
+        let (x, y) = (cell.x, cell.y);
+        // A window lies inside its tile; a pixel outside it would be a bug, and must not
+        // land in another pixel's slot.
+        debug_assert!((x0..x1).contains(&x) && (y0..y1).contains(&y));
+        if (x0..x1).contains(&x) && (y0..y1).contains(&y) {
+            self.values[cell.output][((y - y0) * (x1 - x0) + (x - x0)) as usize] += v;
+        }
+    }
 }
 
 /// For each mirror triangle, its slot in a list of lazily built views of the camera's frame
 /// mirrored in it.
-struct MirrorViews {
+pub(crate) struct MirrorViews {
     slot: std::collections::HashMap<u32, usize>,
     views: Vec<std::sync::OnceLock<CameraView>>,
 }
 
 impl MirrorViews {
+    /// No mirror views: every mirrored frame is built when needed (gathers).
+    pub(crate) fn none() -> Self {
+        Self {
+            slot: Default::default(),
+            views: Vec::new(),
+        }
+    }
+
     fn new(scene: &PreparedScene) -> Self {
         let slot: std::collections::HashMap<u32, usize> = scene
             .triangles
@@ -178,7 +248,65 @@ impl MirrorViews {
     }
 }
 
-impl Shader<'_> {
+impl<'a> Shader<'a> {
+    /// The kernel for one face of a gather bundle ([`crate::gather`]) with `bounces`
+    /// reflections left for what it sees: radiance only, lights seen only in mirrors, the
+    /// gather's `shading` (one shading cell per window cell, no refinement), hard shadows
+    /// tested per point.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn for_gather(
+        scene: &'a PreparedScene,
+        frame: &'a Frame,
+        shading: &'a Shading<'a>,
+        gather: &'a Gather<'a>,
+        mirror_views: &'a MirrorViews,
+        graph: Option<&'a BundleGraph>,
+        stop: &'a (dyn Fn() -> bool + Sync),
+        bounces: u32,
+    ) -> Self {
+        Shader {
+            scene,
+            frame,
+            shading,
+            outputs: &[Output::Radiance],
+            lighting: true,
+            depth: 0,
+            max_bounces: bounces,
+            weight: DVec3::ONE,
+            mirror_views,
+            gather,
+            graph,
+            stop,
+            exact: 0,
+            camera: false,
+        }
+    }
+
+    /// Shades the confined bundles `confined` of the frame into `sink`: each is cut into
+    /// pieces ([`Shader::confined`], `colour(k)` the `k`-th one's colour for the `bundles`
+    /// AOV, recorded as `parent #k` in the bundle graph), then the pieces are shaded in
+    /// groups ([`Shader::shade_batch`]). `false` if the stop signal came first.
+    pub(crate) fn shade(
+        &self,
+        confined: &[Confined],
+        colour: &dyn Fn(usize) -> DVec3,
+        parent: Option<&str>,
+        sink: &mut dyn Sink,
+        stats: &mut LightStats,
+    ) -> bool {
+        let mut batch = Vec::new();
+        for (k, c) in confined.iter().enumerate() {
+            if (self.stop)() {
+                return false;
+            }
+            let id = parent.map(|t| format!("{t} #{k}"));
+            self.record(id.as_deref(), parent, c);
+            self.confined(c, colour(k), sink, stats, &mut batch, id.as_deref());
+        }
+        self.shade_batch(&mut batch, sink, stats);
+        true
+    }
+
     /// Adds the bundle's contribution to the tile's `values` (one vector per output).
     /// `group`: the area bundles of a region holding this bundle's (several confined
     /// bundles of one tile on one triangle share them), restricted here instead of querying
@@ -188,8 +316,7 @@ impl Shader<'_> {
         &self,
         c: &Confined,
         colour: DVec3,
-        rect: (u32, u32, u32, u32),
-        values: &mut [Vec<DVec3>],
+        sink: &mut dyn Sink,
         stats: &mut LightStats,
         batch: &mut Vec<Piece>,
         node: Option<&str>,
@@ -201,28 +328,32 @@ impl Shader<'_> {
                 let mid = crate::window::centroid(&c.window.verts);
                 let wo = -self.frame.direction(mid);
                 if material.oriented_normals(tri.ng, tri.ng, wo).is_some() {
-                    self.mirror(c, t, reflectance, colour, rect, values, stats, node);
+                    self.mirror(c, t, reflectance, colour, sink, stats, node);
                 }
             }
         }
         let (w, h) = (self.frame.sensor.width, self.frame.sensor.height);
         let reflected = self.depth > 0;
-        let mut add = |x: u32, y: u32, k: usize, v: DVec3| self.add_value(rect, values, x, y, k, v);
         let unlit_value = |o: Output, p: DVec2| match o {
             Output::Aov(a) => unlit(self.scene, self.frame, c.target, p, a, colour),
             Output::Radiance => DVec3::ZERO,
         };
         // Every pixel piece gets `radiance` and the unlit AOVs at its centroid (the lit AOVs
         // are black): a light seen directly, or a surface that receives no light here.
-        let flat = |radiance: DVec3, add: &mut dyn FnMut(u32, u32, usize, DVec3)| {
-            for_each_pixel(&c.window.verts, w, h, |x, y, area, p| {
+        let flat = |radiance: DVec3, seen: Seen, sink: &mut dyn Sink| {
+            for_each_cell(&c.window.verts, w, h, |x, y, part| {
+                let area = signed_area(part).abs();
+                if area <= 0.0 {
+                    return;
+                }
+                let p = centroid(part);
                 for (k, &o) in self.outputs.iter().enumerate() {
                     let v = if o == Output::Radiance {
                         radiance
                     } else {
                         unlit_value(o, p)
                     };
-                    add(x, y, k, v * area);
+                    self.add_value(sink, (x, y, k), part, area, v * area, seen);
                 }
             });
         };
@@ -230,11 +361,16 @@ impl Shader<'_> {
         // mirrors: light bundles never carry it there).
         if let Target::Triangle(t) = c.target {
             let radiance = self.scene.emission_towards(t, self.frame.lens.apex);
-            if self.lighting && radiance != DVec3::ZERO {
-                for_each_pixel(&c.window.verts, w, h, |x, y, area, _| {
+            if self.lighting && self.sees_lights() && radiance != DVec3::ZERO {
+                for_each_cell(&c.window.verts, w, h, |x, y, part| {
+                    let area = signed_area(part).abs();
+                    if area <= 0.0 {
+                        return;
+                    }
                     for (k, &o) in self.outputs.iter().enumerate() {
                         if o == Output::Radiance {
-                            add(x, y, k, radiance * area);
+                            let v = radiance * area;
+                            self.add_value(sink, (x, y, k), part, area, v, Seen::Emission);
                         }
                     }
                 });
@@ -242,8 +378,15 @@ impl Shader<'_> {
         }
         let tri_id = match c.target {
             Target::Triangle(t) if self.lighting => t,
-            Target::Light(l) => return flat(self.scene.lights[l as usize].radiance, &mut add),
-            Target::Triangle(_) => return flat(DVec3::ZERO, &mut add),
+            Target::Light(l) => {
+                let radiance = if self.sees_lights() {
+                    self.scene.lights[l as usize].radiance
+                } else {
+                    DVec3::ZERO
+                };
+                return flat(radiance, Seen::Light(l), sink);
+            }
+            Target::Triangle(t) => return flat(DVec3::ZERO, Seen::Triangle(t), sink),
         };
         let scene = self.scene;
         let tri = &scene.triangles[tri_id as usize];
@@ -251,12 +394,15 @@ impl Shader<'_> {
         let mid = crate::window::centroid(&c.window.verts);
         // The side the camera sees; a one-sided surface seen from behind reflects nothing.
         let facing = material.oriented_normals(tri.ng, tri.ng, -self.frame.direction(mid));
-        // Seen after as many reflections as a path may make, a surface adds no light.
-        if reflected && (self.depth >= self.max_bounces || material.bsdf.is_dirac()) {
+        // Seen after as many reflections as a path may make, a surface adds no light; a
+        // gather sees a mirror only through its reflected bundle.
+        if (reflected || !self.camera)
+            && (self.depth >= self.max_bounces || material.bsdf.is_dirac())
+        {
             return;
         }
         let Some((ng, _)) = facing else {
-            return flat(DVec3::ZERO, &mut add);
+            return flat(DVec3::ZERO, Seen::Behind(tri_id), sink);
         };
         // The unlit AOVs are exact per pixel piece; the lit outputs are shaded per pixel and
         // surface ([`Shader::shade_batch`]).
@@ -285,7 +431,8 @@ impl Shader<'_> {
             let centre = centroid(&part);
             for (k, &o) in self.outputs.iter().enumerate() {
                 if !o.needs_light() {
-                    add(x, y, k, unlit_value(o, centre) * area);
+                    let v = unlit_value(o, centre) * area;
+                    self.add_value(sink, (x, y, k), &part, area, v, Seen::Triangle(tri_id));
                 }
             }
             let parts = if shadows.is_empty() {
@@ -336,13 +483,7 @@ impl Shader<'_> {
     /// their occluders prepared once for all of the block's points ([`SharedEdges`]). On a
     /// dense mesh, with many triangles to a pixel, this shades each pixel of a surface as if
     /// it were one triangle; a flat face cut into many triangles is shaded as the face.
-    fn shade_batch(
-        &self,
-        batch: &mut [Piece],
-        rect: (u32, u32, u32, u32),
-        values: &mut [Vec<DVec3>],
-        stats: &mut LightStats,
-    ) {
+    fn shade_batch(&self, batch: &mut [Piece], sink: &mut dyn Sink, stats: &mut LightStats) {
         if batch.is_empty() {
             return;
         }
@@ -437,6 +578,9 @@ impl Shader<'_> {
             for g in touching_groups(&scene.connectivity, run) {
                 split_group(run, g, &mut groups);
             }
+            if !self.camera {
+                spread(run, &mut groups, GATHER_POINTS);
+            }
             for group in groups {
                 if (self.stop)() {
                     return;
@@ -500,7 +644,8 @@ impl Shader<'_> {
                             Output::Aov(Aov::Lit) => lit.class,
                             Output::Aov(_) => continue,
                         };
-                        self.add_value(rect, values, x, y, k, v * p.area);
+                        let seen = Seen::Triangle(p.triangle);
+                        self.add_value(sink, (x, y, k), &p.part, p.area, v * p.area, seen);
                     }
                 }
             }
@@ -508,29 +653,41 @@ impl Shader<'_> {
         }
     }
 
-    /// Adds `v` to output `k` of pixel `(x, y)` of the tile `rect`'s `values`.
+    /// Adds `v` (the value integrated over film polygon `part` of area `area`, seeing
+    /// `seen`) to output `k` of cell `(x, y)` of `sink`. Seen in a mirror, only the radiance
+    /// adds (the AOVs are the mirror's own), times the mirrors' reflectance.
     fn add_value(
         &self,
-        rect: (u32, u32, u32, u32),
-        values: &mut [Vec<DVec3>],
-        x: u32,
-        y: u32,
-        k: usize,
+        sink: &mut dyn Sink,
+        (x, y, k): (u32, u32, usize),
+        part: &[DVec2],
+        area: f64,
         v: DVec3,
+        seen: Seen,
     ) {
-        let (x0, y0, x1, y1) = rect;
-        // Seen in a mirror, only the radiance adds (the AOVs are the mirror's own).
         let radiance = self.outputs[k] == Output::Radiance;
         if self.depth > 0 && !radiance {
             return;
         }
         let v = if radiance { v * self.weight } else { v };
-        // A window lies inside its tile; a pixel outside it would be a bug, and must not
-        // land in another pixel's slot.
-        debug_assert!((x0..x1).contains(&x) && (y0..y1).contains(&y));
-        if (x0..x1).contains(&x) && (y0..y1).contains(&y) {
-            values[k][((y - y0) * (x1 - x0) + (x - x0)) as usize] += v;
-        }
+        sink.add(
+            Cell {
+                x,
+                y,
+                output: k,
+                part,
+                area,
+            },
+            v,
+            seen,
+            self.depth,
+        );
+    }
+
+    /// Whether lights (and emitting triangles) seen add their radiance: for the camera, and
+    /// for a gather only in its mirrors (the light bundles count what it sees directly).
+    fn sees_lights(&self) -> bool {
+        self.camera || self.depth > 0
     }
 
     /// The reflected bundle of confined bundle `c` on mirror triangle `tri_id` (thesis §2.6):
@@ -544,8 +701,7 @@ impl Shader<'_> {
         tri_id: u32,
         reflectance: DVec3,
         colour: DVec3,
-        rect: (u32, u32, u32, u32),
-        values: &mut [Vec<DVec3>],
+        sink: &mut dyn Sink,
         stats: &mut LightStats,
         node: Option<&str>,
     ) {
@@ -557,7 +713,8 @@ impl Shader<'_> {
             return;
         };
         let built;
-        let view = match (self.depth, self.mirror_views.slot.get(&tri_id)) {
+        let slot = self.mirror_views.slot.get(&tri_id).filter(|_| self.camera);
+        let view = match (self.depth, slot) {
             // Seen from the camera, the mirrored frame depends on the mirror alone.
             (0, Some(&k)) => {
                 self.mirror_views.views[k].get_or_init(|| CameraView::new(self.scene, &frame))
@@ -583,13 +740,7 @@ impl Shader<'_> {
             });
             g.edge(node, id);
         }
-        let mut batch = Vec::new();
-        for (k, cc) in result.confined.iter().enumerate() {
-            let cid = id.as_ref().map(|i| format!("{i} #{k}"));
-            child.record(cid.as_deref(), id.as_deref(), cc);
-            child.confined(cc, colour, rect, values, stats, &mut batch, cid.as_deref());
-        }
-        child.shade_batch(&mut batch, rect, values, stats);
+        child.shade(&result.confined, &|_| colour, id.as_deref(), sink, stats);
     }
 
     /// Records confined bundle `c` as `id`, the child of `parent`, in the bundle graph.
@@ -718,7 +869,8 @@ impl Shader<'_> {
                 wo,
                 bsdf: s.bsdf,
             };
-            self.gather.indirect(&p, before, self.depth == 0, s.node)
+            self.gather
+                .indirect(&p, before, self.camera && self.depth == 0, s.node)
         } else {
             DVec3::ZERO
         };
@@ -979,6 +1131,14 @@ fn bisect(run: &[Piece], mut part: Vec<usize>, out: &mut Vec<Vec<usize>>) {
         out.push(part);
         return;
     }
+    let second = halve(run, &mut part);
+    bisect(run, part, out);
+    bisect(run, second, out);
+}
+
+/// Splits `part` (two pieces or more) by the median of its pieces' centroids along the longer
+/// side of their bounding box: `part` keeps the first half, the second is returned.
+fn halve(run: &[Piece], part: &mut Vec<usize>) -> Vec<usize> {
     let mut by_centre: Vec<(DVec2, usize)> =
         part.iter().map(|&i| (centroid(&run[i].part), i)).collect();
     let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
@@ -988,10 +1148,34 @@ fn bisect(run: &[Piece], mut part: Vec<usize>, out: &mut Vec<Vec<usize>>) {
     }
     let axis = usize::from(hi.y - lo.y > hi.x - lo.x);
     by_centre.sort_by(|a, b| a.0[axis].total_cmp(&b.0[axis]).then(a.1.cmp(&b.1)));
-    part = by_centre.into_iter().map(|(_, i)| i).collect();
-    let second = part.split_off(part.len() / 2);
-    bisect(run, part, out);
-    bisect(run, second, out);
+    *part = by_centre.into_iter().map(|(_, i)| i).collect();
+    part.split_off(part.len() / 2)
+}
+
+/// Shading points per gather cell and surface: a gather's cell is large (an eighth of a
+/// hemicube face across), and the light over it may vary fast (next to a light), so its
+/// groups are halved ([`halve`], the largest first) until there are this many or each is one
+/// piece. A cell seeing a dense mesh still costs a bounded number of points.
+pub const GATHER_POINTS: usize = 4;
+
+/// Halves the largest group of `groups` (of pieces of `run`) until there are `count` groups
+/// or every group is one piece.
+fn spread(run: &[Piece], groups: &mut Vec<Vec<usize>>, count: usize) {
+    let area = |g: &Vec<usize>| g.iter().map(|&i| run[i].area).sum::<f64>();
+    while groups.len() < count {
+        let Some(k) = (0..groups.len())
+            .filter(|&k| groups[k].len() > 1)
+            .max_by(|&a, &b| {
+                area(&groups[a])
+                    .total_cmp(&area(&groups[b]))
+                    .then(b.cmp(&a))
+            })
+        else {
+            return;
+        };
+        let second = halve(run, &mut groups[k]);
+        groups.insert(k + 1, second);
+    }
 }
 
 /// The piece of `group` that film point `p` falls in (within rounding), and `p`; else the
@@ -1046,8 +1230,10 @@ fn locate<'a>(group: &'a [GroupPiece<'a>], p: DVec2) -> (&'a GroupPiece<'a>, DVe
 }
 
 /// The groups of `run` (pieces of one shading cell and surface, in order): pieces joined when
-/// they lie on one triangle or on two that share an edge. Each group lists its pieces in
-/// order; groups are ordered by their first piece.
+/// they lie on one triangle or on two that share an edge (two welded vertices). Each group
+/// lists its pieces in order; groups are ordered by their first piece. Pieces meet through
+/// their triangles' edges, so a cell seeing thousands of pieces of a dense mesh (a gather's)
+/// costs about their number, not its square.
 fn touching_groups(conn: &crate::connectivity::Connectivity, run: &[Piece]) -> Vec<Vec<usize>> {
     let mut parent: Vec<usize> = (0..run.len()).collect();
     fn find(parent: &mut [usize], mut i: usize) -> usize {
@@ -1057,14 +1243,16 @@ fn touching_groups(conn: &crate::connectivity::Connectivity, run: &[Piece]) -> V
         }
         i
     }
-    for i in 0..run.len() {
-        for j in 0..i {
-            let (s, t) = (run[i].triangle, run[j].triangle);
-            if s == t || conn.adjacent(s, t) {
-                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
-                if a != b {
-                    parent[a.max(b)] = a.min(b);
-                }
+    let mut first_on_edge: std::collections::HashMap<(u32, u32), usize> = Default::default();
+    for (i, p) in run.iter().enumerate() {
+        let c = conn.corners[p.triangle as usize];
+        for k in 0..3 {
+            let (a, b) = (c[k], c[(k + 1) % 3]);
+            let key = (a.min(b), a.max(b));
+            let j = *first_on_edge.entry(key).or_insert(i);
+            let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+            if a != b {
+                parent[a.max(b)] = a.min(b);
             }
         }
     }
@@ -1255,6 +1443,7 @@ pub fn render_with(
         graph,
         stop,
         exact: crate::hard_shadow::exact_lights(scene),
+        camera: true,
     };
     struct TileOut {
         x0: u32,
@@ -1287,9 +1476,11 @@ pub fn render_with(
             let bundle_s = t0.elapsed().as_secs_f64();
             let t1 = Instant::now();
             let tw = x1 - x0;
-            let mut values = vec![vec![DVec3::ZERO; (tw * (y1 - y0)) as usize]; outputs.len()];
+            let mut sink = TileSink {
+                rect: (x0, y0, x1, y1),
+                values: vec![vec![DVec3::ZERO; (tw * (y1 - y0)) as usize]; outputs.len()],
+            };
             let mut light = LightStats::default();
-            let mut batch = Vec::new();
             let tile_id = graph.map(|g| {
                 let id = format!("tile ({x0},{y0})");
                 g.node(&id, NodeKind::Camera, || {
@@ -1297,27 +1488,16 @@ pub fn render_with(
                 });
                 id
             });
-            for (k, c) in result.confined.iter().enumerate() {
-                if stop() {
-                    return None;
-                }
-                let colour = bundle_colour(ti as u64, k as u64);
-                let id = tile_id.as_ref().map(|t| format!("{t} #{k}"));
-                shader.record(id.as_deref(), tile_id.as_deref(), c);
-                let rect = (x0, y0, x1, y1);
-                shader.confined(
-                    c,
-                    colour,
-                    rect,
-                    &mut values,
-                    &mut light,
-                    &mut batch,
-                    id.as_deref(),
-                );
-            }
-            shader.shade_batch(&mut batch, (x0, y0, x1, y1), &mut values, &mut light);
+            let colour = |k: usize| bundle_colour(ti as u64, k as u64);
+            let done = shader.shade(
+                &result.confined,
+                &colour,
+                tile_id.as_deref(),
+                &mut sink,
+                &mut light,
+            );
             // Stopped while it ran: what it computed may read incomplete gathers.
-            if stop() {
+            if !done || stop() {
                 return None;
             }
             let shade_s = t1.elapsed().as_secs_f64();
@@ -1328,7 +1508,7 @@ pub fn render_with(
                 x0,
                 y0,
                 tw,
-                values,
+                values: sink.values,
                 result,
                 light,
                 bundle_s,
