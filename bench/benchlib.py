@@ -73,6 +73,24 @@ def mitsuba_render(xml, spp, seed=0):
     return time.perf_counter() - t, img
 
 
+def mitsuba_at_equal_rmse(xml, target, spp, runs, keep):
+    """Mitsuba's time to reach RMSE `target` on `xml`: the median time of `runs` renders at
+    `spp` for each of two seeds, its noise from their difference (over the pixels `keep`), and
+    RMSE ∝ 1/√spp. Returns (seconds at equal RMSE, spp needed, seconds at `spp`)."""
+    import statistics
+
+    ms = []
+    for seed in (1, 2):
+        ts, img = [], None
+        for _ in range(runs):
+            dt, img = mitsuba_render(xml, spp, seed)
+            ts.append(dt)
+        ms.append((statistics.median(ts), img))
+    mt = statistics.median([m[0] for m in ms])
+    need = spp * noise_var(ms[0][1], ms[1][1], keep) / (target * target)
+    return mt * need / spp, need, mt
+
+
 def noise_var(a, b, keep):
     """One image's noise variance from two independent images (over the pixels `keep`)."""
     return float((((a - b)[keep]) ** 2).mean() / 2.0)

@@ -19,7 +19,8 @@ import tempfile
 
 import numpy as np
 
-from benchlib import MITSUBA_VARIANT, machine, mitsuba_render, noise_var, read_pfm, replace_section
+from benchlib import (MITSUBA_VARIANT, machine, mitsuba_at_equal_rmse, mitsuba_render, noise_var, read_pfm,
+                      replace_section)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "bench"))
@@ -105,20 +106,11 @@ def main():
             b = read_pfm(out)
             bias2 = float(((b - ref) ** 2).mean()) - v_ref / 2.0
             e = np.sqrt(max(bias2, v_ref / 2.0))
-            ms = []
-            for seed in (1, 2):
-                ts, img = [], None
-                for _ in range(a.runs):
-                    dt, img = mitsuba_render(xml, a.mitsuba_spp, seed)
-                    ts.append(dt)
-                ms.append((statistics.median(ts), img))
-            mt = statistics.median([m[0] for m in ms])
-            mv = noise_var(ms[0][1], ms[1][1], keep)
-            need = a.mitsuba_spp * mv / (e * e)
+            eq, _, mt = mitsuba_at_equal_rmse(xml, e, a.mitsuba_spp, a.runs, keep)
             rows.append({"k": k, "tris": count, "t": t, "rmse": float(np.sqrt(max(bias2, 0.0))),
                          "resolved": bias2 > 0.25 * v_ref / 2.0, "floor": float(np.sqrt(v_ref / 2.0)),
                          "mean": float((b.mean() - ref.mean()) / ref.mean()),
-                         "mitsuba_t": mt, "mitsuba_eq": mt * need / a.mitsuba_spp,
+                         "mitsuba_t": mt, "mitsuba_eq": eq,
                          "points": s["light_bundles"]["shading_points"]})
             print(rows[-1], file=sys.stderr)
         folder = os.path.join(tmp, "k0")

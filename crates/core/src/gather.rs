@@ -20,9 +20,11 @@
 //!   hemicube over the surface; for narrower `beckmann`/`facet` lobes one face around the
 //!   mirror direction, wide enough for the lobe (`tan θh ≤ 3α`, where Beckmann's density is
 //!   `e⁻⁹` of its peak), cut by the horizon, with `2g × 2g` cells.
-//! * The grid: the points are the nodes of a lattice on each triangle, `n` steps per edge,
-//!   spaced about `diagonal / gather_nodes` (glossy: times twice the roughness, at least
-//!   an eighth); a shading point reads its value by linear
+//! * The grid: on a triangle longer than the spacing `diagonal / gather_nodes` (glossy:
+//!   times twice the roughness, at least an eighth), the points are the nodes of a lattice on
+//!   the triangle, `n` steps per edge ([`Gather::read_lattice`]); smaller triangles (dense
+//!   meshes) share records placed in world space instead ([`crate::records`],
+//!   [`Gather::read_records`]). On a lattice, a shading point reads its value by linear
 //!   interpolation over the lattice triangle holding it. A node inside another object (more
 //!   than [`INSIDE_FRACTION`] of its cosine-weighted view on back faces of one-sided
 //!   surfaces) is not interpolated from: a point whose lattice triangle holds such a node
@@ -46,8 +48,13 @@
 //! * Lights seen by a gather add nothing (the light bundles count them as direct light),
 //!   except through a mirror, which reflects them as a child bundle does for the camera.
 //!
-//! Every node is computed from the scene alone, so the image is the same on any number of
-//! threads.
+//! * The kernel: a gather face's confined bundles are shaded by the camera's kernel
+//!   ([`crate::integrator`]'s `Shader`) with this module's sink (`GatherSink`): the same
+//!   pieces, groups (at most [`crate::integrator::GATHER_POINTS`] per cell and surface), area
+//!   bundles and mirrors as the camera's.
+//!
+//! Every node and record is computed from the scene alone, so the image is the same on any
+//! number of threads.
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -60,7 +67,7 @@ use scene::{Bsdf, Rgb};
 
 use crate::bundle_graph::{BundleGraph, NodeKind};
 use crate::camera_bundles::{subdivide_window, CameraView, Frame, MirrorClip};
-use crate::integrator::{Cell, LightStats, MirrorViews, Seen, Shader, Sink};
+use crate::integrator::{LightStats, MirrorViews, Seen, Shader, Sink, SinkPiece};
 use crate::light_bundle::cosine_integral_of;
 use crate::prepared::PreparedScene;
 use crate::records::{Site, Sites, LOOKUP};
@@ -187,6 +194,9 @@ struct Record {
 /// The sites of one kind of record at one bounce level: one set per refinement.
 type Refinements = [OnceLock<Sites<Record>>; SITE_REFINEMENTS];
 
+/// The glossy records of one bounce level, per (material, kind).
+type GlossyRecords = HashMap<(usize, Kind), Refinements>;
+
 /// A gathered value at a lattice node, and whether it may be interpolated from.
 #[derive(Clone, Debug)]
 struct Node {
@@ -251,7 +261,7 @@ pub struct Gather<'a> {
     /// a triangle's are allocated when first read.
     lattices: Vec<Vec<OnceLock<Box<TriangleLattices>>>>,
     /// Per bounces left − 1: the diffuse records, and the glossy ones per (material, kind).
-    records: Vec<(Refinements, HashMap<(usize, Kind), Refinements>)>,
+    records: Vec<(Refinements, GlossyRecords)>,
     /// The counts.
     pub counters: GatherCounters,
     /// The shading of what gathers see: one shading cell per window cell, no refinement.
@@ -388,8 +398,8 @@ impl<'a> Gather<'a> {
     /// `parent`: the bundle asking, in the bundle graph.
     ///
     /// A triangle longer than the gather spacing reads its own lattice
-    /// ([`Gather::from_lattice`]); smaller triangles (dense meshes) share records placed in
-    /// world space ([`Gather::from_records`]).
+    /// ([`Gather::read_lattice`]); smaller triangles (dense meshes) share records placed in
+    /// world space ([`Gather::read_records`]).
     #[must_use]
     pub fn indirect(
         &self,
@@ -426,9 +436,9 @@ impl<'a> Gather<'a> {
             step,
         };
         let found = if n0 > 1 {
-            self.from_lattice(p, &at, n0, parent)
+            self.read_lattice(p, &at, n0, parent)
         } else {
-            self.from_records(p, &at, parent)
+            self.read_records(p, &at, parent)
         };
         found.unwrap_or_else(|| {
             bump(&self.counters.own_gathers, level, 1);
@@ -439,7 +449,7 @@ impl<'a> Gather<'a> {
     /// The value at `p` interpolated linearly over the lattice triangle holding it, on the
     /// first lattice of `n0` steps per edge or a finer one where that holds a node inside an
     /// object; `None` where no node is usable (the point then gathers for itself).
-    fn from_lattice(
+    fn read_lattice(
         &self,
         p: &SurfacePoint,
         at: &Lookup,
@@ -507,7 +517,7 @@ impl<'a> Gather<'a> {
     /// [`MIN_WEIGHT`], the next refinement (half the spacing) is read; after the last, the
     /// usable records alone, and every record where none is usable. Later bounces read the
     /// first refinement only. `None` where no record is found.
-    fn from_records(&self, p: &SurfacePoint, at: &Lookup, parent: Option<&str>) -> Option<Rgb> {
+    fn read_records(&self, p: &SurfacePoint, at: &Lookup, parent: Option<&str>) -> Option<Rgb> {
         let Lookup {
             bounces,
             level,
@@ -801,7 +811,7 @@ struct GatherSink<'f> {
 }
 
 impl Sink for GatherSink<'_> {
-    fn add(&mut self, cell: Cell, v: DVec3, seen: Seen, depth: u32) {
+    fn add(&mut self, cell: SinkPiece, v: DVec3, seen: Seen, depth: u32) {
         if cell.area < SLIVER_CELLS {
             return;
         }
@@ -908,7 +918,7 @@ fn fit(p: &SurfacePoint, records: &[(DVec3, Rgb, f64)]) -> Rgb {
     }
     // Ill-conditioned (records along a line, or one heavy record): the mean.
     let det = m.determinant();
-    if !(det.abs() > 1e-6 * total * total * total * scale.powi(4)) {
+    if det.is_nan() || det.abs() <= 1e-6 * total * total * total * scale.powi(4) {
         return mean;
     }
     let inv = m.inverse();

@@ -11,6 +11,12 @@
 //!
 //! Tiles cover whole pixels, so each pixel is summed by one tile in a fixed order: the image
 //! is the same on any number of threads.
+//!
+//! The shading of confined bundles is one kernel (`Shader`, as pbrt-v4 separates its driver
+//! from `Li`): the camera's tiles, their mirrors and the gather bundles ([`crate::gather`])
+//! all cut their confined bundles into pieces along their frame's cells and shade them in
+//! groups; what differs is the sink the values go to (a tile's pixels, or a gather's finite
+//! sum).
 
 use std::time::Instant;
 
@@ -175,7 +181,7 @@ pub(crate) enum Seen {
 }
 
 /// A piece of a confined bundle in one cell of its frame, for one output.
-pub(crate) struct Cell<'p> {
+pub(crate) struct SinkPiece<'p> {
     /// The cell's column.
     pub x: u32,
     /// The cell's row.
@@ -193,7 +199,7 @@ pub(crate) struct Cell<'p> {
 /// reflections on the way.
 pub(crate) trait Sink {
     /// Adds one piece's value.
-    fn add(&mut self, cell: Cell, v: DVec3, seen: Seen, depth: u32);
+    fn add(&mut self, cell: SinkPiece, v: DVec3, seen: Seen, depth: u32);
 }
 
 /// The camera's sink: a tile's pixels, one vector per output; a pixel's value is the sum of
@@ -204,7 +210,7 @@ struct TileSink {
 }
 
 impl Sink for TileSink {
-    fn add(&mut self, cell: Cell, v: DVec3, _: Seen, _: u32) {
+    fn add(&mut self, cell: SinkPiece, v: DVec3, _: Seen, _: u32) {
         let (x0, y0, x1, y1) = self.rect;
         let (x, y) = (cell.x, cell.y);
         // A window lies inside its tile; a pixel outside it would be a bug, and must not
@@ -671,7 +677,7 @@ impl<'a> Shader<'a> {
         }
         let v = if radiance { v * self.weight } else { v };
         sink.add(
-            Cell {
+            SinkPiece {
                 x,
                 y,
                 output: k,

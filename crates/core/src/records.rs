@@ -19,7 +19,6 @@ use std::collections::HashMap;
 use std::sync::OnceLock;
 
 use glam::DVec3;
-use rayon::prelude::*;
 
 use crate::prepared::PreparedScene;
 
@@ -90,15 +89,13 @@ impl<V> Sites<V> {
         scene: &PreparedScene,
         spacing: f64,
         origin: DVec3,
-        accept: impl Fn(u32) -> bool + Sync,
+        accept: impl Fn(u32) -> bool,
     ) -> Self {
-        let per_triangle: Vec<Vec<Candidate>> = (0..scene.triangles.len() as u32)
-            .into_par_iter()
-            .filter(|&t| accept(t))
-            .map(|t| candidates(scene, t, spacing, origin))
-            .collect();
+        // Sequential: sites are made inside a lock that other tiles may wait on, and a
+        // parallel loop there could run one of those tiles on this thread.
         let mut best: HashMap<([i64; 3], u8), Candidate> = HashMap::new();
-        for c in per_triangle.into_iter().flatten() {
+        let all = (0..scene.triangles.len() as u32).filter(|&t| accept(t));
+        for c in all.flat_map(|t| candidates(scene, t, spacing, origin)) {
             match best.get(&c.key) {
                 Some(b) if b.rank <= c.rank => {}
                 _ => {
@@ -131,6 +128,12 @@ impl<V> Sites<V> {
     #[must_use]
     pub fn len(&self) -> usize {
         self.sites.len()
+    }
+
+    /// The sites, in their fixed order.
+    #[must_use]
+    pub fn sites(&self) -> &[Site] {
+        &self.sites
     }
 
     /// Whether there are no sites.

@@ -228,3 +228,69 @@ fn crops_are_the_whole_renders_pixels_with_gathers() {
     }
     assert_eq!(stitched.pixels, whole.pixels);
 }
+
+/// A smooth model whose triangles are smaller than the gather spacing (they read the records
+/// shared in world space, not lattices of their own) in a closed room.
+#[test]
+fn a_smooth_model_in_a_closed_room_agrees_with_the_reference_tracer() {
+    check("scenes/smooth_room/scene.xml", 2, 1e-2, 0.02);
+}
+
+/// The records' sites follow the surfaces, not their tessellation: the same model cut into
+/// four times the triangles gets about as many sites, and sites are the same on every build.
+#[test]
+fn record_sites_follow_surfaces_not_triangles() {
+    use bt_core::records::Sites;
+    let coarse = load("scenes/smooth_room/scene.xml", 8, 8);
+    let dir = std::env::temp_dir().join(format!("bt_sites_{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("meshes")).unwrap();
+    let xml = std::fs::read_to_string(repo("scenes/smooth_room/scene.xml")).unwrap();
+    std::fs::write(
+        dir.join("scene.xml"),
+        xml.replace("meshes/blob.obj", "meshes/blob3.obj"),
+    )
+    .unwrap();
+    std::fs::copy(
+        repo("scenes/smooth_room/meshes/blob3.obj"),
+        dir.join("meshes/blob3.obj"),
+    )
+    .unwrap();
+    let fine = scene::load_scene(&dir.join("scene.xml")).unwrap();
+    let count = |d: &SceneDesc| {
+        let p = PreparedScene::new(d);
+        // The model's triangles: those off the walls (the room spans y in [0, 3]).
+        let model = |t: u32| {
+            let tri = &p.triangles[t as usize];
+            tri.v
+                .iter()
+                .all(|v| v.y > 1e-6 && v.y < 3.0 - 1e-6 && v.x.abs() < 1.9)
+        };
+        let (lo, spacing) = (DVec3::new(-2.0, 0.0, -2.0), 0.1);
+        let a: Sites<()> = Sites::new(&p, spacing, lo, model);
+        let b: Sites<()> = Sites::new(&p, spacing, lo, model);
+        assert_eq!(a.sites(), b.sites(), "sites differ between builds");
+        // Every site lies on its triangle's plane, on the side it faces.
+        for s in a.sites() {
+            let tri = &p.triangles[s.triangle as usize];
+            assert!((s.x - tri.v[0]).dot(tri.ng).abs() < 1e-9);
+            assert!((s.ng.dot(tri.ng).abs() - 1.0).abs() < 1e-12 && s.ns.dot(s.ng) > 0.0);
+        }
+        (
+            a.len(),
+            p.triangles
+                .iter()
+                .enumerate()
+                .filter(|(t, _)| model(*t as u32))
+                .count(),
+        )
+    };
+    let ((sc, tc), (sf, tf)) = (count(&coarse), count(&fine));
+    eprintln!("sites: {sc} on {tc} triangles, {sf} on {tf} triangles");
+    assert!(tf >= 4 * tc - 40, "{tc} and {tf} model triangles");
+    assert!(sc > 50, "{sc} sites");
+    let ratio = sf as f64 / sc as f64;
+    assert!(
+        (0.85..1.2).contains(&ratio),
+        "sites {sc} -> {sf} for 4x the triangles"
+    );
+}

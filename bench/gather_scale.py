@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""Interreflection on smooth meshes (issue 15): a smooth model in a closed room (two bounces),
+tessellated 20·4^LEVEL times, against Mitsuba 3 in one run. Writes the "gather-scaling"
+section of docs/performance.md.
+
+usage: bench/.venv/bin/python bench/gather_scale.py [--runs 1] [--levels 2,4]
+
+The scene is bench/make_smooth_room.py's Mitsuba XML (both renderers read it). The truth is
+Mitsuba (llvm_ad_rgb, stratified) at --ref-spp × 2 seeds; the bundle RMSE is the bias left
+after the reference's noise, and Mitsuba's time at equal RMSE is extrapolated from its noise at
+--mitsuba-spp (RMSE ∝ 1/√spp).
+"""
+import argparse
+import os
+import sys
+import tempfile
+
+import numpy as np
+
+from benchlib import (MITSUBA_VARIANT, machine, mitsuba_at_equal_rmse, mitsuba_render, noise_var, read_pfm,
+                      replace_section)
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "bench"))
+from light_bench import render, sized_xml, timed  # noqa: E402
+
+CASES = [(64, "low"), (128, "default")]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=1)
+    ap.add_argument("--levels", default="2,4")
+    ap.add_argument("--ref-spp", type=int, default=8192)
+    ap.add_argument("--mitsuba-spp", type=int, default=64)
+    a = ap.parse_args()
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for level in [int(x) for x in a.levels.split(",")]:
+            folder = os.path.join(tmp, f"room{level}")
+            os.system(f"{sys.executable} {ROOT}/bench/make_smooth_room.py {folder} {level} > /dev/null")
+            for size, quality in CASES:
+                xml = sized_xml(os.path.join(folder, "scene.xml"), size, folder)
+                refs = [mitsuba_render(xml, a.ref_spp, seed)[1] for seed in (101, 102)]
+                ref = (refs[0] + refs[1]) / 2.0
+                keep = np.ones(ref.shape, bool)
+                v_ref = noise_var(refs[0], refs[1], keep)
+                out = os.path.join(tmp, "b.pfm")
+                t, s = timed(lambda: render(xml, out, ["--quality", quality]), a.runs)
+                b = read_pfm(out)
+                bias2 = float(((b - ref) ** 2).mean()) - v_ref / 2.0
+                e = np.sqrt(max(bias2, v_ref / 2.0))
+                eq, need, _ = mitsuba_at_equal_rmse(xml, e, a.mitsuba_spp, 3, keep)
+                g = s["gather_bundles"]
+                rows.append({"tris": 20 * 4 ** level, "size": size, "quality": quality, "t": t,
+                             "rmse": float(np.sqrt(max(bias2, 0.0))),
+                             "resolved": bias2 > 0.25 * v_ref / 2.0, "floor": float(np.sqrt(v_ref / 2.0)),
+                             "mean": float((b.mean() - ref.mean()) / ref.mean()),
+                             "mitsuba_eq": eq, "spp_eq": need,
+                             "faces": sum(g["gathers_per_level"]), "confined": sum(g["confined_per_level"]),
+                             "points": sum(g["shading_points_per_level"])})
+                print(rows[-1], file=sys.stderr)
+    L = ["<!-- gather-scaling: written by bench/gather_scale.py; do not edit by hand -->",
+         "## Interreflection on smooth meshes (issue 15)", "",
+         f"Machine: {machine()}. A smooth model (a lumpy icosphere, `bench/make_smooth_room.py`) "
+         "on the floor of a closed room, one sphere light, two bounces (Mitsuba `max_depth` 3); "
+         f"bundle times are medians of {a.runs} in one run. The truth is Mitsuba 3 "
+         f"(`{MITSUBA_VARIANT}`, stratified) at {a.ref_spp} spp × 2 seeds; its time at equal RMSE "
+         f"is extrapolated from its noise at {a.mitsuba_spp} spp.", "",
+         "| model triangles | size, quality | bundle | RMSE | mean | gather faces / confined / shading points | Mitsuba at equal RMSE | ratio |",
+         "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        err = f"{r['rmse']:.2e}" if r["resolved"] else f"< {r['floor']:.1e} (noise)"
+        ratio = r["mitsuba_eq"] / r["t"]
+        rtxt = f"{ratio:.1f}×" if ratio >= 1 else f"1/{1 / ratio:.0f}×"
+        L.append(f"| {r['tris']:,} | {r['size']}², {r['quality']} | {r['t']:.1f} s | {err} | {r['mean']:+.2%} | "
+                 f"{r['faces']:,} / {r['confined']:,} / {r['points']:,} | ≈{r['spp_eq']:,.0f} spp, ≈{r['mitsuba_eq']:.1f} s | {rtxt} |")
+    L += ["", "<!-- /gather-scaling -->", ""]
+    replace_section(os.path.join(ROOT, "docs", "performance.md"), "gather-scaling", "\n".join(L))
+
+
+if __name__ == "__main__":
+    main()
