@@ -13,7 +13,7 @@ use bt_core::integrator::{render, Output};
 use bt_core::light::Shape;
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::{Quality, Shading};
-use common::{assert_agrees, bundles_at, oracle};
+use common::{assert_agrees, bundles_at, direct_image, oracle};
 use glam::DVec3;
 use scene::{Bsdf, Camera, Material, Mesh, RenderHints, Rgb, SceneDesc};
 
@@ -335,15 +335,8 @@ fn roughplastic_and_gold_floors_agree_with_the_reference_tracer() {
     ] {
         let mut d = lamp_room(32, 24);
         d.materials[0].bsdf = bsdf;
-        let p = PreparedScene::new(&d);
-        let (b, _) = render(
-            &p,
-            &d.camera,
-            &[Output::Radiance],
-            &Quality::DEFAULT,
-            &|_| {},
-        );
         let o = oracle(&d, 1024, 1, [31, 32]);
-        assert_agrees(&format!("{:?}", d.materials[0].bsdf), &b[0], &o, 5e-3, 2.0);
+        let label = format!("{:?}", d.materials[0].bsdf);
+        assert_agrees(&label, &direct_image(&d), &o, 5e-3, 2.0);
     }
 }

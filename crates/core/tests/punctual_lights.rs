@@ -11,7 +11,7 @@ use bt_core::camera_bundles::Frame;
 use bt_core::integrator::{render, Output};
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::{Quality, Shading};
-use common::{assert_agrees, bundles_at, oracle};
+use common::{assert_agrees, bundles_at, direct_image, oracle};
 use glam::{DVec2, DVec3};
 use scene::{Bsdf, Camera, Material, Mesh, PunctualLight, RenderHints, Rgb, SceneDesc};
 
@@ -264,14 +264,6 @@ fn hard_shadows_agree_with_the_reference_tracer() {
         ],
         Camera::look_at(eye, DVec3::ZERO, DVec3::Y, 60.0, 32, 32).unwrap(),
     );
-    let p = PreparedScene::new(&d);
-    let (b, _) = render(
-        &p,
-        &d.camera,
-        &[Output::Radiance],
-        &Quality::DEFAULT,
-        &|_| {},
-    );
     let o = oracle(&d, 1024, 1, [41, 42]);
-    assert_agrees("point and directional", &b[0], &o, 2e-3, 1.5);
+    assert_agrees("point and directional", &direct_image(&d), &o, 2e-3, 1.5);
 }

@@ -136,3 +136,13 @@ pub fn assert_agrees(label: &str, b: &Film, o: &[Film; 2], mean_tol: f64, noise_
         a.noise
     );
 }
+
+/// The bundle integrator's image of `d` (direct light, default quality).
+pub fn direct_image(d: &SceneDesc) -> Film {
+    let p = bt_core::prepared::PreparedScene::new(d);
+    let outputs = [bt_core::integrator::Output::Radiance];
+    let q = bt_core::shading::Quality::DEFAULT;
+    bt_core::integrator::render(&p, &d.camera, &outputs, &q, &|_| {})
+        .0
+        .remove(0)
+}
