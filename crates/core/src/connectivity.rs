@@ -192,6 +192,7 @@ mod tests {
             n: smooth.then_some([ng; 3]),
             ng,
             material,
+            uv: None,
         }
     }
 

@@ -594,6 +594,7 @@ mod tests {
             n: None,
             ng: (v[1] - v[0]).cross(v[2] - v[0]).normalize(),
             material: 0,
+            uv: None,
         }
     }
 

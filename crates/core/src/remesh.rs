@@ -11,7 +11,8 @@
 //!    their shared edges (welded as [`crate::connectivity`] welds: equal coordinates) where
 //!    the edge is manifold (exactly two triangles, running it opposite ways) and the two are
 //!    coplanar (the far corner within [`TOLERANCE`] of the other's plane, relative to the
-//!    coordinates) with the same constant shading normal (no vertex normals, or one vector at
+//!    coordinates) with the same texture coordinates map, if textured, and the same constant
+//!    shading normal (no vertex normals, or one vector at
 //!    every corner, which the merged triangles then carry: the shading is unchanged).
 //!    A region is kept only if all its corners lie on one plane (the same tolerance: a slowly
 //!    curving surface does not chain into a "flat" one), its boundary is one simple loop (no
@@ -156,6 +157,12 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
             _ => return false,
         }
         let tol = TOLERANCE * scale_of(a.v.into_iter().chain(b.v));
+        // A texture continues across the edge only where both texture coordinates do.
+        match (a.uv, b.uv) {
+            (None, None) => {}
+            (Some(ua), Some(ub)) if ua.same(&ub, scale_of(a.v.into_iter().chain(b.v)), 1e-9) => {}
+            _ => return false,
+        }
         b.v.iter().all(|&p| a.ng.dot(p - a.v[0]).abs() <= tol)
             && a.v.iter().all(|&p| b.ng.dot(p - b.v[0]).abs() <= tol)
     };
@@ -265,6 +272,7 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
                 n: src.n.map(|ns| [ns[0]; 3]),
                 ng,
                 material: src.material,
+                uv: src.uv,
             }));
             sizes[mesh_of[t] as usize] += 1;
         }
@@ -543,6 +551,7 @@ mod tests {
             n: None,
             ng,
             material,
+            uv: None,
         }
     }
 

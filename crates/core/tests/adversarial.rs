@@ -110,6 +110,7 @@ fn quad(c: [DVec3; 4], material: usize) -> scene::Mesh {
         triangles: vec![[0, 1, 2], [0, 2, 3]],
         material,
         emission: None,
+        uvs: None,
     }
 }
 
@@ -285,6 +286,7 @@ fn fan(c: DVec3, r: f64, a0: f64, a1: f64, n: usize, material: usize) -> scene::
         triangles,
         material,
         emission: None,
+        uvs: None,
     }
 }
 
@@ -346,6 +348,7 @@ fn triangles_through_the_eye_keep_the_image_sane() {
         triangles: vec![[0, 1, 2]],
         material: m,
         emission: None,
+        uvs: None,
     };
     let extra = vec![
         tri(

@@ -24,6 +24,7 @@ fn diffuse(name: &str, r: f64, two_sided: bool) -> Material {
             reflectance: Rgb::splat(r),
         },
         two_sided,
+        textures: Default::default(),
     }
 }
 
@@ -47,6 +48,7 @@ fn rect(x0: f64, x1: f64, z0: f64, z1: f64, y: f64, down: bool, material: usize)
         triangles,
         material,
         emission: None,
+        uvs: None,
     }
 }
 

@@ -16,6 +16,7 @@ fn material(r: f64) -> Material {
             reflectance: Rgb::splat(r),
         },
         two_sided: false,
+        textures: Default::default(),
     }
 }
 
@@ -129,6 +130,7 @@ fn single_triangle_coverage_is_its_projected_area_per_pixel() {
         triangles: vec![[0, 1, 2]],
         material: 0,
         emission: None,
+        uvs: None,
     };
     let d = desc(vec![mesh], vec![material(1.0)], cam.clone());
     let (films, _) = render(&d, &[Aov::Coverage]);
@@ -177,6 +179,7 @@ fn a_fan_of_triangles_has_no_crack_and_no_overlap_on_its_seams() {
         triangles,
         material: 0,
         emission: None,
+        uvs: None,
     };
     let cam = Camera::look_at(
         DVec3::new(0.4, -0.7, 2.2),

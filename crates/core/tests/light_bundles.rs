@@ -23,6 +23,7 @@ fn diffuse(name: &str, r: f64, two_sided: bool) -> Material {
             reflectance: Rgb::splat(r),
         },
         two_sided,
+        textures: Default::default(),
     }
 }
 
@@ -34,6 +35,7 @@ fn mesh(name: &str, positions: Vec<DVec3>, triangles: Vec<[u32; 3]>, material: u
         triangles,
         material,
         emission: None,
+        uvs: None,
     }
 }
 
@@ -607,6 +609,7 @@ fn glossy_scene(w: u32, h: u32) -> SceneDesc {
                 alpha: 0.2,
             },
             two_sided: false,
+            textures: Default::default(),
         },
         Material {
             name: "facet".into(),
@@ -615,6 +618,7 @@ fn glossy_scene(w: u32, h: u32) -> SceneDesc {
                 sigma: 0.25,
             },
             two_sided: false,
+            textures: Default::default(),
         },
         diffuse("ball", 0.7, false),
         diffuse("box", 0.5, false),

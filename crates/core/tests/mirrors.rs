@@ -19,6 +19,7 @@ fn materials() -> Vec<Material> {
                 reflectance: Rgb::new(0.7, 0.5, 0.3),
             },
             two_sided: false,
+            textures: Default::default(),
         },
         Material {
             name: "mirror".into(),
@@ -26,6 +27,7 @@ fn materials() -> Vec<Material> {
                 reflectance: Rgb::new(0.9, 0.85, 0.8),
             },
             two_sided: false,
+            textures: Default::default(),
         },
     ]
 }
@@ -59,6 +61,7 @@ fn mirror_quad() -> Mesh {
         triangles: vec![[0, 1, 2], [0, 2, 3]],
         material: 1,
         emission: None,
+        uvs: None,
     }
 }
 

@@ -22,6 +22,7 @@ fn grey(r: f64) -> Material {
             reflectance: Rgb::splat(r),
         },
         two_sided: false,
+        textures: Default::default(),
     }
 }
 
@@ -39,6 +40,7 @@ fn square(h: f64, y: f64) -> Mesh {
         triangles: vec![[0, 2, 1], [0, 3, 2]],
         material: 0,
         emission: None,
+        uvs: None,
     }
 }
 
@@ -49,6 +51,7 @@ fn desc(meshes: Vec<Mesh>, punctual: Vec<PunctualLight>, camera: Camera) -> Scen
             reflectance: Rgb::ZERO,
         },
         two_sided: true,
+        textures: Default::default(),
     };
     let mut d = SceneDesc {
         file: "test".into(),

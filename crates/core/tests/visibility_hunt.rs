@@ -114,6 +114,7 @@ fn wall(rng: &mut Rng, o: DVec3, u: DVec3, v: DVec3, material: usize) -> Mesh {
         triangles,
         material,
         emission: None,
+        uvs: None,
     }
 }
 
@@ -159,6 +160,7 @@ fn pyramid(rng: &mut Rng, material: usize) -> Mesh {
         triangles,
         material,
         emission: None,
+        uvs: None,
     }
 }
 

@@ -197,6 +197,7 @@ impl PyScene {
             name: name.to_string(),
             bsdf,
             two_sided,
+            textures: Default::default(),
         });
         Ok(self.desc.materials.len() - 1)
     }
@@ -273,6 +274,7 @@ impl PyScene {
             triangles: t.into_iter().map(|r| r.map(|i| i as u32)).collect(),
             material: m,
             emission,
+            uvs: None,
         });
         Ok(())
     }

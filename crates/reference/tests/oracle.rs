@@ -24,6 +24,7 @@ fn plane_scene(rho: f64, light: SphereLight) -> SceneDesc {
             triangles: vec![[0, 1, 2], [0, 2, 3]],
             material: 0,
             emission: None,
+            uvs: None,
         }],
         materials: vec![Material {
             name: "white".into(),
@@ -31,6 +32,7 @@ fn plane_scene(rho: f64, light: SphereLight) -> SceneDesc {
                 reflectance: Rgb::splat(rho),
             },
             two_sided: false,
+            textures: Default::default(),
         }],
         lights: vec![light],
         camera: Camera::look_at(DVec3::new(0.0, 5.0, 5.0), DVec3::ZERO, DVec3::Y, 40.0, 8, 8)
@@ -157,6 +159,7 @@ fn closed_room() -> SceneDesc {
                 reflectance: Rgb::splat(0.5),
             },
             two_sided: false,
+            textures: Default::default(),
         }],
         lights: vec![SphereLight {
             center: DVec3::new(0.3, 0.6, 0.2),

@@ -34,6 +34,7 @@ fn scene() -> SceneDesc {
         triangles: vec![[0, 1, 2]],
         material: 0,
         emission: None,
+        uvs: None,
     };
     let mut d = SceneDesc {
         file: "silhouette".into(),
@@ -44,6 +45,7 @@ fn scene() -> SceneDesc {
                 reflectance: Rgb::splat(0.5),
             },
             two_sided: false,
+            textures: Default::default(),
         }],
         lights: vec![light],
         camera: Camera::look_at(DVec3::ZERO, -DVec3::Z, DVec3::Y, 25.0, SIZE, SIZE).unwrap(),

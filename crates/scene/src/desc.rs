@@ -298,6 +298,24 @@ impl SceneDesc {
                     return Err(err(elem, format!("normal {} is not finite", i + 1)));
                 }
             }
+            if let Some(t) = &m.uvs {
+                if t.len() != m.positions.len() {
+                    return Err(err(
+                        elem,
+                        format!(
+                            "{} texture coordinates for {} vertices: expected one per vertex",
+                            t.len(),
+                            m.positions.len()
+                        ),
+                    ));
+                }
+                if let Some(i) = t.iter().position(|v| !v.is_finite()) {
+                    return Err(err(
+                        elem,
+                        format!("texture coordinate {} is not finite", i + 1),
+                    ));
+                }
+            }
             let count = m.positions.len() as u64;
             for (t, tri) in m.triangles.iter().enumerate() {
                 if let Some(&bad) = tri.iter().find(|&&i| u64::from(i) >= count) {

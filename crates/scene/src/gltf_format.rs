@@ -104,6 +104,7 @@ pub fn parse(bytes: &[u8], path: &Path, source: &Source) -> Result<SceneDesc, Sc
             reflectance: Rgb::splat(0.8),
         },
         two_sided: false,
+        textures: Default::default(),
     });
     let scene = gltf
         .default_scene()
@@ -330,6 +331,7 @@ fn primitive(p: &gltf::Primitive, buffers: &[Vec<u8>], name: &str) -> Result<Mes
             .collect(),
         material: 0,
         emission: None,
+        uvs: None,
     })
 }
 
@@ -377,6 +379,7 @@ fn material(m: &gltf::Material, warnings: &mut Vec<String>) -> Material {
         name,
         bsdf,
         two_sided: m.double_sided(),
+        textures: Default::default(),
     }
 }
 

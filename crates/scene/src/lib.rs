@@ -46,6 +46,7 @@ pub mod serialized;
 pub mod shapes;
 pub mod source;
 pub mod spectrum;
+pub mod texture;
 pub mod toml_format;
 pub mod transform;
 mod values;

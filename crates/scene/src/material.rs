@@ -27,6 +27,9 @@ pub struct Material {
     pub bsdf: Bsdf,
     /// Whether the back face reflects too (Mitsuba's `twosided`).
     pub two_sided: bool,
+    /// Parameters given by textures over the surface's UV coordinates (none by default).
+    #[serde(default)]
+    pub textures: crate::texture::MaterialTextures,
 }
 
 /// The reflectance models bundletrace renders.
@@ -91,6 +94,47 @@ pub enum Bsdf {
 }
 
 impl Bsdf {
+    /// This model with the textured parameters `values` put in (each replaces the parameter
+    /// [`crate::texture::MaterialTextures`] says it does; α is kept positive). Borrowed when
+    /// nothing is textured.
+    #[must_use]
+    pub fn with_values(&self, values: &crate::texture::TextureValues) -> std::borrow::Cow<'_, Bsdf> {
+        use std::borrow::Cow;
+        if values.reflectance.is_none() && values.specular.is_none() && values.alpha.is_none() {
+            return Cow::Borrowed(self);
+        }
+        let mut b = self.clone();
+        let alpha_of = |a: f64| a.max(1e-4);
+        match &mut b {
+            Bsdf::Diffuse { reflectance }
+            | Bsdf::Mirror { reflectance }
+            | Bsdf::Facet { reflectance, .. } => {
+                if let Some(r) = values.reflectance {
+                    *reflectance = r;
+                }
+            }
+            Bsdf::Beckmann { specular, alpha } | Bsdf::RoughConductor { specular, alpha, .. } => {
+                if let Some(s) = values.specular {
+                    *specular = s;
+                }
+                if let Some(a) = values.alpha {
+                    *alpha = alpha_of(a);
+                }
+            }
+            Bsdf::RoughPlastic {
+                diffuse, specular, ..
+            } => {
+                if let Some(r) = values.reflectance {
+                    *diffuse = r;
+                }
+                if let Some(s) = values.specular {
+                    *specular = s;
+                }
+            }
+        }
+        Cow::Owned(b)
+    }
+
     /// A `roughplastic` with its coat tabulated ([`crate::plastic::coat_tables`]).
     #[must_use]
     pub fn rough_plastic(

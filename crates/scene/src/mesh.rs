@@ -12,6 +12,10 @@ pub struct Mesh {
     pub positions: Vec<DVec3>,
     /// Optional per-vertex shading normals, one per position.
     pub normals: Option<Vec<DVec3>>,
+    /// Optional per-vertex texture coordinates, one per position, in Mitsuba's convention
+    /// ([`crate::texture`]: `v = 0` at the top row of an image).
+    #[serde(default)]
+    pub uvs: Option<Vec<glam::DVec2>>,
     /// Triangles as indices into `positions`; counter-clockwise is the front.
     pub triangles: Vec<[u32; 3]>,
     /// Index into [`crate::SceneDesc::materials`].

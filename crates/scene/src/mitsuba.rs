@@ -9,6 +9,7 @@
 //! | `sampler` | any type | `sample_count` |
 //! | `shape` | `obj`, `ply`, `serialized`, `rectangle`, `cube`, `disk`, `cylinder`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`, `shape_index` (`serialized`, [`crate::serialized`]); a `sphere` with an `area` emitter is a sphere light, without one it is tessellated; a `disk` is tessellated into a 256-gon, a `cylinder` (`p0`, `p1`, `radius`) into 128 quads with smooth normals |
 //! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `roughplastic`, `twosided` | see [`parse_bsdf`](self) for the mapping; `roughplastic` as Mitsuba defines it ([`crate::plastic`]), with `int_ior`/`ext_ior` as numbers or Mitsuba's names |
+//! | `texture` | `bitmap` (`filename`: PNG, JPEG, EXR; `filter_type`, `wrap_mode`, `raw`, `to_uv`), `checkerboard` (`color0`, `color1` as colours, `to_uv`); nested in a BSDF or at the top level with an `id` and `<ref name=… id=…>` | for `diffuse` `reflectance`, `roughconductor` `specular_reflectance` and `alpha`, `conductor` `specular_reflectance`, `roughplastic` `diffuse_reflectance` and `specular_reflectance` ([`crate::texture`]); UVs from `obj` (`vt`, flipped as Mitsuba flips them), `ply` (`u v`, `s t`), `rectangle` |
 //! | `rgb`, `float`, `spectrum` | colours | a `spectrum` is one constant, a `wavelength:value` list or a `filename` (Mitsuba's `.spd`: lines of wavelength and value), converted to linear sRGB as Mitsuba's RGB variants do ([`crate::spectrum`]) |
 //! | `emitter` | `area`, inside a shape or at the top level with an `id` referenced by shapes; `point`, `spot`, `directional` at the top level | `area`: `radiance`; on a mesh shape it emits from the front faces (one-sided, as Mitsuba). `point`: `position` or `to_world`, `intensity`. `spot`: `to_world`, `intensity`, `cutoff_angle`, `beam_width`. `directional`: `direction` or `to_world`, `irradiance`. Other emitters are errors |
 //! | `transform` | `translate`, `rotate`, `scale`, `matrix`, `lookat` | composed in document order |
@@ -139,6 +140,7 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
         named: HashMap::new(),
         materials: Vec::new(),
         emitters: HashMap::new(),
+        textures: HashMap::new(),
     };
     let root = docs[0].root_element();
     if root.tag_name().name() != "scene" {
@@ -205,6 +207,8 @@ struct Ctx<'a, 'i> {
     materials: Vec<Material>,
     /// Top-level emitters with an id (referenced by shapes).
     emitters: HashMap<String, Node<'a, 'i>>,
+    /// Top-level textures with an id (referenced by BSDFs).
+    textures: HashMap<String, Node<'a, 'i>>,
 }
 
 struct SensorOut {
@@ -314,6 +318,13 @@ impl<'a, 'i> Ctx<'a, 'i> {
         for c in node.children().filter(|c| c.is_element()) {
             if PROPERTY_TAGS.contains(&c.tag_name().name()) {
                 nodes.push((self.required_attr(c, "name")?, c));
+            } else if c.tag_name().name() == "ref" {
+                // A named reference to a top-level texture is that texture as the property.
+                if let (Some(name), Some(id)) = (self.attr(c, "name")?, self.attr(c, "id")?) {
+                    if let Some(&t) = self.textures.get(&id) {
+                        nodes.push((name, t));
+                    }
+                }
             }
         }
         Ok(Props {
@@ -508,10 +519,15 @@ impl<'a, 'i> Ctx<'a, 'i> {
     }
 
     fn colour(&self, props: &mut Props, name: &str, default: f64) -> Result<Rgb, SceneError> {
+        let was_read = props.used.contains(name);
         let Some(n) = props.get(name) else {
             return Ok(Rgb::splat(default));
         };
         let tag = n.tag_name().name();
+        if tag == "texture" && was_read {
+            // Read as a texture already ([`Ctx::texture_of`]); the constant is not used.
+            return Ok(Rgb::splat(default));
+        }
         if tag == "texture" {
             return Err(self.err(
                 n,
@@ -686,6 +702,15 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 (other, _) => return Err(self.err(c, format!("emitter type '{other}' is not supported: expected 'area' emitters on shapes, or point, spot or directional"))),
             }
         }
+        for &c in top.iter().filter(|c| c.tag_name().name() == "texture") {
+            let Some(id) = self.attr(c, "id")? else {
+                return Err(self.err(
+                    c,
+                    "a <texture> at the top level needs an 'id' to be referenced by BSDFs",
+                ));
+            };
+            self.textures.insert(id, c);
+        }
         for &c in top.iter().filter(|c| c.tag_name().name() == "bsdf") {
             let Some(id) = self.attr(c, "id")? else {
                 return Err(self.err(
@@ -709,7 +734,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                         punctual.push(l);
                     }
                 }
-                "default" | "bsdf" | "path" => {}
+                "default" | "bsdf" | "path" | "texture" => {}
                 "integrator" => hints.max_bounces = self.integrator(c)?,
                 "sensor" => {
                     if sensor.is_some() {
@@ -719,7 +744,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     sensor = Some(self.sensor(c)?);
                 }
                 "shape" => self.shape(c, &mut meshes, &mut lights)?,
-                other => return Err(self.err(c, format!("<{other}> is not supported in a scene: expected integrator, sensor, shape, bsdf, default, path or include"))),
+                other => return Err(self.err(c, format!("<{other}> is not supported in a scene: expected integrator, sensor, shape, bsdf, texture, default, path or include"))),
             }
         }
         let sensor =
@@ -948,6 +973,79 @@ impl<'a, 'i> Ctx<'a, 'i> {
         })
     }
 
+    /// A texture property (`<texture type="bitmap|checkerboard">`, nested or by `<ref>`), if
+    /// property `name` is one; marked read. See [`crate::texture`] for the conventions.
+    fn texture_of(
+        &mut self,
+        props: &mut Props<'a, 'i>,
+        name: &str,
+    ) -> Result<Option<crate::texture::Texture>, SceneError> {
+        use crate::texture::{Filter, Image, Texture, UvTransform, Wrap};
+        let Some(n) = props.peek(name).filter(|n| n.tag_name().name() == "texture") else {
+            return Ok(None);
+        };
+        props.get(name);
+        let t = self.plugin_type(n)?;
+        let mut tp = self.props(n)?;
+        let mut tex = match t.as_str() {
+            "bitmap" => {
+                let (file, fnode) = self
+                    .string(&mut tp, "filename")?
+                    .ok_or_else(|| self.err(n, "a bitmap texture needs a 'filename'"))?;
+                let raw = self.boolean(&mut tp, "raw")?;
+                let path = find_file(&self.search, &self.dir, self.file_of(fnode), &file);
+                let image = Image::load(&path, raw)
+                    .map_err(|e| self.err(fnode, format!("bitmap '{}': {e}", path.display())))?;
+                let filter = match self.string(&mut tp, "filter_type")? {
+                    None => Filter::Bilinear,
+                    Some((f, _)) if f == "bilinear" => Filter::Bilinear,
+                    Some((f, _)) if f == "nearest" => Filter::Nearest,
+                    Some((f, node)) => {
+                        return Err(self.err(node, format!("filter_type '{f}': expected bilinear or nearest")))
+                    }
+                };
+                let wrap = match self.string(&mut tp, "wrap_mode")? {
+                    None => Wrap::Repeat,
+                    Some((w, _)) if w == "repeat" => Wrap::Repeat,
+                    Some((w, _)) if w == "mirror" => Wrap::Mirror,
+                    Some((w, _)) if w == "clamp" => Wrap::Clamp,
+                    Some((w, node)) => {
+                        return Err(self.err(node, format!("wrap_mode '{w}': expected repeat, mirror or clamp")))
+                    }
+                };
+                // Mitsuba's `format`: always RGB here.
+                tp.get("format");
+                let mut tex = Texture::image(&path.display().to_string(), image, filter);
+                tex.wrap = [wrap; 2];
+                tex
+            }
+            "checkerboard" => {
+                for c in ["color0", "color1"] {
+                    if tp.peek(c).is_some_and(|x| x.tag_name().name() == "texture") {
+                        return Err(self.err(n, format!("checkerboard '{c}' is a texture: expected <rgb> or <float>")));
+                    }
+                }
+                let c0 = self.colour_of(&mut tp, "color0", 0.4, crate::spectrum::Kind::Reflectance)?;
+                let c1 = self.colour_of(&mut tp, "color1", 0.2, crate::spectrum::Kind::Reflectance)?;
+                Texture::checkerboard(c0, c1)
+            }
+            other => {
+                return Err(self.err(n, format!("texture type '{other}' is not supported: expected bitmap or checkerboard")))
+            }
+        };
+        if let Some(tn) = tp.get("to_uv") {
+            let m = self.transform(tn)?;
+            // The 2D affine part of the 4 × 4 matrix on (u, v, 0, 1).
+            tex.transform = UvTransform([
+                [m.x_axis.x, m.y_axis.x, m.w_axis.x],
+                [m.x_axis.y, m.y_axis.y, m.w_axis.y],
+            ]);
+        }
+        let what = format!("texture '{t}'");
+        self.warn_unused(&tp, &what);
+        Ok(Some(tex))
+    }
+
     /// Parses a BSDF element (possibly `twosided`) into a material named `name`.
     ///
     /// `diffuse` → diffuse (`reflectance`, default 0.5); `roughconductor` → beckmann (`alpha`,
@@ -983,8 +1081,12 @@ impl<'a, 'i> Ctx<'a, 'i> {
             return Ok(m);
         }
         let mut props = self.props(n)?;
+        let mut textures = crate::texture::MaterialTextures::default();
         let bsdf = match t.as_str() {
-            "diffuse" => Bsdf::Diffuse { reflectance: self.colour_of(&mut props, "reflectance", 0.5, crate::spectrum::Kind::Reflectance)? },
+            "diffuse" => {
+                textures.reflectance = self.texture_of(&mut props, "reflectance")?;
+                Bsdf::Diffuse { reflectance: self.colour_of(&mut props, "reflectance", 0.5, crate::spectrum::Kind::Reflectance)? }
+            }
             "roughconductor" | "conductor" => {
                 // The conductor's complex index: a preset by name, or `eta` and `k`; Mitsuba 3's
                 // default is `none` (eta 0, k 1: Fresnel = 1).
@@ -1011,8 +1113,16 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 };
                 let ext = self.ior(&mut props, "ext_eta", 1.0)?;
                 let fresnel = given.or(preset).map(|(e, k)| (e / ext, k / ext));
+                let specular_texture = self.texture_of(&mut props, "specular_reflectance")?;
                 let specular = self.colour_of(&mut props, "specular_reflectance", 1.0, crate::spectrum::Kind::Reflectance)?;
                 if t == "conductor" {
+                    // A mirror's reflectance is its texture; a Fresnel preset's factor multiplies it.
+                    if let Some(mut st) = specular_texture {
+                        if let Some((eta, k)) = fresnel {
+                            st.scale = crate::material::fresnel_conductor(1.0, eta, k);
+                        }
+                        textures.reflectance = Some(st);
+                    }
                     let reflectance = match fresnel {
                         Some((eta, k)) => {
                             self.warn(n, "a smooth conductor's Fresnel term is rendered at normal incidence (a mirror of that reflectance): its rise towards grazing angles is not followed");
@@ -1036,8 +1146,14 @@ impl<'a, 'i> Ctx<'a, 'i> {
                             }
                             0.5 * (u + v)
                         }
-                        _ => self.float(&mut props, "alpha", Some(0.1))?,
+                        _ => {
+                            textures.alpha = self.texture_of(&mut props, "alpha")?.map(|texture| {
+                                crate::texture::ScalarTexture { texture, channel: 0, factor: 1.0, squared: false }
+                            });
+                            if textures.alpha.is_some() { 0.1 } else { self.float(&mut props, "alpha", Some(0.1))? }
+                        }
                     };
+                    textures.specular = specular_texture;
                     match fresnel {
                         Some((eta, k)) => Bsdf::RoughConductor { specular, alpha, eta, k },
                         None => Bsdf::Beckmann { specular, alpha },
@@ -1059,6 +1175,8 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 if int_ior == ext_ior {
                     return Err(self.err(n, "int_ior equals ext_ior: expected two different indices of refraction"));
                 }
+                textures.reflectance = self.texture_of(&mut props, "diffuse_reflectance")?;
+                textures.specular = self.texture_of(&mut props, "specular_reflectance")?;
                 let diffuse = self.colour_of(&mut props, "diffuse_reflectance", 0.5, crate::spectrum::Kind::Reflectance)?;
                 let specular = self.colour_of(&mut props, "specular_reflectance", 1.0, crate::spectrum::Kind::Reflectance)?;
                 let nonlinear = self.boolean(&mut props, "nonlinear")?;
@@ -1076,6 +1194,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
             name: name.to_string(),
             bsdf,
             two_sided: false,
+            textures,
         })
     }
 
@@ -1120,6 +1239,7 @@ impl<'a, 'i> Ctx<'a, 'i> {
                         reflectance: Rgb::splat(0.5),
                     },
                     two_sided: false,
+                    textures: Default::default(),
                 });
                 self.materials.len() - 1
             }

@@ -1,17 +1,22 @@
 //! Wavefront OBJ and MTL, read by our own line-by-line parser so that every error names its
-//! line (`v`, `vn`, `f` with `v`, `v/vt`, `v//vn`, `v/vt/vn`, negative indices, polygons as
-//! fans; `usemtl`, `mtllib`; `o`, `g`, `s`, `vt`, `l`, `p` are read and ignored).
+//! line (`v`, `vn`, `vt`, `f` with `v`, `v/vt`, `v//vn`, `v/vt/vn`, negative indices, polygons
+//! as fans; `usemtl`, `mtllib`; `o`, `g`, `s`, `l`, `p` are read and ignored). Texture
+//! coordinates are kept when every corner of a part has one, turned upside down (`v ↦ 1 − v`)
+//! as Mitsuba's OBJ loader does, so that images read the same way in both.
 //!
 //! As a scene (`bundletrace render model.obj`): each `usemtl` material becomes a mesh, MTL
 //! materials map to ours (see [`mtl_to_bsdf`]), surfaces are two-sided (exported models rarely
 //! have consistent winding), and a camera framing the bounds and one sphere light are added.
 //! A material with a non-zero `Ke` makes its faces an area light, emitting `Ke` from their
-//! front (counter-clockwise) side; then no sphere light is added.
+//! front (counter-clockwise) side; then no sphere light is added. `map_Kd` (the file named by
+//! its last field, relative to the MTL file; its options are ignored) textures the diffuse
+//! colour, bilinear, repeating, sRGB-decoded; the texture replaces `Kd` (as most viewers show
+//! it).
 
 use std::collections::HashMap;
 use std::path::Path;
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 
 use crate::source::Source;
 use crate::{Bsdf, Camera, Material, Mesh, RenderHints, Rgb, SceneDesc, SceneError, SphereLight};
@@ -62,9 +67,11 @@ impl ObjFile {
 
 struct PartBuilder {
     part: ObjPart,
-    map: HashMap<(usize, Option<usize>), u32>,
+    map: HashMap<(usize, Option<usize>, Option<usize>), u32>,
     missing_normal: bool,
     normals: Vec<DVec3>,
+    missing_uv: bool,
+    uvs: Vec<DVec2>,
 }
 
 fn resolve(index: &str, count: usize, what: &str) -> Result<usize, String> {
@@ -126,7 +133,7 @@ fn statements(text: &str) -> impl Iterator<Item = (usize, &str, Vec<&str>)> {
 pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
     let mut positions = Vec::new();
     let mut normals = Vec::new();
-    let mut texcoords = 0usize;
+    let mut texcoords: Vec<DVec2> = Vec::new();
     let mut builders: Vec<PartBuilder> = Vec::new();
     let mut by_name: HashMap<Option<String>, usize> = HashMap::new();
     let mut current: Option<usize> = None;
@@ -136,7 +143,18 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
         match keyword {
             "v" => positions.push(parse_vec3(&rest, line, file, "vertex 'v'")?),
             "vn" => normals.push(parse_vec3(&rest, line, file, "normal 'vn'")?),
-            "vt" => texcoords += 1,
+            "vt" => {
+                let number = |t: &str| {
+                    t.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                        SceneError::at_line(file, line, format!("'{t}' is not a number in 'vt'"))
+                    })
+                };
+                let u = number(rest.first().copied().ok_or_else(|| {
+                    SceneError::at_line(file, line, "'vt' needs at least one number".to_string())
+                })?)?;
+                let v = rest.get(1).map_or(Ok(0.0), |t| number(t))?;
+                texcoords.push(DVec2::new(u, 1.0 - v));
+            }
             "usemtl" => {
                 current_name = Some(rest.join(" "));
                 current = None;
@@ -154,6 +172,8 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
                             map: HashMap::new(),
                             missing_normal: false,
                             normals: Vec::new(),
+                            missing_uv: false,
+                            uvs: Vec::new(),
                         });
                         builders.len() - 1
                     })
@@ -166,8 +186,12 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
                     let vt = fields.next();
                     let vn = fields.next();
                     let pos = resolve(v, positions.len(), "vertex").map_err(|m| SceneError::at_line(file, line, m))?;
-                    if let Some(t) = vt.filter(|t| !t.is_empty()) {
-                        resolve(t, texcoords, "texture coordinate").map_err(|m| SceneError::at_line(file, line, m))?;
+                    let tex = match vt.filter(|t| !t.is_empty()) {
+                        Some(t) => Some(resolve(t, texcoords.len(), "texture coordinate").map_err(|m| SceneError::at_line(file, line, m))?),
+                        None => None,
+                    };
+                    if tex.is_none() {
+                        b.missing_uv = true;
                     }
                     let nrm = match vn.filter(|t| !t.is_empty()) {
                         Some(t) => Some(resolve(t, normals.len(), "normal").map_err(|m| SceneError::at_line(file, line, m))?),
@@ -176,11 +200,12 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
                     if nrm.is_none() {
                         b.missing_normal = true;
                     }
-                    let key = (pos, nrm);
+                    let key = (pos, tex, nrm);
                     let next = b.part.mesh.positions.len() as u32;
                     let id = *b.map.entry(key).or_insert_with(|| {
                         b.part.mesh.positions.push(positions[pos]);
                         b.normals.push(nrm.map_or(DVec3::ZERO, |k| normals[k]));
+                        b.uvs.push(tex.map_or(DVec2::ZERO, |k| texcoords[k]));
                         next
                     });
                     corners.push(id);
@@ -204,6 +229,9 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
             if !b.missing_normal && b.normals.iter().all(|n| n.length_squared() > 0.0) {
                 b.part.mesh.normals = Some(b.normals.iter().map(|n| n.normalize()).collect());
             }
+            if !b.missing_uv {
+                b.part.mesh.uvs = Some(b.uvs);
+            }
             b.part
         })
         .collect();
@@ -223,6 +251,8 @@ pub struct MtlMaterial {
     pub illum: Option<u32>,
     /// `Ke`, emitted radiance: the material's faces are an area light (from their front).
     pub ke: Option<Rgb>,
+    /// `map_Kd`: the diffuse colour's image, resolved against the MTL file's folder.
+    pub map_kd: Option<std::path::PathBuf>,
 }
 
 /// Parses MTL text into materials by name.
@@ -254,6 +284,13 @@ pub fn parse_mtl(text: &str, file: &Path) -> Result<Vec<(String, MtlMaterial)>, 
             "Ns" => m.ns = Some(number(rest.first().copied().unwrap_or(""))?),
             "illum" => m.illum = Some(number(rest.first().copied().unwrap_or(""))? as u32),
             "Ke" => m.ke = Some(parse_vec3(&rest, line, file, "'Ke'")?),
+            "map_Kd" => {
+                let name = rest.last().ok_or_else(|| {
+                    SceneError::at_line(file, line, "'map_Kd' needs a file name".to_string())
+                })?;
+                let dir = file.parent().unwrap_or(Path::new("."));
+                m.map_kd = Some(dir.join(name.replace('\\', "/")));
+            }
             _ => {}
         }
     }
@@ -310,10 +347,27 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
             .iter()
             .position(|m| m.name == name)
             .unwrap_or_else(|| {
+                let mut textures = crate::texture::MaterialTextures::default();
+                if let Some(f) = &mtl.map_kd {
+                    match crate::texture::Image::load(f, false) {
+                        Ok(img) => {
+                            textures.reflectance = Some(crate::texture::Texture::image(
+                                &f.display().to_string(),
+                                img,
+                                crate::texture::Filter::Bilinear,
+                            ));
+                        }
+                        Err(e) => warnings.push(format!(
+                            "material '{name}': map_Kd {}: {e} (Kd is used)",
+                            f.display()
+                        )),
+                    }
+                }
                 materials.push(Material {
                     name: name.clone(),
                     bsdf: mtl_to_bsdf(&name, &mtl),
                     two_sided: true,
+                    textures,
                 });
                 materials.len() - 1
             });

@@ -1,5 +1,6 @@
 //! PLY meshes (ASCII, binary little- and big-endian), as Mitsuba's `<shape type="ply">` reads
-//! them: `vertex` elements with `x y z` (and optionally `nx ny nz`), `face` elements with a
+//! them: `vertex` elements with `x y z` (and optionally `nx ny nz`, and texture coordinates
+//! `u v`, `s t` or `texture_u texture_v`, kept as they are, as Mitsuba does), `face` elements with a
 //! `vertex_indices` (or `vertex_index`) list, polygons split into fans. Other elements and
 //! properties are skipped. Errors name the header line, or the element and its index.
 
@@ -190,6 +191,7 @@ pub fn parse_ply(bytes: &[u8], file: &Path, name: &str) -> Result<Mesh, SceneErr
         ..Mesh::default()
     };
     let mut normals = Vec::new();
+    let mut uvs = Vec::new();
     // The face each triangle came from, for messages.
     let mut face_of: Vec<usize> = Vec::new();
     for el in &elements {
@@ -227,6 +229,7 @@ pub fn parse_ply(bytes: &[u8], file: &Path, name: &str) -> Result<Mesh, SceneErr
             };
             let mut xyz = [0.0; 3];
             let mut nxyz = [f64::NAN; 3];
+            let mut uv = [f64::NAN; 2];
             for p in &el.props {
                 match p.list {
                     None => {
@@ -238,6 +241,8 @@ pub fn parse_ply(bytes: &[u8], file: &Path, name: &str) -> Result<Mesh, SceneErr
                             ("vertex", "nx") => nxyz[0] = v,
                             ("vertex", "ny") => nxyz[1] = v,
                             ("vertex", "nz") => nxyz[2] = v,
+                            ("vertex", "u" | "s" | "texture_u" | "texture_s") => uv[0] = v,
+                            ("vertex", "v" | "t" | "texture_v" | "texture_t") => uv[1] = v,
                             _ => {}
                         }
                     }
@@ -285,6 +290,7 @@ pub fn parse_ply(bytes: &[u8], file: &Path, name: &str) -> Result<Mesh, SceneErr
             if el.name == "vertex" {
                 mesh.positions.push(DVec3::from_array(xyz));
                 normals.push(DVec3::from_array(nxyz));
+                uvs.push(glam::DVec2::from_array(uv));
             }
         }
     }
@@ -307,6 +313,9 @@ pub fn parse_ply(bytes: &[u8], file: &Path, name: &str) -> Result<Mesh, SceneErr
             .all(|n| n.is_finite() && n.length_squared() > 0.0)
     {
         mesh.normals = Some(normals.into_iter().map(|n| n.normalize()).collect());
+    }
+    if !uvs.is_empty() && uvs.iter().all(|t| t.is_finite()) {
+        mesh.uvs = Some(uvs);
     }
     Ok(mesh)
 }

@@ -167,6 +167,7 @@ pub fn parse_serialized(
             triangles,
             material: 0,
             emission: None,
+            uvs: None,
         },
         flags & 0x0010 != 0,
     ))

@@ -21,6 +21,13 @@ pub fn rectangle(name: &str) -> Mesh {
         triangles: vec![[0, 1, 2], [0, 2, 3]],
         material: 0,
         emission: None,
+        // Mitsuba's parameterisation: (x, y) = (2u − 1, 2v − 1).
+        uvs: Some(vec![
+            glam::DVec2::new(0.0, 0.0),
+            glam::DVec2::new(1.0, 0.0),
+            glam::DVec2::new(1.0, 1.0),
+            glam::DVec2::new(0.0, 1.0),
+        ]),
     }
 }
 
@@ -118,6 +125,7 @@ pub fn icosphere(name: &str, levels: u32) -> Mesh {
         triangles: tris,
         material: 0,
         emission: None,
+        uvs: None,
     }
 }
 
@@ -143,6 +151,7 @@ pub fn disk(name: &str, segments: u32) -> Mesh {
         triangles,
         material: 0,
         emission: None,
+        uvs: None,
     }
 }
 
@@ -176,5 +185,6 @@ pub fn cylinder(name: &str, segments: u32) -> Mesh {
         triangles,
         material: 0,
         emission: None,
+        uvs: None,
     }
 }

@@ -331,6 +331,7 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
             name: name.clone(),
             bsdf,
             two_sided,
+            textures: Default::default(),
         });
     }
     let dir = path.parent().unwrap_or(Path::new("."));
@@ -366,6 +367,7 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
                 triangles: tris.clone(),
                 material: 0,
                 emission: None,
+                uvs: None,
             },
             _ => {
                 return Err(SceneError::at_element(

@@ -233,7 +233,23 @@ fn unsupported_plugins_are_named() {
     assert_error(
         &xml_error("texture", "<texture type=\"bitmap\"/>"),
         "scene.xml:3",
-        &["<texture> is not supported"],
+        &["<texture> at the top level needs an 'id'"],
+    );
+    assert_error(
+        &xml_error(
+            "texture-type",
+            "<shape type=\"cube\"><bsdf type=\"diffuse\"><texture type=\"mesh_attribute\" name=\"reflectance\"/></bsdf></shape>",
+        ),
+        "scene.xml:3",
+        &["texture type 'mesh_attribute' is not supported"],
+    );
+    assert_error(
+        &xml_error(
+            "bitmap-file",
+            "<shape type=\"cube\"><bsdf type=\"diffuse\"><texture type=\"bitmap\" name=\"reflectance\"><string name=\"filename\" value=\"missing.png\"/></texture></bsdf></shape>",
+        ),
+        "scene.xml:3",
+        &["bitmap", "missing.png", "cannot open"],
     );
 }
 
