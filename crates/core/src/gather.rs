@@ -241,8 +241,33 @@ fn value_at(v: &Value, p: &SurfacePoint) -> Rgb {
             Bsdf::Diffuse { reflectance } => reflectance * *e / std::f64::consts::PI,
             _ => Rgb::ZERO,
         },
-        Value::Radiance(l) => *l,
+        Value::Radiance(l) => *l * specular_factor(p.bsdf),
         Value::Field(f) => reflect(f, p),
+    }
+}
+
+/// The factor a microfacet conductor's reflected radiance is linear in (its specular
+/// reflectance, which textures may vary faster than records are spaced): glossy records hold
+/// radiance for a factor of one, and a point multiplies by its own. One for other models.
+fn specular_factor(b: &Bsdf) -> Rgb {
+    match *b {
+        Bsdf::Beckmann { specular, .. } | Bsdf::RoughConductor { specular, .. } => specular,
+        _ => Rgb::ONE,
+    }
+}
+
+/// `b` with a specular factor of one where [`specular_factor`] is not.
+fn unit_specular(b: &Bsdf) -> std::borrow::Cow<'_, Bsdf> {
+    match b {
+        Bsdf::Beckmann { .. } | Bsdf::RoughConductor { .. } => {
+            let mut u = b.clone();
+            if let Bsdf::Beckmann { specular, .. } | Bsdf::RoughConductor { specular, .. } = &mut u
+            {
+                *specular = Rgb::ONE;
+            }
+            std::borrow::Cow::Owned(u)
+        }
+        _ => std::borrow::Cow::Borrowed(b),
     }
 }
 
@@ -630,11 +655,27 @@ impl<'a> Gather<'a> {
             Kind::CameraGlossy => (self.eye - x).normalize(),
             Kind::Diffuse | Kind::Field => ns,
         };
-        let q = SurfacePoint { x, ns, wo, ..*p };
+        // The node's own material (textured at the node), not the reading point's: a node's
+        // value depends on the scene alone.
+        let bsdf = self.bsdf_at(tri, x);
+        let q = SurfacePoint {
+            x,
+            ns,
+            wo,
+            bsdf: &bsdf,
+            ..*p
+        };
         let seen = self.incident(&q, at.bounces, at.level, at.kind != Kind::Field, id);
         let value = match at.kind {
             Kind::Field => Value::Field(seen.field.into()),
-            Kind::Diffuse | Kind::CameraGlossy => Value::Radiance(reflect(&seen.field, &q)),
+            Kind::Diffuse => Value::Irradiance(seen.field.iter().map(|&(_, l)| l).sum()),
+            Kind::CameraGlossy => Value::Radiance(reflect(
+                &seen.field,
+                &SurfacePoint {
+                    bsdf: &unit_specular(q.bsdf),
+                    ..q
+                },
+            )),
         };
         Node {
             value,
@@ -642,10 +683,21 @@ impl<'a> Gather<'a> {
         }
     }
 
+    /// The material of `tri` at point `x`, its textures read there.
+    fn bsdf_at(&self, tri: &scene::flat::Triangle, x: DVec3) -> std::borrow::Cow<'a, Bsdf> {
+        let m = &self.scene.materials[tri.material];
+        match (&tri.uv, m.textures.any()) {
+            (Some(map), true) => std::borrow::Cow::Owned(
+                m.bsdf.with_values(&m.textures.eval(map.at(x))).into_owned(),
+            ),
+            _ => std::borrow::Cow::Borrowed(&m.bsdf),
+        }
+    }
+
     /// The record of the gather made at `site`; its radius at most `max_radius`.
     fn record(&self, site: &Site, at: &Lookup, max_radius: f64, id: Option<&str>) -> Record {
         let tri = &self.scene.triangles[site.triangle as usize];
-        let bsdf = &self.scene.materials[tri.material].bsdf;
+        let bsdf = &*self.bsdf_at(tri, site.x);
         let wo = match at.kind {
             Kind::CameraGlossy => (self.eye - site.x).normalize(),
             Kind::Diffuse | Kind::Field => site.ns,
@@ -661,7 +713,13 @@ impl<'a> Gather<'a> {
         let seen = self.incident(&q, at.bounces, at.level, at.kind == Kind::CameraGlossy, id);
         let value = match at.kind {
             Kind::Diffuse => Value::Irradiance(seen.field.iter().map(|&(_, l)| l).sum()),
-            Kind::CameraGlossy => Value::Radiance(reflect(&seen.field, &q)),
+            Kind::CameraGlossy => Value::Radiance(reflect(
+                &seen.field,
+                &SurfacePoint {
+                    bsdf: &unit_specular(q.bsdf),
+                    ..q
+                },
+            )),
             Kind::Field => Value::Field(seen.field.into()),
         };
         Record {

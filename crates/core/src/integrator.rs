@@ -23,6 +23,7 @@ use std::time::Instant;
 use film::Film;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
+use scene::texture::TextureValues;
 use scene::{Bsdf, Camera};
 
 use crate::aov::{bundle_colour, lit_colour, shadow_colour, tile_size, unlit, Aov, CameraStats};
@@ -340,9 +341,31 @@ impl<'a> Shader<'a> {
         }
         let (w, h) = (self.frame.sensor.width, self.frame.sensor.height);
         let reflected = self.depth > 0;
-        let unlit_value = |o: Output, p: DVec2| match o {
-            Output::Aov(a) => unlit(self.scene, self.frame, c.target, p, a, colour),
-            Output::Radiance => DVec3::ZERO,
+        // The unlit AOVs at the centroid of film polygon `part`; a textured albedo is the
+        // texture's average over it ([`crate::texturing`]).
+        let unlit_value = |o: Output, part: &[DVec2]| match (o, c.target) {
+            (Output::Aov(Aov::Albedo), Target::Triangle(t))
+                if self.scene.materials[self.scene.triangles[t as usize].material]
+                    .textures
+                    .any() =>
+            {
+                let tri = &self.scene.triangles[t as usize];
+                let material = &self.scene.materials[tri.material];
+                let values = crate::texturing::values_over(
+                    self.frame,
+                    &material.textures,
+                    &mut std::iter::once((tri, part)),
+                )
+                .or_else(|| {
+                    crate::texturing::values_at(self.frame, &material.textures, tri, centroid(part))
+                })
+                .unwrap_or_default();
+                material.bsdf.with_values(&values).albedo()
+            }
+            (Output::Aov(a), _) => {
+                unlit(self.scene, self.frame, c.target, centroid(part), a, colour)
+            }
+            (Output::Radiance, _) => DVec3::ZERO,
         };
         // Every pixel piece gets `radiance` and the unlit AOVs at its centroid (the lit AOVs
         // are black): a light seen directly, or a surface that receives no light here.
@@ -352,12 +375,11 @@ impl<'a> Shader<'a> {
                 if area <= 0.0 {
                     return;
                 }
-                let p = centroid(part);
                 for (k, &o) in self.outputs.iter().enumerate() {
                     let v = if o == Output::Radiance {
                         radiance
                     } else {
-                        unlit_value(o, p)
+                        unlit_value(o, part)
                     };
                     self.add_value(sink, (x, y, k), part, area, v * area, seen);
                 }
@@ -434,10 +456,9 @@ impl<'a> Shader<'a> {
                 return;
             }
             let (x, y) = (sx / n, sy / n);
-            let centre = centroid(&part);
             for (k, &o) in self.outputs.iter().enumerate() {
                 if !o.needs_light() {
-                    let v = unlit_value(o, centre) * area;
+                    let v = unlit_value(o, &part) * area;
                     self.add_value(sink, (x, y, k), &part, area, v, Seen::Triangle(tri_id));
                 }
             }
@@ -824,6 +845,8 @@ impl<'a> Shader<'a> {
         stats: &mut LightStats,
     ) -> Lit {
         let p = centroid(poly);
+        let values = self.texture_values(s, poly);
+        let bsdf = s.bsdf.with_values(&values);
         let region = refines.then(|| self.piece_points(s, poly)).flatten();
         let piece = region
             .as_ref()
@@ -858,7 +881,7 @@ impl<'a> Shader<'a> {
             s.ng,
             ns,
             wo,
-            s.bsdf,
+            &bsdf,
             bundles,
             s.shared,
             piece,
@@ -873,7 +896,7 @@ impl<'a> Shader<'a> {
                 ng: s.ng,
                 ns,
                 wo,
-                bsdf: s.bsdf,
+                bsdf: &bsdf,
             };
             self.gather
                 .indirect(&p, before, self.camera && self.depth == 0, s.node)
@@ -889,6 +912,38 @@ impl<'a> Shader<'a> {
             class: lit_colour(r.class),
             stable: r.stable,
         }
+    }
+
+    /// The surface's textured parameters averaged over film polygon `poly` (over the part of
+    /// each of a group's pieces inside it: [`crate::texturing`]); none if it is not textured.
+    fn texture_values(&self, s: &Surface, poly: &[DVec2]) -> TextureValues {
+        let textures = &self.scene.materials[s.tri.material].textures;
+        if !textures.any() {
+            return TextureValues::default();
+        }
+        let scene = self.scene;
+        let over = match s.group {
+            Some(g) => {
+                let parts: Vec<(u32, Vec<DVec2>)> = g
+                    .iter()
+                    .map(|gp| (gp.triangle, crate::texturing::intersect(gp.part, poly)))
+                    .collect();
+                crate::texturing::values_over(
+                    self.frame,
+                    textures,
+                    &mut parts
+                        .iter()
+                        .map(|(t, q)| (&scene.triangles[*t as usize], q.as_slice())),
+                )
+            }
+            None => crate::texturing::values_over(
+                self.frame,
+                textures,
+                &mut std::iter::once((s.tri, poly)),
+            ),
+        };
+        over.or_else(|| crate::texturing::values_at(self.frame, textures, s.tri, centroid(poly)))
+            .unwrap_or_default()
     }
 
     /// How the light received over film polygon `poly`, whose centroid's value is `v0`, may

@@ -43,4 +43,5 @@ pub mod records;
 pub mod remesh;
 pub mod shading;
 pub mod silhouette;
+pub mod texturing;
 pub mod window;

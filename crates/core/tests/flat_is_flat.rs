@@ -41,6 +41,7 @@ fn subdivided(d: &SceneDesc, k: u32) -> SceneDesc {
             .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
             .collect();
         m.normals = None;
+        m.uvs = None;
     }
     out.validate().unwrap();
     out

@@ -332,17 +332,29 @@ pub fn trace(
         let Some((ng, ns)) = material.oriented_normals(tri.ng, ns, wo) else {
             return radiance;
         };
+        let b = h.hit.bary;
+        let x = tri.v[0] * b[0] + tri.v[1] * b[1] + tri.v[2] * b[2];
+        // Textured parameters read at the hit ([`scene::texture::Texture::eval`]).
+        let bsdf = match &tri.uv {
+            Some(map) if material.textures.any() => std::borrow::Cow::Owned(
+                material
+                    .bsdf
+                    .with_values(&material.textures.eval(map.at(x)))
+                    .into_owned(),
+            ),
+            _ => std::borrow::Cow::Borrowed(&material.bsdf),
+        };
+        let bsdf: &scene::Bsdf = &bsdf;
         if what == Quantity::Albedo {
-            return material.bsdf.albedo();
+            return bsdf.albedo();
         }
         if depth >= max_bounces {
             return radiance;
         }
-        let b = h.hit.bary;
-        let p = tri.v[0] * b[0] + tri.v[1] * b[1] + tri.v[2] * b[2];
+        let p = x;
         let p = p + ng * (OFFSET * (s.scale + p.abs().max_element()));
         // Next-event estimation: one cone sample per light.
-        if !material.bsdf.is_dirac() {
+        if !bsdf.is_dirac() {
             for l in &s.lights {
                 let to = l.center - p;
                 let dist = to.length();
@@ -358,7 +370,7 @@ pub fn trace(
                 let Some(t_light) = sphere_hit(p, wi, l.center, l.radius) else {
                     continue;
                 };
-                let f = material.bsdf.eval_local(ns, wi, wo);
+                let f = bsdf.eval_local(ns, wi, wo);
                 if f == Rgb::ZERO {
                     continue;
                 }
@@ -368,17 +380,17 @@ pub fn trace(
                     continue;
                 }
                 let pdf_l = 1.0 / (2.0 * std::f64::consts::PI * omc);
-                let w = power_heuristic(pdf_l, bsdf_pdf(&material.bsdf, ns, wo, wi));
+                let w = power_heuristic(pdf_l, bsdf_pdf(bsdf, ns, wo, wi));
                 radiance += beta * f * l.radiance * (ns.dot(wi) * w / pdf_l);
             }
             if !s.emitters.is_empty() {
-                radiance += beta * sample_emitter(s, p, ng, ns, wo, &material.bsdf, h.tri, sampler);
+                radiance += beta * sample_emitter(s, p, ng, ns, wo, bsdf, h.tri, sampler);
             }
             for l in &s.punctual {
-                radiance += beta * punctual(s, l, p, ng, ns, wo, &material.bsdf, h.tri);
+                radiance += beta * punctual(s, l, p, ng, ns, wo, bsdf, h.tri);
             }
         }
-        let Some(bs) = sample_bsdf(&material.bsdf, ns, wo, sampler) else {
+        let Some(bs) = sample_bsdf(bsdf, ns, wo, sampler) else {
             return radiance;
         };
         if ng.dot(bs.wi) <= 0.0 {

@@ -114,11 +114,17 @@ pub fn triangles(desc: &SceneDesc) -> Vec<Triangle> {
             let v = m.corners(t);
             let ng = (v[1] - v[0]).cross(v[2] - v[0]).normalize();
             let n = m.normals.as_ref().map(|ns| idx.map(|i| ns[i as usize]));
-            let uv = m
-                .uvs
-                .as_ref()
-                .filter(|_| desc.materials[m.material].textures.any())
-                .and_then(|t| UvMap::new(v, idx.map(|i| t[i as usize])));
+            // A textured mesh without texture coordinates reads the triangle's barycentric
+            // coordinates `(b₁, b₂)`, as Mitsuba does.
+            let uv = if desc.materials[m.material].textures.any() {
+                let t = match &m.uvs {
+                    Some(t) => idx.map(|i| t[i as usize]),
+                    None => [DVec2::ZERO, DVec2::X, DVec2::Y],
+                };
+                UvMap::new(v, t)
+            } else {
+                None
+            };
             out.push(Triangle {
                 v,
                 n,

@@ -9,7 +9,12 @@
 //! | `metallicFactor ≥ 0.5` otherwise | `beckmann`, specular = `baseColorFactor`, α = `roughnessFactor²` (the usual glTF reading of roughness) |
 //! | `doubleSided` | two-sided |
 //! | `emissiveFactor` × `KHR_materials_emissive_strength` | the primitive is an area light, emitting from its front faces |
-//! | textures | ignored, with a warning (the factors are used) |
+//! | `TEXCOORD_0` (or the set a texture names) | texture coordinates (glTF's and ours agree: `(0, 0)` is the image's top-left corner) |
+//! | `baseColorTexture` (sRGB) × `baseColorFactor` | the diffuse or mirror reflectance, or the Beckmann specular factor ([`crate::texture`]) |
+//! | `metallicRoughnessTexture` (linear) | for a `beckmann` material, α = (G · `roughnessFactor`)² per texel; the metallic channel does not switch the model per texel (the factor chooses it) |
+//! | samplers | `magFilter` `NEAREST` → nearest, else bilinear; `wrapS`/`wrapT` repeat, mirrored repeat, clamp to edge; images embedded (buffer views, data URIs) or files |
+//! | `KHR_texture_transform` | `offset`, `rotation`, `scale` as the extension defines them |
+//! | `normalTexture`, `occlusionTexture`, `emissiveTexture` | ignored, with a warning |
 //! | the first node with a perspective camera | the camera: its `yfov`, looking along its −Z with +Y up; 512 pixels wide, the height from `aspectRatio` (else square) |
 //! | `KHR_lights_punctual` point lights | with `extras.radius`, sphere lights of that radius (a sphere of radius `r` and radiance `L` has intensity `π r² L`, so `L = colour · intensity / (π r²)`, the intensity read as W/sr); without, point lights of intensity `colour · intensity` (hard shadows) |
 //! | spot lights | spot lights along the node's −Z, `innerConeAngle` and `outerConeAngle` as Mitsuba's `beam_width` and `cutoff_angle` (its linear falloff in angle between them, not glTF's smooth one) |
@@ -26,6 +31,7 @@ use glam::{DMat4, DVec3};
 
 use crate::obj::{default_camera, default_light};
 use crate::source::Source;
+use crate::texture::{Filter, Image, MaterialTextures, ScalarTexture, Texture, UvTransform, Wrap};
 use crate::{
     Bsdf, Camera, Location, Material, Mesh, PunctualLight, RenderHints, Rgb, SceneDesc, SceneError,
     SphereLight,
@@ -93,10 +99,16 @@ pub fn parse(bytes: &[u8], path: &Path, source: &Source) -> Result<SceneDesc, Sc
         buffers.push(data);
     }
     let mut warnings = Vec::new();
+    let images = Images {
+        buffers: &buffers,
+        dir,
+        source,
+        path,
+    };
     let mut materials: Vec<Material> = gltf
         .materials()
-        .map(|m| material(&m, &mut warnings))
-        .collect();
+        .map(|m| material(&m, &images, &mut warnings))
+        .collect::<Result<_, _>>()?;
     let default_material = materials.len();
     materials.push(Material {
         name: "glTF default".into(),
@@ -145,7 +157,16 @@ pub fn parse(bytes: &[u8], path: &Path, source: &Source) -> Result<SceneDesc, Sc
                     ));
                     continue;
                 }
-                let mut mesh = primitive(&p, &buffers, &name)
+                let set = p
+                    .material()
+                    .pbr_metallic_roughness()
+                    .base_color_texture()
+                    .map_or(0, |t| {
+                        t.texture_transform()
+                            .and_then(|x| x.tex_coord())
+                            .unwrap_or(t.tex_coord())
+                    });
+                let mut mesh = primitive(&p, &buffers, &name, set)
                     .map_err(|e| err(Location::Element(name.clone()), e))?;
                 mesh.material = p.material().index().unwrap_or(default_material);
                 mesh.emission = emission(&p.material());
@@ -290,7 +311,12 @@ pub fn parse(bytes: &[u8], path: &Path, source: &Source) -> Result<SceneDesc, Sc
 }
 
 /// The triangles of one primitive, in its mesh's local frame.
-fn primitive(p: &gltf::Primitive, buffers: &[Vec<u8>], name: &str) -> Result<Mesh, String> {
+fn primitive(
+    p: &gltf::Primitive,
+    buffers: &[Vec<u8>],
+    name: &str,
+    set: u32,
+) -> Result<Mesh, String> {
     let reader = p.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
     let positions: Vec<DVec3> = reader
         .read_positions()
@@ -304,6 +330,16 @@ fn primitive(p: &gltf::Primitive, buffers: &[Vec<u8>], name: &str) -> Result<Mes
         return Err(
             "NORMAL count differs from POSITION count: expected one normal per vertex".into(),
         );
+    }
+    let uvs: Option<Vec<glam::DVec2>> = reader.read_tex_coords(set).map(|t| {
+        t.into_f32()
+            .map(|[u, v]| glam::DVec2::new(f64::from(u), f64::from(v)))
+            .collect()
+    });
+    if uvs.as_ref().is_some_and(|t| t.len() != positions.len()) {
+        return Err(format!(
+            "TEXCOORD_{set} count differs from POSITION count: expected one per vertex"
+        ));
     }
     let indices: Vec<u32> = match reader.read_indices() {
         Some(i) => i.into_u32().collect(),
@@ -331,7 +367,7 @@ fn primitive(p: &gltf::Primitive, buffers: &[Vec<u8>], name: &str) -> Result<Mes
             .collect(),
         material: 0,
         emission: None,
-        uvs: None,
+        uvs,
     })
 }
 
@@ -343,16 +379,106 @@ fn emission(m: &gltf::Material) -> Option<Rgb> {
     (e.max_element() > 0.0).then_some(e)
 }
 
+/// Where a glTF file's images are read from.
+struct Images<'a> {
+    buffers: &'a [Vec<u8>],
+    dir: &'a Path,
+    source: &'a Source,
+    path: &'a Path,
+}
+
+impl Images<'_> {
+    /// The texture of `info` (its image decoded, sRGB unless `raw`, its sampler and transform).
+    fn texture(
+        &self,
+        tex: gltf::Texture,
+        transform: Option<gltf::texture::TextureTransform>,
+        raw: bool,
+        what: &str,
+    ) -> Result<Texture, SceneError> {
+        use gltf::texture::{MagFilter, WrappingMode};
+        let img = tex.source();
+        let el = || Location::Element(format!("{what}: image {}", img.index()));
+        let err = |m: String| SceneError::new(self.path, el(), m);
+        let bytes: Vec<u8> = match img.source() {
+            gltf::image::Source::View { view, .. } => {
+                let buf = self
+                    .buffers
+                    .get(view.buffer().index())
+                    .ok_or_else(|| err("its buffer view names a missing buffer".into()))?;
+                buf.get(view.offset()..view.offset() + view.length())
+                    .ok_or_else(|| err("its buffer view lies outside its buffer".into()))?
+                    .to_vec()
+            }
+            gltf::image::Source::Uri { uri, .. } => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    let (_, b64) = rest
+                        .split_once(";base64,")
+                        .ok_or_else(|| err("data URI: expected ';base64,' data".into()))?;
+                    base64::engine::general_purpose::STANDARD
+                        .decode(b64)
+                        .map_err(|e| err(format!("data URI: not valid base64: {e}")))?
+                } else if uri.contains("://") {
+                    return Err(err(format!(
+                        "URI '{uri}': expected a relative file path or a data URI"
+                    )));
+                } else {
+                    self.source
+                        .read_bytes(&self.dir.join(percent_decode(uri)))?
+                }
+            }
+        };
+        let image = Image::from_bytes(&bytes, raw).map_err(err)?;
+        let sampler = tex.sampler();
+        let filter = match sampler.mag_filter() {
+            Some(MagFilter::Nearest) => Filter::Nearest,
+            _ => Filter::Bilinear,
+        };
+        let wrap = |w: WrappingMode| match w {
+            WrappingMode::ClampToEdge => Wrap::Clamp,
+            WrappingMode::MirroredRepeat => Wrap::Mirror,
+            WrappingMode::Repeat => Wrap::Repeat,
+        };
+        let mut t = Texture::image(&format!("{what} image {}", img.index()), image, filter);
+        t.wrap = [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())];
+        if let Some(x) = transform {
+            let [ox, oy] = x.offset().map(f64::from);
+            let r = f64::from(x.rotation());
+            let [sx, sy] = x.scale().map(f64::from);
+            let (c, s) = (r.cos(), r.sin());
+            // translation · rotation · scale, as KHR_texture_transform defines it.
+            t.transform = UvTransform([[c * sx, s * sy, ox], [-s * sx, c * sy, oy]]);
+        }
+        Ok(t)
+    }
+}
+
 /// Our material for a glTF material (see the module's table).
-fn material(m: &gltf::Material, warnings: &mut Vec<String>) -> Material {
+fn material(
+    m: &gltf::Material,
+    images: &Images,
+    warnings: &mut Vec<String>,
+) -> Result<Material, SceneError> {
     let name = m.name().map_or_else(
         || format!("material {}", m.index().unwrap_or(0)),
         str::to_string,
     );
     let pbr = m.pbr_metallic_roughness();
-    if pbr.base_color_texture().is_some() || pbr.metallic_roughness_texture().is_some() {
+    let what = format!("material '{name}'");
+    let base = pbr
+        .base_color_texture()
+        .map(|t| images.texture(t.texture(), t.texture_transform(), false, &what))
+        .transpose()?;
+    let rough_tex = pbr
+        .metallic_roughness_texture()
+        .map(|t| images.texture(t.texture(), t.texture_transform(), true, &what))
+        .transpose()?;
+    if m.normal_texture().is_some()
+        || m.occlusion_texture().is_some()
+        || m.emissive_texture().is_some()
+    {
         warnings.push(format!(
-            "material '{name}': textures are ignored (their factors are used)"
+            "{what}: normal, occlusion and emissive textures are not applied"
         ));
     }
     let [r, g, b, _] = pbr.base_color_factor();
@@ -365,22 +491,39 @@ fn material(m: &gltf::Material, warnings: &mut Vec<String>) -> Material {
         Bsdf::Diffuse {
             reflectance: colour,
         }
-    } else if rough < 0.02 {
+    } else if rough < 0.02 && rough_tex.is_none() {
         Bsdf::Mirror {
             reflectance: colour,
         }
     } else {
         Bsdf::Beckmann {
             specular: colour,
-            alpha: rough * rough,
+            alpha: (rough * rough).max(1e-4),
         }
     };
-    Material {
+    let mut textures = MaterialTextures::default();
+    let base = base.map(|mut t| {
+        t.scale = colour;
+        t
+    });
+    match bsdf {
+        Bsdf::Beckmann { .. } => {
+            textures.specular = base;
+            textures.alpha = rough_tex.map(|texture| ScalarTexture {
+                texture,
+                channel: 1,
+                factor: rough,
+                squared: true,
+            });
+        }
+        _ => textures.reflectance = base,
+    }
+    Ok(Material {
         name,
         bsdf,
         two_sided: m.double_sided(),
-        textures: Default::default(),
-    }
+        textures,
+    })
 }
 
 /// `%XX` escapes in a relative URI.

@@ -98,7 +98,10 @@ impl Bsdf {
     /// [`crate::texture::MaterialTextures`] says it does; α is kept positive). Borrowed when
     /// nothing is textured.
     #[must_use]
-    pub fn with_values(&self, values: &crate::texture::TextureValues) -> std::borrow::Cow<'_, Bsdf> {
+    pub fn with_values(
+        &self,
+        values: &crate::texture::TextureValues,
+    ) -> std::borrow::Cow<'_, Bsdf> {
         use std::borrow::Cow;
         if values.reflectance.is_none() && values.specular.is_none() && values.alpha.is_none() {
             return Cow::Borrowed(self);
@@ -113,7 +116,10 @@ impl Bsdf {
                     *reflectance = r;
                 }
             }
-            Bsdf::Beckmann { specular, alpha } | Bsdf::RoughConductor { specular, alpha, .. } => {
+            Bsdf::Beckmann { specular, alpha }
+            | Bsdf::RoughConductor {
+                specular, alpha, ..
+            } => {
                 if let Some(s) = values.specular {
                     *specular = s;
                 }

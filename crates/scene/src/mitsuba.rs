@@ -981,7 +981,10 @@ impl<'a, 'i> Ctx<'a, 'i> {
         name: &str,
     ) -> Result<Option<crate::texture::Texture>, SceneError> {
         use crate::texture::{Filter, Image, Texture, UvTransform, Wrap};
-        let Some(n) = props.peek(name).filter(|n| n.tag_name().name() == "texture") else {
+        let Some(n) = props
+            .peek(name)
+            .filter(|n| n.tag_name().name() == "texture")
+        else {
             return Ok(None);
         };
         props.get(name);
@@ -1001,7 +1004,10 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     Some((f, _)) if f == "bilinear" => Filter::Bilinear,
                     Some((f, _)) if f == "nearest" => Filter::Nearest,
                     Some((f, node)) => {
-                        return Err(self.err(node, format!("filter_type '{f}': expected bilinear or nearest")))
+                        return Err(self.err(
+                            node,
+                            format!("filter_type '{f}': expected bilinear or nearest"),
+                        ))
                     }
                 };
                 let wrap = match self.string(&mut tp, "wrap_mode")? {
@@ -1010,7 +1016,10 @@ impl<'a, 'i> Ctx<'a, 'i> {
                     Some((w, _)) if w == "mirror" => Wrap::Mirror,
                     Some((w, _)) if w == "clamp" => Wrap::Clamp,
                     Some((w, node)) => {
-                        return Err(self.err(node, format!("wrap_mode '{w}': expected repeat, mirror or clamp")))
+                        return Err(self.err(
+                            node,
+                            format!("wrap_mode '{w}': expected repeat, mirror or clamp"),
+                        ))
                     }
                 };
                 // Mitsuba's `format`: always RGB here.
@@ -1022,15 +1031,25 @@ impl<'a, 'i> Ctx<'a, 'i> {
             "checkerboard" => {
                 for c in ["color0", "color1"] {
                     if tp.peek(c).is_some_and(|x| x.tag_name().name() == "texture") {
-                        return Err(self.err(n, format!("checkerboard '{c}' is a texture: expected <rgb> or <float>")));
+                        return Err(self.err(
+                            n,
+                            format!("checkerboard '{c}' is a texture: expected <rgb> or <float>"),
+                        ));
                     }
                 }
-                let c0 = self.colour_of(&mut tp, "color0", 0.4, crate::spectrum::Kind::Reflectance)?;
-                let c1 = self.colour_of(&mut tp, "color1", 0.2, crate::spectrum::Kind::Reflectance)?;
+                let c0 =
+                    self.colour_of(&mut tp, "color0", 0.4, crate::spectrum::Kind::Reflectance)?;
+                let c1 =
+                    self.colour_of(&mut tp, "color1", 0.2, crate::spectrum::Kind::Reflectance)?;
                 Texture::checkerboard(c0, c1)
             }
             other => {
-                return Err(self.err(n, format!("texture type '{other}' is not supported: expected bitmap or checkerboard")))
+                return Err(self.err(
+                    n,
+                    format!(
+                        "texture type '{other}' is not supported: expected bitmap or checkerboard"
+                    ),
+                ))
             }
         };
         if let Some(tn) = tp.get("to_uv") {

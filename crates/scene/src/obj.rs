@@ -48,18 +48,26 @@ impl ObjFile {
             ..Mesh::default()
         };
         let all_normals = self.parts.iter().all(|p| p.mesh.normals.is_some());
+        let all_uvs = self.parts.iter().all(|p| p.mesh.uvs.is_some());
         let mut normals = Vec::new();
+        let mut uvs = Vec::new();
         for part in self.parts {
             let base = out.positions.len() as u32;
             out.positions.extend(&part.mesh.positions);
             if let Some(n) = part.mesh.normals {
                 normals.extend(n);
             }
+            if let Some(t) = part.mesh.uvs {
+                uvs.extend(t);
+            }
             out.triangles
                 .extend(part.mesh.triangles.iter().map(|t| t.map(|i| i + base)));
         }
         if all_normals && !out.positions.is_empty() {
             out.normals = Some(normals);
+        }
+        if all_uvs && !out.positions.is_empty() {
+            out.uvs = Some(uvs);
         }
         out
     }

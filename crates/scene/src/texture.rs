@@ -183,16 +183,21 @@ impl Image {
         if ext == "exr" {
             return Self::load_exr(path);
         }
-        let reader = image::ImageReader::open(path)
-            .map_err(|e| format!("cannot open: {e}"))?
+        let bytes = std::fs::read(path).map_err(|e| format!("cannot open: {e}"))?;
+        Self::from_bytes(&bytes, raw)
+    }
+
+    /// Decodes a PNG or JPEG image held in memory (glTF's embedded images), sRGB-decoded unless
+    /// `raw`.
+    pub fn from_bytes(bytes: &[u8], raw: bool) -> Result<Image, String> {
+        let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
             .map_err(|e| format!("cannot read: {e}"))?;
         let (w, h) = reader
             .into_dimensions()
             .map_err(|e| format!("not a readable PNG or JPEG image: {e}"))?;
         check_size(w, h)?;
-        let img = image::ImageReader::open(path)
-            .map_err(|e| format!("cannot open: {e}"))?
+        let img = image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
             .map_err(|e| format!("cannot read: {e}"))?
             .decode()
@@ -397,6 +402,35 @@ impl Texture {
         sum * self.scale
     }
 
+    /// The integral of the texture as it is read ([`Texture::at_texel_coords`]) over the
+    /// block `[x0, x1) × [y0, y1)` of texel coordinates (integers, `x0 < x1`, `y0 < y1`):
+    /// the texel sum for `nearest`; for `bilinear`, the sum of the texels weighted by the
+    /// integral of their tent functions over the block — 1 inside, 7/8 on the block's border
+    /// rows and columns and 1/8 on those just outside (in each axis; the weights multiply).
+    #[must_use]
+    pub fn block_integral(&self, x0: i64, x1: i64, y0: i64, y1: i64) -> Rgb {
+        let sum = self.block_sum(x0, x1, y0, y1);
+        if self.filter == Filter::Nearest {
+            return sum;
+        }
+        // Corrections along x: +1/8 just outside, −1/8 on the border columns.
+        let cols = [(x0 - 1, 1.0), (x0, -1.0), (x1 - 1, -1.0), (x1, 1.0)];
+        let rows = [(y0 - 1, 1.0), (y0, -1.0), (y1 - 1, -1.0), (y1, 1.0)];
+        let mut c = Rgb::ZERO;
+        for &(x, sx) in &cols {
+            c += self.block_sum(x, x + 1, y0, y1) * (sx / 8.0);
+        }
+        for &(y, sy) in &rows {
+            c += self.block_sum(x0, x1, y, y + 1) * (sy / 8.0);
+        }
+        for &(x, sx) in &cols {
+            for &(y, sy) in &rows {
+                c += self.texel(x, y) * (sx * sy / 64.0);
+            }
+        }
+        sum + c
+    }
+
     /// The value at continuous texel coordinates `p` (texel `(i, j)` spans `[i, i+1) × [j,
     /// j+1)`): the texel there, or the bilinear interpolation of the nearest centres.
     #[must_use]
@@ -538,8 +572,42 @@ mod tests {
                     }
                 }
                 let s = t.block_sum(x0, x1, y0, y1);
-                assert!((s - direct).abs().max_element() < 1e-9, "{wrap:?} {s} {direct}");
+                assert!(
+                    (s - direct).abs().max_element() < 1e-9,
+                    "{wrap:?} {s} {direct}"
+                );
             }
+        }
+    }
+
+    /// The bilinear block integral agrees with integrating the interpolant numerically, for
+    /// blocks of one texel and of several, inside the image and across its wrap.
+    #[test]
+    fn bilinear_block_integrals_agree_with_quadrature() {
+        let mut t = ramp(5, 3);
+        t.image = Arc::new(Image::new(
+            5,
+            3,
+            (0..15)
+                .map(|i| [((i * 7) % 5) as f32, (i % 3) as f32, 1.0])
+                .collect(),
+        ));
+        t.filter = Filter::Bilinear;
+        for &(x0, x1, y0, y1) in &[(1, 2, 1, 2), (0, 5, 0, 3), (-2, 3, 1, 5), (3, 4, -1, 2)] {
+            let n = 200;
+            let mut q = Rgb::ZERO;
+            for i in 0..n * (x1 - x0) {
+                for j in 0..n * (y1 - y0) {
+                    let p = DVec2::new(
+                        x0 as f64 + (i as f64 + 0.5) / n as f64,
+                        y0 as f64 + (j as f64 + 0.5) / n as f64,
+                    );
+                    q += t.at_texel_coords(p);
+                }
+            }
+            let q = q / (n * n) as f64;
+            let b = t.block_integral(x0, x1, y0, y1);
+            assert!((b - q).abs().max_element() < 1e-4, "{b} {q}");
         }
     }
 
@@ -549,19 +617,35 @@ mod tests {
     #[test]
     fn lookups_follow_mitsuba() {
         let texels = (0..8)
-            .map(|i| [(i % 4) as f32 * 60.0 / 255.0, (i / 4) as f32 * 200.0 / 255.0, 0.0])
+            .map(|i| {
+                [
+                    (i % 4) as f32 * 60.0 / 255.0,
+                    (i / 4) as f32 * 200.0 / 255.0,
+                    0.0,
+                ]
+            })
             .collect();
         let mut t = Texture::image("probe", Image::new(4, 2, texels), Filter::Nearest);
         let near = t.eval(DVec2::new(0.05, 0.9));
         assert!((near.y - 0.784_314).abs() < 1e-6);
         t.filter = Filter::Bilinear;
         let b = t.eval(DVec2::new(0.05, 0.1));
-        assert!((b.x - 0.211_765).abs() < 1e-6 && (b.y - 0.235_294).abs() < 1e-6, "{b}");
+        assert!(
+            (b.x - 0.211_765).abs() < 1e-6 && (b.y - 0.235_294).abs() < 1e-6,
+            "{b}"
+        );
         let b = t.eval(DVec2::new(0.0, 0.0));
-        assert!((b.x - 0.352_941).abs() < 1e-6 && (b.y - 0.392_157).abs() < 1e-6, "{b}");
+        assert!(
+            (b.x - 0.352_941).abs() < 1e-6 && (b.y - 0.392_157).abs() < 1e-6,
+            "{b}"
+        );
         let c = Texture::checkerboard(Rgb::splat(0.4), Rgb::splat(0.2));
-        for (uv, v) in [((0.1, 0.1), 0.4), ((0.6, 0.1), 0.2), ((0.1, 0.6), 0.2), ((0.6, 0.6), 0.4)]
-        {
+        for (uv, v) in [
+            ((0.1, 0.1), 0.4),
+            ((0.6, 0.1), 0.2),
+            ((0.1, 0.6), 0.2),
+            ((0.6, 0.6), 0.4),
+        ] {
             assert!((c.eval(DVec2::new(uv.0, uv.1)).x - v).abs() < 1e-7);
         }
         assert!((srgb_to_linear(180.0 / 255.0) - 0.456_411).abs() < 1e-6);

@@ -993,3 +993,51 @@ fn mitsuba_cylinders_are_tessellated_tubes() {
         );
     }
 }
+
+/// Texture coordinates as Mitsuba reads them: an OBJ's `vt` turned upside down per corner
+/// (each face of `scenes/textures/box.obj` maps the whole image once), and every triangle of
+/// the textured scene gets an affine map that reproduces its corners' coordinates.
+#[test]
+fn texture_coordinates_follow_their_corners() {
+    let d = load_scene(&repo("scenes/textures/textured.xml")).unwrap();
+    let box_mesh = d
+        .meshes
+        .iter()
+        .find(|m| m.name.contains("box.obj"))
+        .expect("the box");
+    let uvs = box_mesh.uvs.as_ref().expect("vt read");
+    assert_eq!(uvs.len(), 20, "one vertex per distinct (position, vt) pair");
+    let flat = scene::flat::triangles(&d);
+    for (k, t) in flat.iter().enumerate() {
+        let map = t.uv.as_ref().expect("textured triangles have a map");
+        let mesh = d.meshes.iter().scan(0, |s, m| {
+            let r = (*s, m);
+            *s += m.triangles.len();
+            Some(r)
+        });
+        for (start, m) in mesh {
+            if k >= start && k < start + m.triangles.len() {
+                let idx = m.triangles[k - start];
+                for (c, &i) in idx.iter().enumerate() {
+                    let want = match &m.uvs {
+                        Some(u) => u[i as usize],
+                        None => continue,
+                    };
+                    let got = map.at(t.v[c]);
+                    assert!(
+                        (got - want).length() < 1e-9,
+                        "triangle {k} corner {c}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+    let front: Vec<_> = (0..box_mesh.positions.len())
+        .filter(|&i| uvs[i] == glam::DVec2::new(0.0, 1.0))
+        .collect();
+    assert_eq!(
+        front.len(),
+        5,
+        "vt (0, 0) flipped, at five distinct corners"
+    );
+}
