@@ -246,6 +246,23 @@ fn value_at(v: &Value, p: &SurfacePoint) -> Rgb {
     }
 }
 
+/// What a lattice node or a record made at `q` keeps of the incident field `field` gathered
+/// there: the irradiance (diffuse), the radiance towards the eye for a specular factor of one
+/// (glossy, for the camera: [`specular_factor`]), or the field itself.
+fn stored(kind: Kind, field: &[(DVec3, Rgb)], q: &SurfacePoint) -> Value {
+    match kind {
+        Kind::Diffuse => Value::Irradiance(field.iter().map(|&(_, l)| l).sum()),
+        Kind::CameraGlossy => Value::Radiance(reflect(
+            field,
+            &SurfacePoint {
+                bsdf: &unit_specular(q.bsdf),
+                ..*q
+            },
+        )),
+        Kind::Field => Value::Field(field.into()),
+    }
+}
+
 /// The factor a microfacet conductor's reflected radiance is linear in (its specular
 /// reflectance, which textures may vary faster than records are spaced): glossy records hold
 /// radiance for a factor of one, and a point multiplies by its own. One for other models.
@@ -666,17 +683,7 @@ impl<'a> Gather<'a> {
             ..*p
         };
         let seen = self.incident(&q, at.bounces, at.level, at.kind != Kind::Field, id);
-        let value = match at.kind {
-            Kind::Field => Value::Field(seen.field.into()),
-            Kind::Diffuse => Value::Irradiance(seen.field.iter().map(|&(_, l)| l).sum()),
-            Kind::CameraGlossy => Value::Radiance(reflect(
-                &seen.field,
-                &SurfacePoint {
-                    bsdf: &unit_specular(q.bsdf),
-                    ..q
-                },
-            )),
-        };
+        let value = stored(at.kind, &seen.field, &q);
         Node {
             value,
             usable: seen.inside <= INSIDE_FRACTION,
@@ -711,17 +718,7 @@ impl<'a> Gather<'a> {
             bsdf,
         };
         let seen = self.incident(&q, at.bounces, at.level, at.kind == Kind::CameraGlossy, id);
-        let value = match at.kind {
-            Kind::Diffuse => Value::Irradiance(seen.field.iter().map(|&(_, l)| l).sum()),
-            Kind::CameraGlossy => Value::Radiance(reflect(
-                &seen.field,
-                &SurfacePoint {
-                    bsdf: &unit_specular(q.bsdf),
-                    ..q
-                },
-            )),
-            Kind::Field => Value::Field(seen.field.into()),
-        };
+        let value = stored(at.kind, &seen.field, &q);
         Record {
             value,
             usable: seen.inside <= INSIDE_FRACTION,

@@ -215,30 +215,12 @@ impl Image {
     }
 
     fn load_exr(path: &Path) -> Result<Image, String> {
-        let image = exr::prelude::read_first_rgba_layer_from_file(
-            path,
-            |size, _| {
-                let (w, h) = (size.0, size.1);
-                match check_size(w as u32, h as u32) {
-                    Ok(()) => (w, h, vec![[0f32; 3]; w * h]),
-                    Err(_) => (w, h, Vec::new()),
-                }
-            },
-            |(w, _, px): &mut (usize, usize, Vec<[f32; 3]>),
-             pos,
-             (r, g, b, _a): (f32, f32, f32, f32)| {
-                if let Some(p) = px.get_mut(pos.1 * *w + pos.0) {
-                    *p = [r, g, b];
-                }
-            },
-        )
-        .map_err(|e| format!("not a readable OpenEXR file: {e}"))?;
-        let (w, h, px) = image.layer_data.channel_data.pixels;
-        check_size(w as u32, h as u32)?;
-        if px.iter().flatten().any(|c| !c.is_finite()) {
+        let film = film::input::read_image(path).map_err(|e| e.to_string())?;
+        check_size(film.width, film.height)?;
+        if film.pixels.iter().flatten().any(|c| !c.is_finite()) {
             return Err("texels must be finite numbers".into());
         }
-        Ok(Image::new(w as u32, h as u32, px))
+        Ok(Image::new(film.width, film.height, film.pixels))
     }
 
     /// Texel `(x, y)` (in range).
@@ -609,6 +591,33 @@ mod tests {
             let b = t.block_integral(x0, x1, y0, y1);
             assert!((b - q).abs().max_element() < 1e-4, "{b} {q}");
         }
+    }
+
+    /// Image files: an EXR is read linear, a PNG sRGB-decoded unless `raw`, a file that is
+    /// neither says so.
+    #[test]
+    fn image_files_decode_as_mitsuba_reads_them() {
+        let dir = std::env::temp_dir().join(format!("bt-texture-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut f = film::Film::new(3, 2);
+        f.set(2, 1, [0.25, 2.5, 0.0]);
+        let exr = dir.join("t.exr");
+        film::output::write_image(&f, &exr, &film::output::ToneMap::default()).unwrap();
+        let img = Image::load(&exr, false).unwrap();
+        assert_eq!((img.width, img.height), (3, 2));
+        assert_eq!(img.texel(2, 1), Rgb::new(0.25, 2.5, 0.0));
+        let png = dir.join("t.png");
+        image::RgbImage::from_pixel(1, 1, image::Rgb([180, 0, 255]))
+            .save(&png)
+            .unwrap();
+        let srgb = Image::load(&png, false).unwrap().texel(0, 0);
+        assert!((srgb.x - 0.456_411).abs() < 1e-5 && (srgb.z - 1.0).abs() < 1e-6);
+        let raw = Image::load(&png, true).unwrap().texel(0, 0);
+        assert!((raw.x - 180.0 / 255.0).abs() < 1e-6);
+        std::fs::write(dir.join("t.jpg"), b"not an image").unwrap();
+        assert!(Image::load(&dir.join("t.jpg"), false)
+            .unwrap_err()
+            .contains("not a readable PNG or JPEG"));
     }
 
     /// Mitsuba's conventions, probed with Mitsuba 3 itself: row 0 is at the top (v = 0.1 of a

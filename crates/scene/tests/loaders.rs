@@ -1041,3 +1041,76 @@ fn texture_coordinates_follow_their_corners() {
         "vt (0, 0) flipped, at five distinct corners"
     );
 }
+
+/// glTF textures: the embedded images with their samplers (nearest and repeating; bilinear,
+/// clamped in s and mirrored in t), `KHR_texture_transform`, the base colour factor as the
+/// texture's scale, and a metallic-roughness map as Beckmann α = (G · roughnessFactor)².
+#[test]
+fn gltf_textures_keep_their_samplers_and_transforms() {
+    use scene::texture::{Filter, Wrap};
+    let d = load_scene(&repo("scenes/textures/textured.gltf")).unwrap();
+    assert!(d.warnings.is_empty(), "{:?}", d.warnings);
+    let tiles = d.materials.iter().find(|m| m.name == "tiles").unwrap();
+    let t = tiles
+        .textures
+        .reflectance
+        .as_ref()
+        .expect("base colour texture");
+    assert_eq!(
+        (t.filter, t.wrap, t.size()),
+        (Filter::Nearest, [Wrap::Repeat; 2], (16, 16))
+    );
+    // translation · rotation(0.3) · scale(3): the first row is (3 cos 0.3, 3 sin 0.3, 0.1).
+    let [a, _] = t.transform.0;
+    assert!(
+        (a[0] - 3.0 * 0.3f64.cos()).abs() < 1e-6 && (a[2] - 0.1).abs() < 1e-7,
+        "{a:?}"
+    );
+    let ramp = d.materials.iter().find(|m| m.name == "ramp").unwrap();
+    let r = ramp.textures.reflectance.as_ref().unwrap();
+    assert_eq!(
+        (r.filter, r.wrap),
+        (Filter::Bilinear, [Wrap::Clamp, Wrap::Mirror])
+    );
+    assert!((r.scale - DVec3::splat(0.9)).length() < 1e-6);
+    let brushed = d.materials.iter().find(|m| m.name == "brushed").unwrap();
+    assert!(matches!(brushed.bsdf, Bsdf::Beckmann { .. }));
+    assert!(brushed.textures.specular.is_some() && brushed.textures.reflectance.is_none());
+    let alpha = brushed.textures.alpha.as_ref().unwrap();
+    assert_eq!((alpha.channel, alpha.squared), (1, true));
+    // Texel (3, 0) has G = 40 + 75 = 115: α = (115/255)².
+    let g = alpha.texture.texel(3, 0).y;
+    assert!((alpha.of(alpha.texture.texel(3, 0)) - g * g).abs() < 1e-12);
+    assert!((g - 115.0 / 255.0).abs() < 1e-6);
+    assert!(d.meshes.iter().all(|m| m.uvs.is_some()));
+}
+
+/// OBJ `map_Kd`: the image next to the MTL file textures the diffuse colour; a missing one is
+/// named in a warning and `Kd` is used.
+#[test]
+fn obj_map_kd_textures_the_diffuse_colour() {
+    let dir = scratch("map-kd");
+    image::RgbImage::from_pixel(2, 2, image::Rgb([255, 0, 0]))
+        .save(dir.join("red.png"))
+        .unwrap();
+    write(
+        &dir,
+        "m.mtl",
+        "newmtl a\nKd 0.5 0.5 0.5\nmap_Kd -s 1 1 1 red.png\nnewmtl b\nmap_Kd gone.png\n",
+    );
+    let obj = write(
+        &dir,
+        "m.obj",
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl a\nf 1/1 2/2 3/3\nusemtl b\nf 1/1 3/3 2/2\n",
+    );
+    let d = load_scene(&obj).unwrap();
+    let a = d.materials.iter().find(|m| m.name == "a").unwrap();
+    let t = a.textures.reflectance.as_ref().expect("map_Kd read");
+    assert_eq!(t.texel(0, 0), DVec3::new(1.0, 0.0, 0.0));
+    assert!(
+        d.warnings.iter().any(|w| w.contains("gone.png")),
+        "{:?}",
+        d.warnings
+    );
+    assert!(d.meshes.iter().all(|m| m.uvs.is_some()));
+}
