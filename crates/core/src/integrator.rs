@@ -351,15 +351,7 @@ impl<'a> Shader<'a> {
             {
                 let tri = &self.scene.triangles[t as usize];
                 let material = &self.scene.materials[tri.material];
-                let values = crate::texturing::values_over(
-                    self.frame,
-                    &material.textures,
-                    &mut std::iter::once((tri, part)),
-                )
-                .or_else(|| {
-                    crate::texturing::values_at(self.frame, &material.textures, tri, centroid(part))
-                })
-                .unwrap_or_default();
+                let values = crate::texturing::values_on(self.frame, &material.textures, tri, part);
                 material.bsdf.with_values(&values).albedo()
             }
             (Output::Aov(a), _) => {
@@ -922,28 +914,22 @@ impl<'a> Shader<'a> {
             return TextureValues::default();
         }
         let scene = self.scene;
-        let over = match s.group {
-            Some(g) => {
-                let parts: Vec<(u32, Vec<DVec2>)> = g
-                    .iter()
-                    .map(|gp| (gp.triangle, crate::texturing::intersect(gp.part, poly)))
-                    .collect();
-                crate::texturing::values_over(
-                    self.frame,
-                    textures,
-                    &mut parts
-                        .iter()
-                        .map(|(t, q)| (&scene.triangles[*t as usize], q.as_slice())),
-                )
-            }
-            None => crate::texturing::values_over(
-                self.frame,
-                textures,
-                &mut std::iter::once((s.tri, poly)),
-            ),
+        let Some(g) = s.group else {
+            return crate::texturing::values_on(self.frame, textures, s.tri, poly);
         };
-        over.or_else(|| crate::texturing::values_at(self.frame, textures, s.tri, centroid(poly)))
-            .unwrap_or_default()
+        let parts: Vec<(u32, Vec<DVec2>)> = g
+            .iter()
+            .map(|gp| (gp.triangle, crate::texturing::intersect(gp.part, poly)))
+            .collect();
+        crate::texturing::values_over(
+            self.frame,
+            textures,
+            &mut parts
+                .iter()
+                .map(|(t, q)| (&scene.triangles[*t as usize], q.as_slice())),
+        )
+        .or_else(|| crate::texturing::values_at(self.frame, textures, s.tri, centroid(poly)))
+        .unwrap_or_default()
     }
 
     /// How the light received over film polygon `poly`, whose centroid's value is `v0`, may

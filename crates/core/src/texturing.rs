@@ -319,6 +319,20 @@ pub fn values_over(
     })
 }
 
+/// The textured parameters averaged over film polygon `part` of `frame` on `tri`, or read at
+/// its centroid where it has no area; none without texture coordinates.
+#[must_use]
+pub fn values_on(
+    frame: &Frame,
+    textures: &MaterialTextures,
+    tri: &Triangle,
+    part: &[DVec2],
+) -> TextureValues {
+    values_over(frame, textures, &mut std::iter::once((tri, part)))
+        .or_else(|| values_at(frame, textures, tri, centroid(part)))
+        .unwrap_or_default()
+}
+
 /// The textured parameters at one film point `p` of `frame` on `tri` (a point lookup: where a
 /// polygon has no area).
 #[must_use]
