@@ -121,6 +121,8 @@ fn cases() -> Vec<Case> {
         case("toml-syntax", "s.toml", "[camera\n", &["s.toml:1:8", "expected `]`"]),
         case("toml-material", "s.toml", &toml("[[mesh]]\npositions = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\ntriangles = [[0, 1, 2]]\nmaterial = \"gold\"\n"), &["material 'gold' is not defined", "expected one of the [material.NAME] tables"]),
         case("toml-mesh-source", "s.toml", &toml("[[mesh]]\nmaterial = \"m\"\n"), &["expected either `file` or both `positions` and `triangles`"]),
+        case("toml-texture", "s.toml", &toml("[material.t]\ntype = \"diffuse\"\nreflectance_texture = { wrap = \"repeat\" }\n"), &["[material.t]", "a texture needs exactly one of `file` and `checkerboard`"]),
+        case("toml-texture-file", "s.toml", &toml("[material.t]\ntype = \"diffuse\"\nreflectance_texture = { file = \"none.png\" }\n"), &["[material.t]", "none.png", "cannot open"]),
         case("toml-light", "s.toml", &toml("[[light]]\ncenter = [0, 2, 0]\nradius = 0.1\n"), &["expected exactly one of `radiance` and `power`"]),
         case("toml-light-radius", "s.toml", &toml("[[light]]\ncenter = [0, 2, 0]\nradius = -1\nradiance = [1, 1, 1]\n"), &["radius -1", "expected a positive radius"]),
         case("toml-index", "s.toml", &toml("[[mesh]]\npositions = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\ntriangles = [[0, 1, 7]]\nmaterial = \"m\"\n"), &["vertex index 7", "there are 3 vertices"]),

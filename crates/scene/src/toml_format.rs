@@ -33,6 +33,10 @@
 //! intensity = [5, 5, 5]     # W/sr
 //! ```
 //!
+//! Materials may give `reflectance_texture`, `specular_texture` or `alpha_texture` tables
+//! (`file` or `checkerboard`, `filter`, `wrap`, `raw`, `uv_scale`, `uv_offset`), and inline
+//! meshes `uvs` ([`crate::texture`]).
+//!
 //! Also `[[spot_light]]` (`position`, `look_at`, `intensity`, `cutoff` and `beam_width` in
 //! degrees, Mitsuba's defaults 20 and ¾ of it) and `[[directional_light]]` (`direction`, the
 //! way the light travels, and `irradiance`).
@@ -44,6 +48,7 @@ use glam::DVec3;
 use serde::Deserialize;
 
 use crate::source::Source;
+use crate::texture::{Filter, Image, MaterialTextures, ScalarTexture, Texture, UvTransform, Wrap};
 use crate::transform::TransformBuilder;
 use crate::{
     Bsdf, Camera, Location, Material, Mesh, PunctualLight, RenderHints, SceneDesc, SceneError,
@@ -126,33 +131,45 @@ struct RenderToml {
 #[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
 enum MaterialToml {
     Diffuse {
+        #[serde(default = "white")]
         reflectance: [f64; 3],
+        reflectance_texture: Option<TextureToml>,
         #[serde(default)]
         two_sided: bool,
     },
     Beckmann {
+        #[serde(default = "white")]
         specular: [f64; 3],
+        specular_texture: Option<TextureToml>,
+        #[serde(default = "plastic_alpha")]
         alpha: f64,
+        alpha_texture: Option<TextureToml>,
         #[serde(default)]
         two_sided: bool,
     },
     Mirror {
+        #[serde(default = "white")]
         reflectance: [f64; 3],
+        reflectance_texture: Option<TextureToml>,
         #[serde(default)]
         two_sided: bool,
     },
     Facet {
         #[serde(default = "white")]
         reflectance: [f64; 3],
+        reflectance_texture: Option<TextureToml>,
         sigma: f64,
         #[serde(default)]
         two_sided: bool,
     },
     /// Mitsuba's `roughplastic` (its defaults).
     Roughplastic {
+        #[serde(default = "white")]
         reflectance: [f64; 3],
+        reflectance_texture: Option<TextureToml>,
         #[serde(default = "white")]
         specular: [f64; 3],
+        specular_texture: Option<TextureToml>,
         #[serde(default = "plastic_alpha")]
         alpha: f64,
         #[serde(default = "plastic_ior")]
@@ -162,6 +179,68 @@ enum MaterialToml {
         #[serde(default)]
         two_sided: bool,
     },
+}
+
+/// A texture ([`crate::texture`]): an image `file` (relative to the scene) or a
+/// `checkerboard` of two colours; `uv_scale` and `uv_offset` map the surface's UV first.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TextureToml {
+    file: Option<String>,
+    checkerboard: Option<[[f64; 3]; 2]>,
+    filter: Option<String>,
+    wrap: Option<String>,
+    #[serde(default)]
+    raw: bool,
+    uv_scale: Option<[f64; 2]>,
+    uv_offset: Option<[f64; 2]>,
+}
+
+impl TextureToml {
+    fn build(&self, dir: &Path, path: &Path, elem: &str) -> Result<Texture, SceneError> {
+        let bad = |m: String| SceneError::at_element(path, elem, m);
+        let mut t = match (&self.file, &self.checkerboard) {
+            (Some(f), None) => {
+                let file = dir.join(f);
+                let filter = match self.filter.as_deref() {
+                    None | Some("bilinear") => Filter::Bilinear,
+                    Some("nearest") => Filter::Nearest,
+                    Some(o) => {
+                        return Err(bad(format!(
+                            "filter = \"{o}\": expected \"bilinear\" or \"nearest\""
+                        )))
+                    }
+                };
+                let image = Image::load(&file, self.raw)
+                    .map_err(|e| bad(format!("texture '{}': {e}", file.display())))?;
+                Texture::image(&file.display().to_string(), image, filter)
+            }
+            (None, Some([a, b])) => Texture::checkerboard(v3(*a), v3(*b)),
+            _ => {
+                return Err(bad(
+                    "a texture needs exactly one of `file` and `checkerboard`".into(),
+                ))
+            }
+        };
+        let wrap = match self.wrap.as_deref() {
+            None | Some("repeat") => Wrap::Repeat,
+            Some("mirror") => Wrap::Mirror,
+            Some("clamp") => Wrap::Clamp,
+            Some(o) => {
+                return Err(bad(format!(
+                    "wrap = \"{o}\": expected \"repeat\", \"mirror\" or \"clamp\""
+                )))
+            }
+        };
+        t.wrap = [wrap; 2];
+        let [sx, sy] = self.uv_scale.unwrap_or([1.0, 1.0]);
+        let [ox, oy] = self.uv_offset.unwrap_or([0.0, 0.0]);
+        if ![sx, sy, ox, oy].iter().all(|v| v.is_finite()) {
+            return Err(bad("uv_scale and uv_offset must be finite".into()));
+        }
+        t.transform = UvTransform([[sx, 0.0, ox], [0.0, sy, oy]]);
+        Ok(t)
+    }
 }
 
 fn plastic_alpha() -> f64 {
@@ -184,6 +263,7 @@ struct MeshToml {
     positions: Option<Vec<[f64; 3]>>,
     triangles: Option<Vec<[u32; 3]>>,
     normals: Option<Vec<[f64; 3]>>,
+    uvs: Option<Vec<[f64; 2]>>,
     #[serde(default)]
     face_normals: bool,
     #[serde(default)]
@@ -254,52 +334,82 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
             "position equals look_at, or up is parallel to the view direction",
         )
     })?;
+    let dir = path.parent().unwrap_or(Path::new("."));
     let mut materials = Vec::new();
     for (name, m) in &file.material {
+        let elem = format!("[material.{name}]");
+        let tex =
+            |t: &Option<TextureToml>| t.as_ref().map(|t| t.build(dir, path, &elem)).transpose();
+        let mut textures = MaterialTextures::default();
         let (bsdf, two_sided) = match *m {
             MaterialToml::Diffuse {
                 reflectance,
+                ref reflectance_texture,
                 two_sided,
-            } => (
-                Bsdf::Diffuse {
-                    reflectance: v3(reflectance),
-                },
-                two_sided,
-            ),
+            } => {
+                textures.reflectance = tex(reflectance_texture)?;
+                (
+                    Bsdf::Diffuse {
+                        reflectance: v3(reflectance),
+                    },
+                    two_sided,
+                )
+            }
             MaterialToml::Beckmann {
                 specular,
+                ref specular_texture,
                 alpha,
+                ref alpha_texture,
                 two_sided,
-            } => (
-                Bsdf::Beckmann {
-                    specular: v3(specular),
-                    alpha,
-                },
-                two_sided,
-            ),
+            } => {
+                textures.specular = tex(specular_texture)?;
+                textures.alpha = tex(alpha_texture)?.map(|texture| ScalarTexture {
+                    texture,
+                    channel: 0,
+                    factor: 1.0,
+                    squared: false,
+                });
+                (
+                    Bsdf::Beckmann {
+                        specular: v3(specular),
+                        alpha,
+                    },
+                    two_sided,
+                )
+            }
             MaterialToml::Mirror {
                 reflectance,
+                ref reflectance_texture,
                 two_sided,
-            } => (
-                Bsdf::Mirror {
-                    reflectance: v3(reflectance),
-                },
-                two_sided,
-            ),
+            } => {
+                textures.reflectance = tex(reflectance_texture)?;
+                (
+                    Bsdf::Mirror {
+                        reflectance: v3(reflectance),
+                    },
+                    two_sided,
+                )
+            }
             MaterialToml::Facet {
                 reflectance,
+                ref reflectance_texture,
                 sigma,
                 two_sided,
-            } => (
-                Bsdf::Facet {
-                    reflectance: v3(reflectance),
-                    sigma,
-                },
-                two_sided,
-            ),
+            } => {
+                textures.reflectance = tex(reflectance_texture)?;
+                (
+                    Bsdf::Facet {
+                        reflectance: v3(reflectance),
+                        sigma,
+                    },
+                    two_sided,
+                )
+            }
             MaterialToml::Roughplastic {
                 reflectance,
+                ref reflectance_texture,
                 specular,
+                ref specular_texture,
                 alpha,
                 ior,
                 nonlinear,
@@ -321,6 +431,8 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
                         format!("alpha = {alpha}: expected a positive roughness"),
                     ));
                 }
+                textures.reflectance = tex(reflectance_texture)?;
+                textures.specular = tex(specular_texture)?;
                 (
                     Bsdf::rough_plastic(v3(reflectance), v3(specular), alpha, ior, nonlinear),
                     two_sided,
@@ -331,10 +443,9 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
             name: name.clone(),
             bsdf,
             two_sided,
-            textures: Default::default(),
+            textures,
         });
     }
-    let dir = path.parent().unwrap_or(Path::new("."));
     let mut meshes = Vec::new();
     for (i, m) in file.mesh.iter().enumerate() {
         let elem = format!("[[mesh]] #{}", i + 1);
@@ -367,7 +478,10 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
                 triangles: tris.clone(),
                 material: 0,
                 emission: None,
-                uvs: None,
+                uvs: m
+                    .uvs
+                    .as_ref()
+                    .map(|t| t.iter().map(|&[u, v]| glam::DVec2::new(u, v)).collect()),
             },
             _ => {
                 return Err(SceneError::at_element(

@@ -429,7 +429,13 @@ fn the_documented_example_loads() {
     let mut d =
         scene::toml_format::parse(&doc[start..end], &path, &scene::source::Source::Disk).unwrap();
     d.validate().unwrap();
-    assert_eq!(d.materials.len(), 4);
+    assert_eq!(d.materials.len(), 5);
+    // The checkerboard-textured material and the inline quad's UVs.
+    let tiles = d.materials.iter().find(|m| m.name == "tiles").unwrap();
+    let t = tiles.textures.reflectance.as_ref().expect("a checkerboard");
+    assert_eq!(t.size(), (2, 2));
+    assert_eq!(t.transform.0[0][0], 4.0);
+    assert_eq!(d.meshes[1].uvs.as_ref().map(Vec::len), Some(4));
     // Two meshes and the emitting quad (an area light).
     assert_eq!(d.meshes.len(), 3);
     assert_eq!(d.meshes.iter().filter(|m| m.emission.is_some()).count(), 1);
