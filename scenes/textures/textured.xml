@@ -1,8 +1,8 @@
 <?xml version="1.0"?>
 <!-- Textures as Mitsuba 3 reads them (issue 17): a bitmap floor (bilinear, scaled by to_uv),
      a checkerboard box from an OBJ with vt (nearest), a bitmap back wall (nearest, mirrored
-     wrap, rotated by to_uv), a rough conductor whose specular reflectance is a checkerboard;
-     one sphere light. -->
+     wrap, rotated by to_uv), a rough conductor whose specular reflectance is a checkerboard,
+     a Mitsuba `cube` with its own texture coordinates; one sphere light. -->
 <scene version="3.0.0">
     <integrator type="path"><integer name="max_depth" value="2"/></integrator>
     <sensor type="perspective">
@@ -77,6 +77,19 @@
                 <rgb name="color0" value="0.9, 0.9, 0.9"/>
                 <rgb name="color1" value="0.3, 0.2, 0.05"/>
                 <transform name="to_uv"><scale value="3"/></transform>
+            </texture>
+        </bsdf>
+    </shape>
+    <shape type="cube">
+        <transform name="to_world">
+            <scale value="0.3"/>
+            <rotate y="1" angle="35"/>
+            <translate x="-0.1" y="0.3" z="1.3"/>
+        </transform>
+        <bsdf type="diffuse">
+            <texture type="bitmap" name="reflectance">
+                <string name="filename" value="stripes.png"/>
+                <string name="filter_type" value="nearest"/>
             </texture>
         </bsdf>
     </shape>

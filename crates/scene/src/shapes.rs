@@ -1,6 +1,7 @@
 //! Mitsuba's built-in shapes as triangle meshes: `rectangle` (the square `[-1,1]²` at `z = 0`,
-//! facing `+z`), `cube` (`[-1,1]³`, facing outward) and, for a `sphere` that is not a light,
-//! an icosphere (facing outward).
+//! facing `+z`), `cube` (`[-1,1]³`, facing outward; Mitsuba's own vertex table) and, for a
+//! `sphere` that is not a light, an icosphere (facing outward). The rectangle and the cube
+//! carry Mitsuba's texture coordinates.
 
 use glam::DVec3;
 
@@ -31,28 +32,38 @@ pub fn rectangle(name: &str) -> Mesh {
     }
 }
 
-/// The cube `[-1, 1]³`, twelve triangles with outward front faces.
+/// The cube `[-1, 1]³` as Mitsuba 3 builds it: 24 vertices (four per face), twelve triangles
+/// with outward front faces, and its texture coordinates (each face maps the whole image).
 #[must_use]
 pub fn cube(name: &str) -> Mesh {
+    // Mitsuba 3's own table (read from its `cube` shape): position, then UV.
+    #[rustfmt::skip]
+    const VERTICES: [([f64; 3], [f64; 2]); 24] = [
+        ([1.0, -1.0, -1.0], [0.0, 1.0]), ([1.0, -1.0, 1.0], [1.0, 1.0]), ([-1.0, -1.0, 1.0], [1.0, 0.0]), ([-1.0, -1.0, -1.0], [0.0, 0.0]),
+        ([1.0, 1.0, -1.0], [0.0, 1.0]), ([-1.0, 1.0, -1.0], [1.0, 1.0]), ([-1.0, 1.0, 1.0], [1.0, 0.0]), ([1.0, 1.0, 1.0], [0.0, 0.0]),
+        ([1.0, -1.0, -1.0], [0.0, 1.0]), ([1.0, 1.0, -1.0], [1.0, 1.0]), ([1.0, 1.0, 1.0], [1.0, 0.0]), ([1.0, -1.0, 1.0], [0.0, 0.0]),
+        ([1.0, -1.0, 1.0], [0.0, 1.0]), ([1.0, 1.0, 1.0], [1.0, 1.0]), ([-1.0, 1.0, 1.0], [1.0, 0.0]), ([-1.0, -1.0, 1.0], [0.0, 0.0]),
+        ([-1.0, -1.0, 1.0], [0.0, 1.0]), ([-1.0, 1.0, 1.0], [1.0, 1.0]), ([-1.0, 1.0, -1.0], [1.0, 0.0]), ([-1.0, -1.0, -1.0], [0.0, 0.0]),
+        ([1.0, 1.0, -1.0], [0.0, 1.0]), ([1.0, -1.0, -1.0], [1.0, 1.0]), ([-1.0, -1.0, -1.0], [1.0, 0.0]), ([-1.0, 1.0, -1.0], [0.0, 0.0]),
+    ];
     let mut mesh = Mesh {
         name: name.into(),
         ..Mesh::default()
     };
-    for axis in 0..3 {
-        for sign in [-1.0, 1.0] {
-            let mut n = DVec3::ZERO;
-            n[axis] = sign;
-            // Two tangents with u × v = n.
-            let mut u = DVec3::ZERO;
-            u[(axis + 1) % 3] = 1.0;
-            let v = n.cross(u);
-            let base = mesh.positions.len() as u32;
-            for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-                mesh.positions.push(n + u * a + v * b);
-            }
-            mesh.triangles.push([base, base + 1, base + 2]);
-            mesh.triangles.push([base, base + 2, base + 3]);
-        }
+    mesh.positions = VERTICES
+        .iter()
+        .map(|(p, _)| DVec3::from_array(*p))
+        .collect();
+    mesh.uvs = Some(
+        VERTICES
+            .iter()
+            .map(|(_, t)| glam::DVec2::from_array(*t))
+            .collect(),
+    );
+    for f in 0..6u32 {
+        let b = 4 * f;
+        mesh.triangles.push([b, b + 1, b + 2]);
+        mesh.triangles.push([b + 3, b, b + 2]);
     }
     mesh
 }
