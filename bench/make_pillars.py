@@ -11,6 +11,7 @@ usage: bench/make_pillars.py [N] [OUT.xml]
 import os
 import sys
 from pathlib import Path
+from mitsuba_xml import sensor  # noqa: E402
 
 SPACING = 1.2
 
@@ -73,21 +74,7 @@ def xml(n=5):
     <bsdf type="diffuse" id="pillar">
         <rgb name="reflectance" value="0.6, 0.55, 0.5"/>
     </bsdf>
-    <sensor type="perspective">
-        <float name="fov" value="{fov}"/>
-        <string name="fov_axis" value="x"/>
-        <transform name="to_world">
-            <lookat origin="{ex:g}, {ey:.2f}, {ez:.2f}" target="0, 0, 0" up="0, 1, 0"/>
-        </transform>
-        <sampler type="independent">
-            <integer name="sample_count" value="64"/>
-        </sampler>
-        <film type="hdrfilm">
-            <integer name="width" value="256"/>
-            <integer name="height" value="256"/>
-            <rfilter type="box"/>
-        </film>
-    </sensor>
+{sensor(fov, f"{ex:g}, {ey:.2f}, {ez:.2f}", "0, 0, 0")}
     <shape type="rectangle">
         <transform name="to_world">
             <rotate x="1" angle="-90"/>

@@ -12,6 +12,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from make_terrain import icosphere, write_obj  # noqa: E402
+from mitsuba_xml import sensor  # noqa: E402
 
 
 def blob(level):
@@ -60,21 +61,7 @@ def main():
     <integrator type="path">
         <integer name="max_depth" value="3"/>
     </integrator>
-    <sensor type="perspective">
-        <float name="fov" value="60"/>
-        <string name="fov_axis" value="x"/>
-        <transform name="to_world">
-            <lookat origin="0.3, 1.6, 1.9" target="0, 0.5, 0" up="0, 1, 0"/>
-        </transform>
-        <sampler type="independent">
-            <integer name="sample_count" value="64"/>
-        </sampler>
-        <film type="hdrfilm">
-            <integer name="width" value="256"/>
-            <integer name="height" value="256"/>
-            <rfilter type="box"/>
-        </film>
-    </sensor>
+{sensor("60", "0.3, 1.6, 1.9", "0, 0.5, 0")}
 {walls_xml}
     <shape type="obj">
         <string name="filename" value="meshes/blob.obj"/>

@@ -9,6 +9,7 @@ usage: bench/make_terrain.py OUT_DIR [N]   (N: terrain quads per side, default 2
 import math
 import os
 import sys
+from mitsuba_xml import sensor  # noqa: E402
 
 
 def terrain(n):
@@ -86,21 +87,7 @@ def main():
     <integrator type="path">
         <integer name="max_depth" value="2"/>
     </integrator>
-    <sensor type="perspective">
-        <float name="fov" value="50"/>
-        <string name="fov_axis" value="x"/>
-        <transform name="to_world">
-            <lookat origin="0, 4.2, 7.5" target="0, 0.2, 0" up="0, 1, 0"/>
-        </transform>
-        <sampler type="independent">
-            <integer name="sample_count" value="64"/>
-        </sampler>
-        <film type="hdrfilm">
-            <integer name="width" value="256"/>
-            <integer name="height" value="256"/>
-            <rfilter type="box"/>
-        </film>
-    </sensor>
+{sensor("50", "0, 4.2, 7.5", "0, 0.2, 0")}
     <shape type="obj">
         <string name="filename" value="meshes/terrain.obj"/>
         <bsdf type="diffuse"><rgb name="reflectance" value="0.55, 0.6, 0.45"/></bsdf>

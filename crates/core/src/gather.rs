@@ -692,13 +692,7 @@ impl<'a> Gather<'a> {
 
     /// The material of `tri` at point `x`, its textures read there.
     fn bsdf_at(&self, tri: &scene::flat::Triangle, x: DVec3) -> std::borrow::Cow<'a, Bsdf> {
-        let m = &self.scene.materials[tri.material];
-        match (&tri.uv, m.textures.any()) {
-            (Some(map), true) => std::borrow::Cow::Owned(
-                m.bsdf.with_values(&m.textures.eval(map.at(x))).into_owned(),
-            ),
-            _ => std::borrow::Cow::Borrowed(&m.bsdf),
-        }
+        self.scene.materials[tri.material].bsdf_at(tri.uv.map(|m| m.at(x)))
     }
 
     /// The record of the gather made at `site`; its radius at most `max_radius`.

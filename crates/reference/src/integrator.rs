@@ -334,16 +334,8 @@ pub fn trace(
         };
         let b = h.hit.bary;
         let x = tri.v[0] * b[0] + tri.v[1] * b[1] + tri.v[2] * b[2];
-        // Textured parameters read at the hit ([`scene::texture::Texture::eval`]).
-        let bsdf = match &tri.uv {
-            Some(map) if material.textures.any() => std::borrow::Cow::Owned(
-                material
-                    .bsdf
-                    .with_values(&material.textures.eval(map.at(x)))
-                    .into_owned(),
-            ),
-            _ => std::borrow::Cow::Borrowed(&material.bsdf),
-        };
+        // Textured parameters read at the hit ([`scene::Material::bsdf_at`]).
+        let bsdf = material.bsdf_at(tri.uv.map(|m| m.at(x)));
         let bsdf: &scene::Bsdf = &bsdf;
         if what == Quantity::Albedo {
             return bsdf.albedo();

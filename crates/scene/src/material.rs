@@ -256,6 +256,17 @@ impl Bsdf {
 }
 
 impl Material {
+    /// The reflectance model at a point with texture coordinates `uv` (none: the triangle has
+    /// no UV map): its textures read there ([`crate::texture::Texture::eval`]); borrowed when
+    /// nothing is textured.
+    #[must_use]
+    pub fn bsdf_at(&self, uv: Option<glam::DVec2>) -> std::borrow::Cow<'_, Bsdf> {
+        match uv {
+            Some(uv) if self.textures.any() => self.bsdf.with_values(&self.textures.eval(uv)),
+            _ => std::borrow::Cow::Borrowed(&self.bsdf),
+        }
+    }
+
     /// The BRDF seen from direction `wo` for a surface with geometric normal `ng` and shading
     /// normal `ns` (both unit, pointing to the front): black from behind unless two-sided,
     /// black for light arriving from behind the geometric surface.
