@@ -593,9 +593,13 @@ impl<'a> Shader<'a> {
                     .take_while(|p| key_of(p) == key)
                     .count();
             let run = &batch[start..end];
+            let sides: Vec<u64> = run
+                .iter()
+                .map(|p| light_sides(scene, &scene.triangles[p.triangle as usize], p.ng))
+                .collect();
             let mut groups = Vec::new();
             for g in touching_groups(&scene.connectivity, run) {
-                split_group(run, g, &mut groups);
+                split_group(run, &sides, g, &mut groups);
             }
             if !self.camera {
                 spread(run, &mut groups, GATHER_POINTS);
@@ -636,23 +640,18 @@ impl<'a> Shader<'a> {
                     shared: Some(shared),
                     hidden: Some((self.exact, first.hidden)),
                 };
-                let (poly, area) = if pieces.len() == 1 {
-                    (first.part.clone(), first.area)
+                // A group is integrated over its pieces (their union), bounded by their hull.
+                let region = if pieces.len() == 1 {
+                    Region::whole(first.part.clone())
                 } else {
-                    let hull = crate::window::convex_hull(
-                        &pieces
-                            .iter()
-                            .flat_map(|p| p.part.iter().copied())
-                            .collect::<Vec<_>>(),
-                    );
-                    let a = signed_area(&hull).abs();
-                    (hull, a)
+                    Region::of_parts(pieces.iter().map(|p| p.part.clone()).collect())
                 };
                 // The bundles are those of the pieces' region already.
                 // Refinement compares the light's stable margin with the piece's size.
                 let refines = self.shading.quality.max_refine > 0;
-                let v0 = self.eval(&surface, &poly, refines, &bundles, stats);
-                let lit = self.refine(&surface, &poly, area, v0, &bundles, 0, stats) * (1.0 / area);
+                let v0 = self.eval(&surface, &region, refines, &bundles, stats);
+                let lit =
+                    self.refine(&surface, &region, v0, &bundles, 0, stats) * (1.0 / region.area);
                 let n = self.shading.quality.shading_grid;
                 for p in &pieces {
                     let (x, y) = (p.cell.1 / n, p.cell.0 / n);
@@ -825,22 +824,22 @@ impl<'a> Shader<'a> {
         Some((size, points))
     }
 
-    /// The lit outputs at the shading point seen through the centroid of film polygon
-    /// `poly`; `refines`: whether its light's stable margin will be compared with the
-    /// piece's size ([`crate::light_bundle::trace_shared`]).
+    /// The lit outputs at the shading point seen through the centroid of `region`;
+    /// `refines`: whether its light's stable margin will be compared with the piece's size
+    /// ([`crate::light_bundle::trace_shared`]).
     fn eval(
         &self,
         s: &Surface,
-        poly: &[DVec2],
+        region: &Region,
         refines: bool,
         bundles: &[AreaBundle],
         stats: &mut LightStats,
     ) -> Lit {
-        let p = centroid(poly);
+        let (poly, p) = (&region.bound[..], region.centroid);
         let values = self.texture_values(s, poly);
         let bsdf = s.bsdf.with_values(&values);
-        let region = refines.then(|| self.piece_points(s, poly)).flatten();
-        let piece = region
+        let bounds = refines.then(|| self.piece_points(s, poly)).flatten();
+        let piece = bounds
             .as_ref()
             .map(|(size, points)| crate::light_bundle::Piece {
                 size: *size,
@@ -970,64 +969,138 @@ impl<'a> Shader<'a> {
         }
     }
 
-    /// The integral (area-weighted sum) of the lit outputs over film polygon `poly` of area
-    /// `area`, whose centroid's value is `v0`: adaptive quadrature, up to the quality's
-    /// `max_refine` levels. A piece is quartered along its bounding box's midlines where its
-    /// light may vary ([`Variation`]). The quarters' sum is taken where none of them may hold
-    /// a shadow's edge and, if the light is curved, where they agree with `v0` (to
+    /// The integral (area-weighted sum) of the lit outputs over `region`, whose centroid's
+    /// value is `v0`: adaptive quadrature, up to the quality's `max_refine` levels. A region
+    /// is quartered along its bounding box's midlines where its light may vary
+    /// ([`Variation`]). The quarters' sum is taken where none of them may hold a shadow's
+    /// edge and, if the light is curved, where they agree with `v0` (to
     /// [`REFINE_TOLERANCE`]); otherwise each quarter is refined in turn.
-    #[allow(clippy::too_many_arguments)]
     fn refine(
         &self,
         s: &Surface,
-        poly: &[DVec2],
-        area: f64,
+        region: &Region,
         v0: Lit,
         bundles: &[AreaBundle],
         depth: u32,
         stats: &mut LightStats,
     ) -> Lit {
+        let area = region.area;
         if depth >= self.shading.quality.max_refine {
             return v0 * area;
         }
-        let variation = self.variation(s, bundles, poly, &v0);
+        let variation = self.variation(s, bundles, &region.bound, &v0);
         if variation == Variation::Smooth {
             return v0 * area;
         }
-        let (mut lo, mut hi) = (poly[0], poly[0]);
-        for &p in poly {
-            lo = lo.min(p);
-            hi = hi.max(p);
-        }
-        let mid = (lo + hi) * 0.5;
-        let (left, right) = split_axis(poly, 0, mid.x);
         let mut parts = Vec::with_capacity(4);
-        for half in [left, right] {
-            let (a, b) = split_axis(&half, 1, mid.y);
-            for q in [a, b] {
-                let a = signed_area(&q).abs();
-                if a >= SLIVER_PIXELS {
-                    let b = self.restrict(s, bundles, &q);
-                    let v = self.eval(s, &q, true, &b, stats);
-                    parts.push((q, a, v, b));
-                }
-            }
+        for q in region.quarters() {
+            let b = self.restrict(s, bundles, &q.bound);
+            let v = self.eval(s, &q, true, &b, stats);
+            parts.push((q, v, b));
         }
         stats.refined += 1;
         let sum = parts
             .iter()
-            .fold(Lit::default(), |acc, (_, a, v, _)| acc + *v * *a);
+            .fold(Lit::default(), |acc, (q, v, _)| acc + *v * q.area);
         let settled = variation == Variation::Curved
             && (sum * (1.0 / area)).close_to(&v0)
             && parts
                 .iter()
-                .all(|(q, _, v, b)| self.variation(s, b, q, v) != Variation::Edge);
+                .all(|(q, v, b)| self.variation(s, b, &q.bound, v) != Variation::Edge);
         if settled {
             return sum;
         }
-        parts.iter().fold(Lit::default(), |acc, (q, a, v, b)| {
-            acc + self.refine(s, q, *a, *v, b, depth + 1, stats)
+        parts.iter().fold(Lit::default(), |acc, (q, v, b)| {
+            acc + self.refine(s, q, *v, b, depth + 1, stats)
         })
+    }
+}
+
+/// What a shading point stands for in the film: one pixel piece, or the pieces of a group
+/// (their union, which their hull bounds; the hull may exceed the union by up to
+/// [`GROUP_SLACK`], and its excess is not integrated over: it may hold another surface).
+struct Region {
+    /// A convex polygon holding the region (the piece itself, or the hull of the parts).
+    bound: Vec<DVec2>,
+    /// The group's pieces inside `bound` (empty for one piece: `bound` is the region).
+    parts: Vec<Vec<DVec2>>,
+    /// The region's area.
+    area: f64,
+    /// Its centroid: where it is shaded.
+    centroid: DVec2,
+}
+
+impl Region {
+    /// One convex piece.
+    fn whole(poly: Vec<DVec2>) -> Self {
+        Self {
+            area: signed_area(&poly).abs(),
+            centroid: centroid(&poly),
+            bound: poly,
+            parts: Vec::new(),
+        }
+    }
+
+    /// The union of `parts` (convex, disjoint, at least one), bounded by their hull.
+    fn of_parts(parts: Vec<Vec<DVec2>>) -> Self {
+        let (mut area, mut moment) = (0.0, DVec2::ZERO);
+        for p in &parts {
+            let a = signed_area(p).abs();
+            area += a;
+            moment += centroid(p) * a;
+        }
+        let bound =
+            crate::window::convex_hull(&parts.iter().flatten().copied().collect::<Vec<_>>());
+        let centroid = if area > 0.0 {
+            moment / area
+        } else {
+            centroid(&bound)
+        };
+        Self {
+            bound,
+            parts,
+            area,
+            centroid,
+        }
+    }
+
+    /// The region cut along the midlines of its bounding box: the quarters with area (at
+    /// least [`SLIVER_PIXELS`]).
+    fn quarters(&self) -> Vec<Region> {
+        let (mut lo, mut hi) = (self.bound[0], self.bound[0]);
+        for &p in &self.bound {
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        let mid = (lo + hi) * 0.5;
+        let cut = |poly: &[DVec2]| -> [Vec<DVec2>; 4] {
+            let (left, right) = split_axis(poly, 0, mid.x);
+            let (a, b) = split_axis(&left, 1, mid.y);
+            let (c, d) = split_axis(&right, 1, mid.y);
+            [a, b, c, d]
+        };
+        if self.parts.is_empty() {
+            return cut(&self.bound)
+                .into_iter()
+                .filter(|q| q.len() >= 3)
+                .map(Region::whole)
+                .filter(|q| q.area >= SLIVER_PIXELS)
+                .collect();
+        }
+        let mut quarters: [Vec<Vec<DVec2>>; 4] = Default::default();
+        for p in &self.parts {
+            for (k, q) in cut(p).into_iter().enumerate() {
+                if q.len() >= 3 {
+                    quarters[k].push(q);
+                }
+            }
+        }
+        quarters
+            .into_iter()
+            .filter(|parts| !parts.is_empty())
+            .map(Region::of_parts)
+            .filter(|q| q.area >= SLIVER_PIXELS)
+            .collect()
     }
 }
 
@@ -1130,17 +1203,34 @@ struct GroupPiece<'a> {
     part: &'a [DVec2],
 }
 
+/// Where the lights lie from a triangle's plane (normal `ng`, on the viewer's side): two bits
+/// per light (of the first 32): 0 wholly above, 1 wholly below or level, 2 on both sides
+/// ([`Light::side_of_plane`]). Pieces of one group must agree: a shading point on a piece whose
+/// plane hides a light cannot stand for pieces that see it (a scan's folded triangles, next
+/// to smooth neighbours, face away from a light their shading normals face).
+fn light_sides(scene: &PreparedScene, tri: &scene::flat::Triangle, ng: DVec3) -> u64 {
+    scene
+        .lights
+        .iter()
+        .take(32)
+        .enumerate()
+        .fold(0, |acc, (k, l)| {
+            acc | u64::from(l.side_of_plane(ng, tri.v[0])) << (2 * k)
+        })
+}
+
 /// Adds `group` (pieces of `run` that touch on one surface) to `out` as the groups to shade:
-/// first split by shading normal — greedily, each piece joining the first part whose first
-/// piece's normal is within [`NORMALS_AGREE`] of its own (one point cannot stand for a crease
-/// smoothed across the cell: its light may be below one side's horizon) — then each part
-/// is made hull-tight by [`bisect`].
-fn split_group(run: &[Piece], group: Vec<usize>, out: &mut Vec<Vec<usize>>) {
+/// first split by shading normal and by the side of their planes the lights lie on
+/// (`sides`, [`light_sides`]) — greedily, each piece joining the first part whose first
+/// piece's normal is within [`NORMALS_AGREE`] of its own and whose sides are the same (one
+/// point cannot stand for a crease smoothed across the cell: its light may be below one
+/// side's horizon) — then each part is made hull-tight by [`bisect`].
+fn split_group(run: &[Piece], sides: &[u64], group: Vec<usize>, out: &mut Vec<Vec<usize>>) {
     let mut parts: Vec<Vec<usize>> = Vec::new();
     for i in group {
         match parts
             .iter_mut()
-            .find(|p| run[p[0]].ns.dot(run[i].ns) >= NORMALS_AGREE)
+            .find(|p| run[p[0]].ns.dot(run[i].ns) >= NORMALS_AGREE && sides[p[0]] == sides[i])
         {
             Some(p) => p.push(i),
             None => parts.push(vec![i]),

@@ -237,6 +237,29 @@ impl Light {
         points.iter().all(|&p| n.dot(p - a) <= -r)
     }
 
+    /// Which side of the plane through `a` with unit normal `n` the light lies on: 0 wholly
+    /// above (strictly), 1 wholly below or level ([`Light::wholly_below`]), 2 on both sides.
+    #[must_use]
+    pub fn side_of_plane(&self, n: DVec3, a: DVec3) -> u8 {
+        if let Shape::Directional { direction, .. } = self.shape {
+            return u8::from(n.dot(direction) >= 0.0);
+        }
+        let (points, r) = self.hull();
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &p| {
+                let h = n.dot(p - a);
+                (lo.min(h), hi.max(h))
+            });
+        if lo - r > 0.0 {
+            0
+        } else if hi + r <= 0.0 {
+            1
+        } else {
+            2
+        }
+    }
+
     /// Whether the light sends nothing to any point of `region`: a polygon whose front every
     /// point of the region is behind or level with.
     #[must_use]

@@ -48,3 +48,49 @@ fn a_scanned_bust_agrees_with_mitsuba_pixel_by_pixel() {
     // Pixel groups shade several pieces at once on a dense mesh.
     assert!(stats.light.pieces > 2 * stats.light.groups);
 }
+
+/// Pixel groups integrate over their pieces, not over their hull, and a group's pieces agree
+/// on which side of their planes the light lies. On the scan's crown (12 × 12 pixels at 256²,
+/// the default quality) every pixel must agree with 16 × 16 shading points per pixel (each
+/// an exact light bundle; that render matches the reference path tracer to its noise).
+/// Before: a refined group weighted a quarter of its hull by the value at a point moved onto
+/// a folded triangle facing away from the light (0), for a quarter of the pixel that was
+/// mostly another surface: refining took a pixel from 0.257 to 0.189 (the tracer: 0.258),
+/// largest error 0.069, now 0.0024.
+#[test]
+fn refined_pixel_groups_converge_to_the_pixel_integral() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/nefertiti");
+    let d = scene::load_scene(&root.join("scene.xml")).unwrap();
+    assert_eq!((d.camera.width, d.camera.height), (256, 256));
+    let p = PreparedScene::new(&d);
+    let render = |q: &Quality| {
+        let controls = bt_core::integrator::Controls {
+            progress: &|_| {},
+            stop: &|| false,
+            graph: None,
+            crop: Some(film::Crop {
+                x: 118,
+                y: 42,
+                width: 12,
+                height: 12,
+            }),
+        };
+        bt_core::integrator::render_with(&p, &d.camera, &[Output::Radiance], q, 1, &controls)
+            .0
+            .remove(0)
+    };
+    let fine = Quality {
+        shading_grid: 16,
+        max_refine: 0,
+        ..Quality::DEFAULT
+    };
+    let (ours, truth) = (render(&Quality::DEFAULT), render(&fine));
+    let worst = ours
+        .pixels
+        .iter()
+        .zip(&truth.pixels)
+        .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).sum::<f32>() / 3.0)
+        .fold(0.0f32, f32::max);
+    eprintln!("crown 12 × 12: largest difference {worst:.4} from 16 × 16 points per pixel");
+    assert!(worst < 0.01, "a pixel off by {worst}");
+}
