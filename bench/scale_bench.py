@@ -15,7 +15,11 @@ for Mitsuba's fast CPU variant. Everything runs in this one invocation, one thin
   --ref-spp; the bundle integrator at its default quality, 256² (median of --runs) and --big²
   (one run; --big sets the size); Mitsuba at 16…1024 spp (medians of --runs) gives its RMSE curve, from which the
   time to reach the bundle image's RMSE is read (interpolated in 1/√spp between measured
-  points, extrapolated beyond them and marked so).
+  points, extrapolated beyond them and marked so). A second truth is bundletrace's own
+  reference path tracer (the oracle, unbiased: --oracle-spp, two seeds, their difference
+  giving its noise): the bundle image's error and Mitsuba's converged image's own difference
+  from it are given with that noise taken out (Mitsuba offsets its shadow rays from the
+  surface, which lets light through where a scan's surface folds at grazing angles).
 * pillars subdivided 4^k (bench/make_pillars.py: every triangle split into 4^k, the same
   surfaces), 256², low and default quality: time after the scene's preparation, the
   preparation (flattening, merging flat regions, connectivity, BSP build) and the BSP build
@@ -97,6 +101,7 @@ def main():
     ap.add_argument("--ref-spp", type=int, default=16384)
     ap.add_argument("--max-subdivide", type=int, default=6)
     ap.add_argument("--limit", type=float, default=600.0, help="seconds one scaling render may take")
+    ap.add_argument("--oracle-spp", type=int, default=1024, help="per seed (two seeds) of the path tracer's image")
     ap.add_argument("--big", type=int, default=1024, help="the larger image size (0: not run)")
     a = ap.parse_args()
     subprocess.run(["cargo", "build", "--release", "-q"], cwd=ROOT, check=True)
@@ -122,6 +127,20 @@ def main():
             "ref_time": t_ref,
         }
         print("bundle 256", t_b, e_b, file=sys.stderr)
+        seeds = []
+        for seed in (0, 1):
+            p = os.path.join(tmp, f"oracle{seed}.pfm")
+            subprocess.run([EXE, "render", scene, "-q", "-o", p, "--integrator", "reference", "--width", "256",
+                            "--height", "256", "--spp", str(a.oracle_spp), "--seed", str(seed)], check=True)
+            seeds.append(read_pfm(p))
+        oracle = (seeds[0] + seeds[1]) / 2
+        noise2 = float(((seeds[0] - seeds[1]) ** 2).mean()) / 4
+
+        def vs_oracle(im):
+            return float(np.sqrt(max(((im - oracle) ** 2).mean() - noise2, 0.0)))
+        out["nefertiti"]["oracle"] = {"spp": 2 * a.oracle_spp, "noise": noise2 ** 0.5, "bundle": vs_oracle(img),
+                                      "mitsuba": vs_oracle(ref), "mean": float(oracle.mean())}
+        print("oracle", out["nefertiti"]["oracle"], file=sys.stderr)
         curve = []
         for spp in [16, 64, 256, 1024]:
             ts, last = [], None
@@ -194,6 +213,17 @@ def write_section(out, a):
         "",
         f"Mitsuba reaches the bundle image's RMSE at {reach}: bundletrace takes "
         f"**{n['time'] / t_m:.1f}×** Mitsuba's time at equal error. Peak memory {n['peak'] / 1024:.0f} MiB.",
+    ]
+    if "oracle" in n:
+        o = n["oracle"]
+        L += [
+            "",
+            f"Against bundletrace's reference path tracer ({o['spp']:,} spp in two seeds, its noise "
+            f"{o['noise']:.1e} RMSE taken out): the bundle image's RMSE is **{o['bundle']:.2e}**, and Mitsuba's "
+            f"converged image ({n['ref_spp']} spp) differs from it by {o['mitsuba']:.2e} (means "
+            f"{n['ref_mean']:.5f} and {o['mean']:.5f}): part of the bundle image's RMSE against Mitsuba is Mitsuba's own.",
+        ]
+    L += [
         "",
         f"Its statistics: {s['camera_bundles']['confined']:,} confined bundles, {lb['area_bundles']:,} area bundles "
         f"({lb['area_fully_lit']:,} fully lit, {lb['area_penumbra']:,} penumbra), candidates per area bundle "

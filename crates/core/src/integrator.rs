@@ -644,7 +644,16 @@ impl<'a> Shader<'a> {
                 let region = if pieces.len() == 1 {
                     Region::whole(first.part.clone())
                 } else {
-                    Region::of_parts(pieces.iter().map(|p| p.part.clone()).collect())
+                    Region::of_parts(
+                        pieces
+                            .iter()
+                            .map(|p| Part {
+                                triangle: p.triangle,
+                                ng: p.ng,
+                                poly: p.part.clone(),
+                            })
+                            .collect(),
+                    )
                 };
                 // The bundles are those of the pieces' region already.
                 // Refinement compares the light's stable margin with the piece's size.
@@ -865,8 +874,17 @@ impl<'a> Shader<'a> {
         };
         let ns = s.tri.shading_normal(s.tri.barycentric(x));
         let ns = if s.ng == s.tri.ng { ns } else { -ns };
+        // A diffuse group is shaded with its pieces' mean normal (over the region's area,
+        // not of unit length): the cosine integral over a light's visible window is linear in
+        // the normal, so this is the region's mean exactly where the window is the same from
+        // each of its points — on a scan, neighbouring triangles' normals differ by several
+        // degrees, and one of them at the centroid is off by up to 10% (docs/design.md).
+        let (ns, scale) = match (self.mean_normal(region), s.bsdf) {
+            (Some(n), scene::Bsdf::Diffuse { .. }) => (n.normalize(), n.length()),
+            _ => (ns, 1.0),
+        };
         let wo = (self.frame.lens.apex - x).normalize();
-        let r = self.shading.shade_point_shared(
+        let mut r = self.shading.shade_point_shared(
             x,
             Some(s.id),
             s.ng,
@@ -878,6 +896,7 @@ impl<'a> Shader<'a> {
             piece,
             s.hidden,
         );
+        r.radiance = r.radiance * scale;
         // Light reflected before: `max_bounces − depth − 1` reflections may precede this one.
         let before = self.max_bounces.saturating_sub(self.depth + 1);
         let indirect = if before >= 1 && self.outputs.contains(&Output::Radiance) {
@@ -903,6 +922,26 @@ impl<'a> Shader<'a> {
             class: lit_colour(r.class),
             stable: r.stable,
         }
+    }
+
+    /// The area-weighted mean of the shading normals of a group's region, on the side the
+    /// camera sees, each part's taken at its centroid (not of unit length); `None` for one
+    /// piece (its own normal is used).
+    fn mean_normal(&self, region: &Region) -> Option<DVec3> {
+        if region.parts.is_empty() || region.area <= 0.0 {
+            return None;
+        }
+        let mut sum = DVec3::ZERO;
+        for part in &region.parts {
+            let tri = &self.scene.triangles[part.triangle as usize];
+            let Some(x) = self.frame.on_plane(tri, centroid(&part.poly)) else {
+                continue;
+            };
+            let n = tri.shading_normal(tri.barycentric(x));
+            let n = if part.ng == tri.ng { n } else { -n };
+            sum += n * signed_area(&part.poly).abs();
+        }
+        (sum != DVec3::ZERO).then(|| sum / region.area)
     }
 
     /// The surface's textured parameters averaged over film polygon `poly` (over the part of
@@ -1023,7 +1062,7 @@ struct Region {
     /// A convex polygon holding the region (the piece itself, or the hull of the parts).
     bound: Vec<DVec2>,
     /// The group's pieces inside `bound` (empty for one piece: `bound` is the region).
-    parts: Vec<Vec<DVec2>>,
+    parts: Vec<Part>,
     /// The region's area.
     area: f64,
     /// Its centroid: where it is shaded.
@@ -1042,15 +1081,19 @@ impl Region {
     }
 
     /// The union of `parts` (convex, disjoint, at least one), bounded by their hull.
-    fn of_parts(parts: Vec<Vec<DVec2>>) -> Self {
+    fn of_parts(parts: Vec<Part>) -> Self {
         let (mut area, mut moment) = (0.0, DVec2::ZERO);
         for p in &parts {
-            let a = signed_area(p).abs();
+            let a = signed_area(&p.poly).abs();
             area += a;
-            moment += centroid(p) * a;
+            moment += centroid(&p.poly) * a;
         }
-        let bound =
-            crate::window::convex_hull(&parts.iter().flatten().copied().collect::<Vec<_>>());
+        let bound = crate::window::convex_hull(
+            &parts
+                .iter()
+                .flat_map(|p| p.poly.iter().copied())
+                .collect::<Vec<_>>(),
+        );
         let centroid = if area > 0.0 {
             moment / area
         } else {
@@ -1087,11 +1130,11 @@ impl Region {
                 .filter(|q| q.area >= SLIVER_PIXELS)
                 .collect();
         }
-        let mut quarters: [Vec<Vec<DVec2>>; 4] = Default::default();
+        let mut quarters: [Vec<Part>; 4] = Default::default();
         for p in &self.parts {
-            for (k, q) in cut(p).into_iter().enumerate() {
+            for (k, q) in cut(&p.poly).into_iter().enumerate() {
                 if q.len() >= 3 {
-                    quarters[k].push(q);
+                    quarters[k].push(Part { poly: q, ..*p });
                 }
             }
         }
@@ -1102,6 +1145,14 @@ impl Region {
             .filter(|q| q.area >= SLIVER_PIXELS)
             .collect()
     }
+}
+
+/// A group's piece inside a [`Region`]: its triangle, the triangle's normal on the side the
+/// camera sees, and the film polygon.
+struct Part {
+    triangle: u32,
+    ng: DVec3,
+    poly: Vec<DVec2>,
 }
 
 /// The largest distance between two of `points`.
