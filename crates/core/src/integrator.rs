@@ -921,6 +921,7 @@ impl<'a> Shader<'a> {
             shadow: shadow_colour(r.fractions, self.scene.lights.len()),
             class: lit_colour(r.class),
             stable: r.stable,
+            penumbra: r.penumbra,
         }
     }
 
@@ -990,7 +991,13 @@ impl<'a> Shader<'a> {
                 return Variation::Edge;
             }
             if v0.stable == 0.0 {
-                return Variation::Curved;
+                // A penumbra narrower than the piece (a contact shadow) is an edge to the
+                // quadrature: a few points that agree may all miss it.
+                return if size > PENUMBRA_SPAN * v0.penumbra {
+                    Variation::Edge
+                } else {
+                    Variation::Curved
+                };
             }
         }
         let near = bundles
@@ -1181,6 +1188,10 @@ enum Variation {
     /// An occluder may start or stop hiding a light inside the piece: refine.
     Edge,
 }
+
+/// A piece in a penumbra is refined as across a shadow's edge where its size exceeds this
+/// fraction of the penumbra's width (a lower bound: [`Lit::penumbra`]).
+pub const PENUMBRA_SPAN: f64 = 0.5;
 
 /// Refinement is considered where a piece's size exceeds this fraction of its distance to a
 /// light's surface.
@@ -1465,6 +1476,9 @@ struct Lit {
     shadow: DVec3,
     class: DVec3,
     stable: f64,
+    /// A lower bound on the penumbra's width around the point
+    /// ([`crate::shading::PointShade::penumbra`]).
+    penumbra: f64,
 }
 
 impl std::ops::Add for Lit {
@@ -1475,6 +1489,7 @@ impl std::ops::Add for Lit {
             shadow: self.shadow + o.shadow,
             class: self.class + o.class,
             stable: self.stable.min(o.stable),
+            penumbra: self.penumbra.min(o.penumbra),
         }
     }
 }
@@ -1487,6 +1502,7 @@ impl std::ops::Mul<f64> for Lit {
             shadow: self.shadow * k,
             class: self.class * k,
             stable: self.stable,
+            penumbra: self.penumbra,
         }
     }
 }

@@ -114,6 +114,11 @@ pub struct VisibleLight {
     /// starting or stopping to hide part of the light: 0 in a penumbra, infinite with no
     /// occluder. Horizons are not counted (the light they cut varies smoothly).
     pub stable: f64,
+    /// How far the apex may move, at least, before an occluder that cuts the window has
+    /// swept across all of it: a lower bound on the width of the penumbra around the apex
+    /// (the least over the occluders cutting the window; infinite when none does). Near a
+    /// contact shadow it is near zero.
+    pub penumbra: f64,
 }
 
 /// The light bundle from `frame.apex` to a sphere light of radius `radius` whose centre lies
@@ -556,6 +561,7 @@ fn trace_inner<'a>(
         silhouette_edges: 0,
         cut: false,
         stable,
+        penumbra: f64::INFINITY,
     };
     // The silhouette's plane (a sphere's tangent circle, a polygon's own plane).
     let depth = view.depth;
@@ -612,6 +618,7 @@ fn trace_inner<'a>(
             break;
         }
         out.stable = 0.0;
+        out.penumbra = out.penumbra.min(2.0 * bound / per_unit);
         let range = (flat.len(), lines.len(), id as u32);
         flat.extend_from_slice(&lines);
         all.push(range);
@@ -660,12 +667,16 @@ fn trace_inner<'a>(
                     0.0
                 };
                 let clearance = (a + ab * t).length() - bound;
+                // The nearest point of the edge to the apex (not its nearer end: an edge
+                // may pass much closer than either end).
+                let per_unit =
+                    || stretch * (1.0 / distance_to_segment(frame.apex, p, q) + 1.0 / dist);
                 if clearance <= 0.0 {
                     out.stable = 0.0;
                     out.cut = true;
+                    out.penumbra = out.penumbra.min(2.0 * bound / per_unit());
                 } else if out.stable > 0.0 {
-                    let near = (p - frame.apex).length().min((q - frame.apex).length());
-                    let per_unit = stretch * (1.0 / near + 1.0 / dist);
+                    let per_unit = per_unit();
                     let margin = clearance / per_unit;
                     if counts(margin, &[p, q], None) {
                         out.stable = out.stable.min(margin);
@@ -743,6 +754,7 @@ fn trace_point<'a>(
         silhouette_edges: 0,
         cut: false,
         stable,
+        penumbra: f64::INFINITY,
     };
     let mut lines: Vec<Line2> = Vec::with_capacity(4);
     for candidate in occluders {
@@ -779,9 +791,25 @@ fn trace_point<'a>(
         out.cut = true;
         out.visible.clear();
         out.stable = if inside > 0.0 { inside / per_unit } else { 0.0 };
+        if out.stable == 0.0 {
+            // A hard shadow's edge: no width.
+            out.penumbra = 0.0;
+        }
         break;
     }
     out
+}
+
+/// The distance from `p` to the nearest point of segment `ab`.
+#[must_use]
+pub fn distance_to_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 {
+        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + ab * t)).length()
 }
 
 /// The distance from `p` to the nearest point of triangle `t` (Ericson, *Real-Time Collision

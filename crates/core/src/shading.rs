@@ -172,6 +172,9 @@ pub struct PointShade {
     /// How far the point may move, conservatively, before an occluder starts or stops hiding
     /// part of a light ([`crate::light_bundle::VisibleLight::stable`], the least over lights).
     pub stable: f64,
+    /// A lower bound on the width of the penumbra around the point
+    /// ([`crate::light_bundle::VisibleLight::penumbra`], the least over lights).
+    pub penumbra: f64,
 }
 
 /// What shading needs for a render: the scene, the quality, and the light polygon.
@@ -243,6 +246,7 @@ impl<'a> Shading<'a> {
             class: LitClass::Umbra,
             edges_tested: 0,
             stable: f64::INFINITY,
+            penumbra: f64::INFINITY,
         };
         let horizons_both = [ng, ns];
         let horizons: &[DVec3] = if ns == ng {
@@ -287,6 +291,7 @@ impl<'a> Shading<'a> {
             };
             out.edges_tested += vis.edges_tested;
             out.stable = out.stable.min(vis.stable);
+            out.penumbra = out.penumbra.min(vis.penumbra);
             let Some(window) = vis.unoccluded.first() else {
                 continue;
             };

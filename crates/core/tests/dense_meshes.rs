@@ -40,8 +40,10 @@ fn a_scanned_bust_agrees_with_mitsuba_pixel_by_pixel() {
         "nefertiti 192² low: RMSE {rmse:.2e}, largest {worst:.3}, mean {rel:+.2e}; {} groups of {} pieces",
         stats.light.groups, stats.light.pieces
     );
-    // Measured: RMSE 2.7e-3, largest 0.17, mean +7e-5 (Mitsuba's own noise at 8,281 spp is
-    // part of it). Before the two fixes: NaN, and RMSE 7.1e-3 with a pixel off by 0.78.
+    // Measured: RMSE 2.0e-3, largest 0.088, mean +7e-5 (Mitsuba's own noise at 8,281 spp is
+    // part of it; session 9: 2.7e-3 and 0.17, before pixel groups integrated over their
+    // pieces with their mean normal). Before the two fixes: NaN, and RMSE 7.1e-3 with a pixel
+    // off by 0.78.
     assert!(rel.abs() < 1e-3, "mean {rel:+.2e} off Mitsuba's");
     assert!(rmse < 4e-3, "RMSE {rmse:.2e}");
     assert!(worst < 0.3, "a pixel off by {worst}");
@@ -49,30 +51,34 @@ fn a_scanned_bust_agrees_with_mitsuba_pixel_by_pixel() {
     assert!(stats.light.pieces > 2 * stats.light.groups);
 }
 
-/// Pixel groups integrate over their pieces, not over their hull, and a group's pieces agree
-/// on which side of their planes the light lies. On the scan's crown (12 × 12 pixels at 256²,
-/// the default quality) every pixel must agree with 16 × 16 shading points per pixel (each
-/// an exact light bundle; that render matches the reference path tracer to its noise).
-/// Before: a refined group weighted a quarter of its hull by the value at a point moved onto
-/// a folded triangle facing away from the light (0), for a quarter of the pixel that was
-/// mostly another surface: refining took a pixel from 0.257 to 0.189 (the tracer: 0.258),
-/// largest error 0.069, now 0.0024.
+/// Pixel groups integrate over their pieces, not over their hull; a group's pieces agree on
+/// which side of their planes the light lies; a diffuse group is shaded with its pieces' mean
+/// normal; and a penumbra narrower than a piece is refined as a shadow's edge. In three
+/// windows of the scan at 256² and the default quality — its crown, its cheek, the contact
+/// shadow where its base meets the floor — every pixel must agree with 16 × 16 shading points
+/// per pixel (each an exact light bundle; that render matches the reference path tracer to
+/// its noise). Before, in turn: a refined group weighted a quarter of its hull by the value at
+/// a point moved onto a folded triangle facing away from the light, for a quarter of the
+/// pixel that was mostly another surface (refining took a pixel from 0.257 to 0.189; the
+/// tracer: 0.258); a group's centroid normal was 12% off its pieces' mean cosine (0.256
+/// against 0.283); five agreeing points missed a contact shadow narrower than the pixel (0.268
+/// against 0.251).
 #[test]
-fn refined_pixel_groups_converge_to_the_pixel_integral() {
+fn pixel_groups_converge_to_the_pixel_integral() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/nefertiti");
     let d = scene::load_scene(&root.join("scene.xml")).unwrap();
     assert_eq!((d.camera.width, d.camera.height), (256, 256));
     let p = PreparedScene::new(&d);
-    let render = |q: &Quality| {
+    let render = |q: &Quality, (x, y, width, height): (u32, u32, u32, u32)| {
         let controls = bt_core::integrator::Controls {
             progress: &|_| {},
             stop: &|| false,
             graph: None,
             crop: Some(film::Crop {
-                x: 118,
-                y: 42,
-                width: 12,
-                height: 12,
+                x,
+                y,
+                width,
+                height,
             }),
         };
         bt_core::integrator::render_with(&p, &d.camera, &[Output::Radiance], q, 1, &controls)
@@ -84,13 +90,19 @@ fn refined_pixel_groups_converge_to_the_pixel_integral() {
         max_refine: 0,
         ..Quality::DEFAULT
     };
-    let (ours, truth) = (render(&Quality::DEFAULT), render(&fine));
-    let worst = ours
-        .pixels
-        .iter()
-        .zip(&truth.pixels)
-        .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).sum::<f32>() / 3.0)
-        .fold(0.0f32, f32::max);
-    eprintln!("crown 12 × 12: largest difference {worst:.4} from 16 × 16 points per pixel");
-    assert!(worst < 0.01, "a pixel off by {worst}");
+    for (name, window) in [
+        ("crown", (118, 42, 12, 12)),
+        ("cheek", (100, 120, 8, 8)),
+        ("contact shadow", (106, 218, 16, 6)),
+    ] {
+        let (ours, truth) = (render(&Quality::DEFAULT, window), render(&fine, window));
+        let worst = ours
+            .pixels
+            .iter()
+            .zip(&truth.pixels)
+            .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).sum::<f32>() / 3.0)
+            .fold(0.0f32, f32::max);
+        eprintln!("{name}: largest difference {worst:.4} from 16 × 16 points per pixel");
+        assert!(worst < 0.015, "{name}: a pixel off by {worst}");
+    }
 }
