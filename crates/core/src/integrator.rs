@@ -896,7 +896,7 @@ impl<'a> Shader<'a> {
             piece,
             s.hidden,
         );
-        r.radiance = r.radiance * scale;
+        r.radiance *= scale;
         // Light reflected before: `max_bounces − depth − 1` reflections may precede this one.
         let before = self.max_bounces.saturating_sub(self.depth + 1);
         let indirect = if before >= 1 && self.outputs.contains(&Output::Radiance) {
