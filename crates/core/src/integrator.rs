@@ -1190,8 +1190,10 @@ enum Variation {
 }
 
 /// A piece in a penumbra is refined as across a shadow's edge where its size exceeds this
-/// fraction of the penumbra's width (a lower bound: [`Lit::penumbra`]).
-pub const PENUMBRA_SPAN: f64 = 0.5;
+/// many times the penumbra's width (a lower bound: [`Lit::penumbra`]). On nefertiti, 0.5 and
+/// 2 give the same error (RMSE 1.95e-4 against the path tracer), 2 with 10% fewer points; 8
+/// misses contact shadows (2.56e-4).
+pub const PENUMBRA_SPAN: f64 = 2.0;
 
 /// Refinement is considered where a piece's size exceeds this fraction of its distance to a
 /// light's surface.
