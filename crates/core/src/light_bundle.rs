@@ -549,6 +549,7 @@ fn trace_inner<'a>(
         if window.is_empty() {
             return VisibleLight {
                 stable: f64::INFINITY,
+                penumbra: f64::INFINITY,
                 ..VisibleLight::default()
             };
         }
@@ -744,6 +745,7 @@ fn trace_point<'a>(
     if horizons.iter().any(|n| n.dot(frame.w) <= 0.0) {
         return VisibleLight {
             stable: f64::INFINITY,
+            penumbra: f64::INFINITY,
             ..VisibleLight::default()
         };
     }
