@@ -496,8 +496,9 @@ impl<'a> Shader<'a> {
     /// The pieces of one shading cell (a pixel, or a cell of the finer shading grid) that lie
     /// on one smooth or flat surface ([`crate::connectivity`]) and touch through shared edges
     /// or one triangle form a **group** ([`split_group`] says where they may not), and a
-    /// group is shaded once: the shading points (the centroid of the pieces' hull, and those
-    /// of adaptive refinement) are placed on the piece each falls in. Area bundles are found
+    /// group is shaded once: the shading points (the centroid of the pieces' union, and
+    /// those of adaptive refinement over the pieces: [`Region`]) are placed on the piece each
+    /// falls in, and a diffuse group is shaded with its pieces' mean normal. Area bundles are found
     /// per block of [`BLOCK`] × [`BLOCK`] cells and surface, for the union of its pieces, with
     /// their occluders prepared once for all of the block's points ([`SharedEdges`]). On a
     /// dense mesh, with many triangles to a pixel, this shades each pixel of a surface as if
