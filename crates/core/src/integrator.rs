@@ -885,7 +885,7 @@ impl<'a> Shader<'a> {
         // not of unit length): the cosine integral over a light's visible window is linear in
         // the normal, so this is the region's mean exactly where the window is the same from
         // each of its points — on a scan, neighbouring triangles' normals differ by several
-        // degrees, and one of them at the centroid is off by up to 10% (docs/design.md).
+        // degrees, and one of them at the centroid was off by up to 12% (docs/design.md).
         let (ns, scale) = match (self.mean_normal(region), s.bsdf) {
             (Some(n), scene::Bsdf::Diffuse { .. }) => (n.normalize(), n.length()),
             _ => (ns, 1.0),
