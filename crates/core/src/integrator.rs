@@ -886,10 +886,11 @@ impl<'a> Shader<'a> {
         // the normal, so this is the region's mean exactly where the window is the same from
         // each of its points — on a scan, neighbouring triangles' normals differ by several
         // degrees, and one of them at the centroid was off by up to 12% (docs/design.md).
-        let (ns, scale) = match (self.mean_normal(region), s.bsdf) {
-            (Some(n), scene::Bsdf::Diffuse { .. }) => (n.normalize(), n.length()),
-            _ => (ns, 1.0),
+        let mean = match s.bsdf {
+            scene::Bsdf::Diffuse { .. } => self.mean_normal(region),
+            _ => None,
         };
+        let (ns, scale) = mean.map_or((ns, 1.0), |n| (n.normalize(), n.length()));
         let wo = (self.frame.lens.apex - x).normalize();
         let mut r = self.shading.shade_point_shared(
             x,

@@ -230,15 +230,11 @@ impl Light {
     /// normal `n`: a surface there facing `n` receives nothing from it.
     #[must_use]
     pub fn wholly_below(&self, n: DVec3, a: DVec3) -> bool {
-        if let Shape::Directional { direction, .. } = self.shape {
-            return n.dot(direction) >= 0.0;
-        }
-        let (points, r) = self.hull();
-        points.iter().all(|&p| n.dot(p - a) <= -r)
+        self.side_of_plane(n, a) == 1
     }
 
     /// Which side of the plane through `a` with unit normal `n` the light lies on: 0 wholly
-    /// above (strictly), 1 wholly below or level ([`Light::wholly_below`]), 2 on both sides.
+    /// above (strictly), 1 wholly below or level (no point strictly above), 2 on both sides.
     #[must_use]
     pub fn side_of_plane(&self, n: DVec3, a: DVec3) -> u8 {
         if let Shape::Directional { direction, .. } = self.shape {
@@ -251,9 +247,9 @@ impl Light {
                 let h = n.dot(p - a);
                 (lo.min(h), hi.max(h))
             });
-        if lo - r > 0.0 {
+        if lo > r {
             0
-        } else if hi + r <= 0.0 {
+        } else if hi <= -r {
             1
         } else {
             2

@@ -443,20 +443,7 @@ mod tests {
         ] {
             let poly = square(x0, y0, x1, y1);
             let (v, _) = average(&f, &tri, tri.uv.as_ref().unwrap(), &t, &poly).unwrap();
-            // Brute force on a fine grid of the film.
-            let n = 400;
-            let mut sum = 0.0;
-            for i in 0..n {
-                for j in 0..n {
-                    let p = DVec2::new(
-                        x0 + (x1 - x0) * (i as f64 + 0.5) / n as f64,
-                        y0 + (y1 - y0) * (j as f64 + 0.5) / n as f64,
-                    );
-                    let x = f.on_plane(&tri, p).unwrap();
-                    sum += t.eval(tri.uv.unwrap().at(x)).x;
-                }
-            }
-            let brute = sum / (n * n) as f64;
+            let brute = sampled(&f, &tri, &t, (x0, y0, x1, y1), 400);
             assert!((v.x - brute).abs() < 4e-3, "{v} {brute}");
         }
     }
@@ -492,19 +479,7 @@ mod tests {
         t.wrap = [Wrap::Repeat; 2];
         let poly = square(20.0, 30.0, 21.0, 31.0);
         let (v, _) = average(&f, &tri, tri.uv.as_ref().unwrap(), &t, &poly).unwrap();
-        let n = 1500;
-        let mut sum = 0.0;
-        for i in 0..n {
-            for j in 0..n {
-                let p = DVec2::new(
-                    20.0 + (i as f64 + 0.5) / n as f64,
-                    30.0 + (j as f64 + 0.5) / n as f64,
-                );
-                let x = f.on_plane(&tri, p).unwrap();
-                sum += t.eval(tri.uv.unwrap().at(x)).x;
-            }
-        }
-        let brute = sum / (n * n) as f64;
+        let brute = sampled(&f, &tri, &t, (20.0, 30.0, 21.0, 31.0), 1500);
         assert!((v.x - brute).abs() < 1e-2, "{v} {brute}");
         let grey = Texture::image(
             "grey",
@@ -513,6 +488,29 @@ mod tests {
         );
         let (g, _) = average(&f, &tri, tri.uv.as_ref().unwrap(), &grey, &poly).unwrap();
         assert!((g.x - 0.3).abs() < 1e-6, "{g}");
+    }
+
+    /// The texture's first channel averaged by brute force over an `n × n` grid of the film
+    /// rectangle `(x0, y0, x1, y1)`, read where each sample meets `tri`.
+    fn sampled(
+        f: &Frame,
+        tri: &Triangle,
+        t: &Texture,
+        (x0, y0, x1, y1): (f64, f64, f64, f64),
+        n: usize,
+    ) -> f64 {
+        let mut sum = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                let p = DVec2::new(
+                    x0 + (x1 - x0) * (i as f64 + 0.5) / n as f64,
+                    y0 + (y1 - y0) * (j as f64 + 0.5) / n as f64,
+                );
+                let x = f.on_plane(tri, p).unwrap();
+                sum += t.eval(tri.uv.unwrap().at(x)).x;
+            }
+        }
+        sum / (n * n) as f64
     }
 
     #[test]
