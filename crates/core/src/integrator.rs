@@ -83,6 +83,8 @@ pub struct LightStats {
     pub area_seconds: f64,
     /// Pixel pieces quartered by adaptive refinement.
     pub refined: u64,
+    /// Shading cells integrated by the corner rule (centre and shared corners).
+    pub corner_cells: u64,
     /// Confined bundles of reflected (mirror) bundles.
     pub mirror_bundles: u64,
     /// Lit pixel pieces (a confined bundle's part in one shading cell).
@@ -104,6 +106,7 @@ impl LightStats {
         self.edges_tested_max = self.edges_tested_max.max(o.edges_tested_max);
         self.area_seconds += o.area_seconds;
         self.refined += o.refined;
+        self.corner_cells += o.corner_cells;
         self.mirror_bundles += o.mirror_bundles;
         self.pieces += o.pieces;
         self.groups += o.groups;
@@ -585,6 +588,10 @@ impl<'a> Shader<'a> {
             )
         };
         batch.sort_by_key(key_of);
+        // The values at the cells' corners, shared by the cells around them
+        // ([`Shader::corner_rule`]).
+        let mut corners = Corners::new();
+        let cell_area = (1.0 / f64::from(self.shading.quality.shading_grid)).powi(2);
         let mut start = 0;
         while start < batch.len() {
             let key = key_of(&batch[start]);
@@ -666,8 +673,29 @@ impl<'a> Shader<'a> {
                 // Refinement compares the light's stable margin with the piece's size.
                 let refines = self.shading.quality.max_refine > 0;
                 let v0 = self.eval(&surface, &region, refines, &bundles, stats);
-                let lit =
-                    self.refine(&surface, &region, v0, &bundles, 0, stats) * (1.0 / region.area);
+                // A whole cell on one untextured triangle may take the corner rule.
+                let whole_cell = self.camera
+                    && refines
+                    && pieces.len() == 1
+                    && first.cut == 0
+                    && first.area >= cell_area * (1.0 - 1e-9)
+                    && !scene.materials[tri.material].textures.any();
+                let lit = whole_cell
+                    .then(|| {
+                        self.corner_rule(
+                            &surface,
+                            &region,
+                            &v0,
+                            &bundles,
+                            first,
+                            &mut corners,
+                            stats,
+                        )
+                    })
+                    .flatten()
+                    .unwrap_or_else(|| {
+                        self.refine(&surface, &region, v0, &bundles, 0, stats) * (1.0 / region.area)
+                    });
                 let n = self.shading.quality.shading_grid;
                 for p in &pieces {
                     let (x, y) = (p.cell.1 / n, p.cell.0 / n);
@@ -924,8 +952,18 @@ impl<'a> Shader<'a> {
         stats.shading_points += 1;
         stats.edges_tested_total += r.edges_tested;
         stats.edges_tested_max = stats.edges_tested_max.max(r.edges_tested);
+        // The scale the refinement's tolerance is relative to: the light the point would
+        // receive unshadowed (near an umbra, its radiance tends to zero).
+        let visible = r.fractions.iter().copied().fold(0.0, f64::max);
+        let direct = r.radiance.max_element();
+        let unshadowed = if self.scene.lights.len() <= 3 && visible > 0.0 {
+            direct / visible
+        } else {
+            direct
+        };
         Lit {
             radiance: r.radiance + indirect,
+            unshadowed: unshadowed + indirect.max_element(),
             shadow: shadow_colour(r.fractions, self.scene.lights.len()),
             class: lit_colour(r.class),
             stable: r.stable,
@@ -1021,6 +1059,79 @@ impl<'a> Shader<'a> {
         } else {
             Variation::Smooth
         }
+    }
+
+    /// The mean of the lit outputs over a whole shading cell (`region`, the only piece of its
+    /// group: `piece`) whose light varies smoothly, by the cubature that weighs its centre
+    /// (value `v0`) by 2/3 and the mean of its four corners by 1/3 — exact for cubic
+    /// integrands, where the midpoint rule is exact only for linear ones. The corners lie on
+    /// the piece's triangle (the cell is wholly on it) and are shared by the cells around
+    /// them (`corners`), so a smooth penumbra costs about two shading points per cell
+    /// instead of five (docs/design.md, "The corner rule"). `None` where it may not be
+    /// used, and the cell is refined instead: where the light is neither
+    /// [`Variation::Curved`] at the centre nor lit there near where a penumbra begins, where
+    /// a corner lies in a penumbra narrower than twice the cell, where none of the five
+    /// points shows a penumbra wider than that (a lit centre near a penumbra's start), or
+    /// where the corners' mean differs from the centre by more than the curvature
+    /// refinement accepts ([`Lit::close_to`] at four times its tolerance: the corners lie
+    /// twice as far out as the quarters' centres).
+    #[allow(clippy::too_many_arguments)]
+    fn corner_rule(
+        &self,
+        s: &Surface,
+        region: &Region,
+        v0: &Lit,
+        bundles: &[AreaBundle],
+        piece: &Piece,
+        corners: &mut Corners,
+        stats: &mut LightStats,
+    ) -> Option<Lit> {
+        // Lit at the centre but near where an occluder begins to hide the light: the rule
+        // holds if a corner lies in a penumbra wider than the cell.
+        let centre = self.variation(s, bundles, &region.bound, v0);
+        let lit_edge = centre == Variation::Edge && v0.stable > 0.0;
+        if centre != Variation::Curved && !lit_edge {
+            return None;
+        }
+        let mut wide = !lit_edge;
+        let n = f64::from(self.shading.quality.shading_grid);
+        let (row, col) = piece.cell;
+        let mut mean = Lit::default();
+        for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let key = (piece.triangle, piece.hidden, col + dx, row + dy);
+            let v = match corners.get(&key) {
+                Some(v) => *v,
+                None => {
+                    // Shaded without the cell's hull: its stable margin then holds for any
+                    // cell that shares the corner.
+                    let at = Region {
+                        centroid: DVec2::new(f64::from(col + dx), f64::from(row + dy)) / n,
+                        bound: region.bound.clone(),
+                        parts: Vec::new(),
+                        area: region.area,
+                    };
+                    let v = self.eval(s, &at, false, bundles, stats);
+                    corners.insert(key, v);
+                    v
+                }
+            };
+            match self.variation(s, bundles, &region.bound, &v) {
+                Variation::Edge if v.stable == 0.0 => {
+                    return None;
+                }
+                Variation::Curved if v.stable == 0.0 => wide = true,
+                _ => {}
+            }
+            mean = mean + v * 0.25;
+        }
+        if !wide {
+            return None;
+        }
+        if !mean.close_to_within(v0, 4.0) {
+            return None;
+        }
+        stats.corner_cells += 1;
+        Some(*v0 * (2.0 / 3.0) + mean * (1.0 / 3.0))
     }
 
     /// The integral (area-weighted sum) of the lit outputs over `region`, whose centroid's
@@ -1268,6 +1379,10 @@ struct Piece {
     cut: u32,
 }
 
+/// Values at the corners of shading cells, by triangle, hidden lights and the corner's
+/// column and row in the shading grid ([`Shader::corner_rule`]).
+type Corners = std::collections::HashMap<(u32, u64, u32, u32), Lit>;
+
 /// One piece of a shading group on several triangles.
 struct GroupPiece<'a> {
     triangle: u32,
@@ -1483,6 +1598,9 @@ fn touching_groups(conn: &crate::connectivity::Connectivity, run: &[Piece]) -> V
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Lit {
     radiance: DVec3,
+    /// The largest channel of the radiance as if no occluder hid the lights (estimated: the
+    /// direct part over the largest visible fraction), the scale of [`Lit::close_to`].
+    unshadowed: f64,
     shadow: DVec3,
     class: DVec3,
     stable: f64,
@@ -1496,6 +1614,7 @@ impl std::ops::Add for Lit {
     fn add(self, o: Lit) -> Lit {
         Lit {
             radiance: self.radiance + o.radiance,
+            unshadowed: self.unshadowed + o.unshadowed,
             shadow: self.shadow + o.shadow,
             class: self.class + o.class,
             stable: self.stable.min(o.stable),
@@ -1509,6 +1628,7 @@ impl std::ops::Mul<f64> for Lit {
     fn mul(self, k: f64) -> Lit {
         Lit {
             radiance: self.radiance * k,
+            unshadowed: self.unshadowed * k,
             shadow: self.shadow * k,
             class: self.class * k,
             stable: self.stable,
@@ -1520,10 +1640,18 @@ impl std::ops::Mul<f64> for Lit {
 impl Lit {
     /// Whether the quartered estimate `self` may replace the one-point estimate `o`: for a
     /// smooth integrand the midpoint rule's error shrinks four times per quartering, so the
-    /// error left in `self` is about a third of the difference.
+    /// error left in `self` is about a third of the difference. The radiance's tolerance is
+    /// relative to the light the points would receive unshadowed ([`Lit::unshadowed`]), not
+    /// to their radiance: near an umbra, where that tends to zero, a relative tolerance asked
+    /// for ever finer refinement of ever smaller values.
     fn close_to(&self, o: &Lit) -> bool {
-        let scale = self.radiance.max_element().max(o.radiance.max_element());
-        let tol = 3.0 * REFINE_TOLERANCE;
+        self.close_to_within(o, 1.0)
+    }
+
+    /// [`Lit::close_to`] with `factor` times its tolerance.
+    fn close_to_within(&self, o: &Lit, factor: f64) -> bool {
+        let scale = self.unshadowed.max(o.unshadowed);
+        let tol = 3.0 * REFINE_TOLERANCE * factor;
         (self.radiance - o.radiance).abs().max_element() <= tol * scale
             && (self.shadow - o.shadow).abs().max_element() <= tol
     }

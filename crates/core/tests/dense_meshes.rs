@@ -106,3 +106,62 @@ fn pixel_groups_converge_to_the_pixel_integral() {
         assert!(worst < 0.015, "{name}: a pixel off by {worst}");
     }
 }
+
+/// The corner rule: whole pixels of the wall in the bust's wide penumbra are integrated from
+/// their centres and their shared corners (`Shader::corner_rule`), and must agree with 16 × 16
+/// exact shading points per pixel. Measured: largest difference 5.6e-7 (the centre alone, the
+/// midpoint rule: 3.0e-5, so the bound fails without the corners), 290 shading points for the
+/// 128 pixels the crop's tiles shade.
+#[test]
+fn the_corner_rule_integrates_a_wide_penumbra() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/nefertiti");
+    let d = scene::load_scene(&root.join("scene.xml")).unwrap();
+    let p = PreparedScene::new(&d);
+    let window = (196, 146, 12, 6);
+    let render = |q: &Quality| {
+        let controls = bt_core::integrator::Controls {
+            progress: &|_| {},
+            stop: &|| false,
+            graph: None,
+            crop: Some(film::Crop {
+                x: window.0,
+                y: window.1,
+                width: window.2,
+                height: window.3,
+            }),
+        };
+        let (mut films, stats) =
+            bt_core::integrator::render_with(&p, &d.camera, &[Output::Radiance], q, 1, &controls);
+        (films.remove(0), stats)
+    };
+    let fine = Quality {
+        shading_grid: 16,
+        max_refine: 0,
+        ..Quality::DEFAULT
+    };
+    let ((ours, stats), (truth, _)) = (render(&Quality::DEFAULT), render(&fine));
+    let (mut worst, mut dark, mut bright) = (0.0f32, f32::INFINITY, 0.0f32);
+    for (a, b) in ours.pixels.iter().zip(&truth.pixels) {
+        worst = worst.max((0..3).map(|k| (a[k] - b[k]).abs()).sum::<f32>() / 3.0);
+        dark = dark.min(b[0]);
+        bright = bright.max(b[0]);
+    }
+    let cells = stats.light.corner_cells;
+    let pixels = window.2 * window.3;
+    eprintln!(
+        "wall penumbra: largest difference {worst:.1e} from 16 × 16 points per pixel; {cells} \
+         pixels by the corner rule ({pixels} in the window), {} shading points; truth \
+         {dark:.4}..{bright:.4}",
+        stats.light.shading_points
+    );
+    // The window spans the umbra's edge and the penumbra (the light varies across it).
+    assert!(
+        dark < 0.02 && bright > 0.05,
+        "the window is not in a penumbra"
+    );
+    assert!(
+        cells >= u64::from(pixels / 2),
+        "the corner rule took {cells} pixels"
+    );
+    assert!(worst < 5e-6, "a pixel off by {worst}");
+}

@@ -385,6 +385,7 @@ fn bundle_stats(
         "candidates_max": ls.candidates_max,
         "shading_points": ls.shading_points,
         "pieces_refined": ls.refined,
+        "corner_cells": ls.corner_cells,
         "pixel_pieces": ls.pieces,
         "pixel_groups": ls.groups,
         "mirror_bundles": ls.mirror_bundles,
