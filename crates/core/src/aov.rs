@@ -80,12 +80,16 @@ impl Aov {
 }
 
 /// The tile side in pixels for an image of `pixels` pixels showing `triangles` triangles:
-/// about 96 triangles per tile, between 4 and 32 pixels a side. A tile's cost grows with the
-/// square of the triangles it sees (every fragment meets every unconfined piece left), so
-/// dense scenes get small tiles. It depends on the scene only, never on the threads.
+/// about 384 triangles per tile, between 4 and 32 pixels a side. A tile's camera bundles
+/// cost more than linearly in the triangles it sees (every fragment meets every unconfined
+/// piece left), so dense scenes get smaller tiles; but each tile finds its own area bundles
+/// (a BSP query per surface and light, [`crate::integrator`]), so tiles too small pay for
+/// those instead. On nefertiti (99,938 triangles, 256²) 8-pixel tiles (96 triangles a tile)
+/// spent 7.2 CPU-s on area bundles and 0.9 on camera bundles; 16-pixel tiles spend 1.9 and
+/// 0.9, and 32-pixel ones 1.8 and 1.1. It depends on the scene only, never on the threads.
 #[must_use]
 pub fn tile_size(pixels: u64, triangles: usize) -> u32 {
-    let side = (pixels as f64 * 96.0 / triangles.max(1) as f64).sqrt();
+    let side = (pixels as f64 * 384.0 / triangles.max(1) as f64).sqrt();
     (side.round() as u32).clamp(4, 32)
 }
 
