@@ -195,6 +195,23 @@ pub enum Node {
 }
 
 impl Node {
+    /// The node with its children's indices moved on by `nodes` and its fragments' by
+    /// `frags` (a subtree placed after others).
+    fn shifted(mut self, nodes: u32, frags: u32) -> Node {
+        if let Node::Split {
+            on, front, back, ..
+        } = &mut self
+        {
+            for f in on.iter_mut() {
+                *f += frags;
+            }
+            for c in [front, back].into_iter().flatten() {
+                *c += nodes;
+            }
+        }
+        self
+    }
+
     /// The bounds of the subtree.
     #[must_use]
     pub fn bounds(&self) -> &Aabb {
@@ -263,6 +280,21 @@ const SCORE_SAMPLE: usize = 64;
 /// Nodes at least this large fall back to an axis split when no triangle plane balances.
 const AXIS_SPLIT_MIN: usize = 32;
 
+/// Fragments below which a subtree is built on one thread.
+const PARALLEL_MIN: usize = 4096;
+/// Depth below which subtrees are built on one thread whatever their size (the parallel
+/// build recurses; the serial one does not, so an unbalanced tree cannot overflow a stack).
+const PARALLEL_DEPTH: usize = 24;
+
+/// A subtree built apart ([`Bsp::subtree`]): its nodes, its root first, and its fragments,
+/// indexed from 0.
+struct Subtree {
+    nodes: Vec<Node>,
+    fragments: Vec<Fragment>,
+    depth: usize,
+    axis_splits: usize,
+}
+
 struct Work {
     node: u32,
     frags: Vec<Fragment>,
@@ -296,7 +328,14 @@ impl Bsp {
             })
             .collect();
         let light_ids: Vec<u32> = (0..lights.len() as u32).collect();
-        bsp.root = bsp.make_node(frags, light_ids, 1, triangles, lights, &mut Vec::new());
+        if !(frags.is_empty() && light_ids.is_empty()) {
+            let t = Self::subtree(frags, light_ids, 1, triangles, lights);
+            bsp.nodes = t.nodes;
+            bsp.fragments = t.fragments;
+            bsp.stats.depth = t.depth;
+            bsp.stats.axis_splits = t.axis_splits;
+            bsp.root = Some(0);
+        }
         // Bounds bottom-up: children always have larger indices than their parents.
         for i in (0..bsp.nodes.len()).rev() {
             let mut b = Aabb::EMPTY;
@@ -333,6 +372,72 @@ impl Bsp {
         bsp
     }
 
+    /// The subtree over `frags` and `lights` (not both empty) at `depth`, its root first:
+    /// large ones near the root split here and build their two sides in parallel, the others
+    /// one node after another ([`Bsp::make_node`]). Each side's nodes follow the root, the front's first, so the
+    /// tree and its numbering are the same on any number of threads.
+    fn subtree(
+        frags: Vec<Fragment>,
+        lights: Vec<u32>,
+        depth: usize,
+        triangles: &[[DVec3; 3]],
+        spheres: &[(DVec3, f64)],
+    ) -> Subtree {
+        if frags.len() < PARALLEL_MIN || depth > PARALLEL_DEPTH {
+            let mut b = Bsp {
+                nodes: Vec::new(),
+                root: None,
+                fragments: Vec::new(),
+                stats: BspStats::default(),
+            };
+            b.make_node(frags, lights, depth, triangles, spheres, &mut Vec::new());
+            return Subtree {
+                nodes: b.nodes,
+                fragments: b.fragments,
+                depth: b.stats.depth,
+                axis_splits: b.stats.axis_splits,
+            };
+        }
+        let plane = Self::choose_plane(&frags, triangles);
+        let axis = usize::from(matches!(plane, SplitPlane::Axis { .. }));
+        let parts = split_node(&plane, frags, lights, triangles, spheres);
+        let side = |f: Vec<Fragment>, l: Vec<u32>| {
+            (!(f.is_empty() && l.is_empty()))
+                .then(|| Self::subtree(f, l, depth + 1, triangles, spheres))
+        };
+        let (front, back) = rayon::join(
+            || side(parts.front, parts.lights_front),
+            || side(parts.back, parts.lights_back),
+        );
+        let mut t = Subtree {
+            nodes: Vec::new(),
+            fragments: parts.on,
+            depth,
+            axis_splits: axis,
+        };
+        let on = (0..t.fragments.len() as u32).collect();
+        let mut ids = [None, None];
+        let mut rest = Vec::new();
+        for (k, side) in [front, back].into_iter().enumerate() {
+            let Some(s) = side else { continue };
+            let (n0, f0) = (1 + rest.len() as u32, t.fragments.len() as u32);
+            ids[k] = Some(n0);
+            rest.extend(s.nodes.into_iter().map(|n| n.shifted(n0, f0)));
+            t.fragments.extend(s.fragments);
+            t.depth = t.depth.max(s.depth);
+            t.axis_splits += s.axis_splits;
+        }
+        t.nodes.push(Node::Split {
+            plane,
+            on,
+            front: ids[0],
+            back: ids[1],
+            bounds: Aabb::EMPTY,
+        });
+        t.nodes.extend(rest);
+        t
+    }
+
     /// Allocates a node for `frags` and `lights` and builds its subtree (iteratively, so a
     /// deep tree cannot overflow the stack).
     fn make_node(
@@ -347,48 +452,14 @@ impl Bsp {
         let root = self.alloc(frags, lights, depth, stack)?;
         while let Some(w) = stack.pop() {
             self.stats.depth = self.stats.depth.max(w.depth);
-            let plane = self.choose_plane(&w.frags, triangles);
-            let (mut on, mut front, mut back) = (Vec::new(), Vec::new(), Vec::new());
-            for f in w.frags {
-                match plane.classify(&f, triangles) {
-                    (false, false) => on.push(f),
-                    (true, false) => front.push(f),
-                    (false, true) => back.push(f),
-                    (true, true) => {
-                        let signs: Vec<Sign> = f.polygon.iter().map(|&p| plane.side(p)).collect();
-                        let pl = plane.plane();
-                        let values: Vec<f64> = f.polygon.iter().map(|&p| pl.eval_vec(p)).collect();
-                        let poly = Polygon {
-                            verts: f.polygon,
-                            edges: f.edges,
-                        };
-                        // The new edge lies where the splitting plane meets the triangle's.
-                        let [a, b, c] = triangles[f.triangle as usize];
-                        let on_plane = Some(EdgeLine::Meet {
-                            triangle: Plane::from_points(a, b, c),
-                            split: pl,
-                        });
-                        let parts = split(&poly, &signs, &values, on_plane);
-                        for (part, list) in [(parts.front, &mut front), (parts.back, &mut back)] {
-                            if !part.is_empty() {
-                                list.push(Fragment {
-                                    triangle: f.triangle,
-                                    polygon: part.verts,
-                                    edges: part.edges,
-                                });
-                            }
-                        }
-                    }
-                }
-            }
-            let (mut lf, mut lb) = (Vec::new(), Vec::new());
-            for l in w.lights {
-                if plane.side(spheres[l as usize].0) == Sign::Negative {
-                    lb.push(l);
-                } else {
-                    lf.push(l);
-                }
-            }
+            let plane = Self::choose_plane(&w.frags, triangles);
+            let Parts {
+                on,
+                front,
+                back,
+                lights_front: lf,
+                lights_back: lb,
+            } = split_node(&plane, w.frags, w.lights, triangles, spheres);
             let on_ids: Vec<u32> = on
                 .into_iter()
                 .map(|f| {
@@ -448,7 +519,7 @@ impl Bsp {
 
     /// The best of a few triangle planes by `8 · splits + |front − back|` on a sample of the
     /// fragments, or an axis plane at the median centroid when none balances a large node.
-    fn choose_plane(&self, frags: &[Fragment], triangles: &[[DVec3; 3]]) -> SplitPlane {
+    fn choose_plane(frags: &[Fragment], triangles: &[[DVec3; 3]]) -> SplitPlane {
         let n = frags.len();
         let step = n.div_ceil(SCORE_SAMPLE).max(1);
         let mut best: Option<(i64, SplitPlane, usize)> = None;
@@ -593,6 +664,74 @@ impl Bsp {
                 }
             }
         }
+    }
+}
+
+/// A node's fragments and lights sorted by its plane.
+struct Parts {
+    on: Vec<Fragment>,
+    front: Vec<Fragment>,
+    back: Vec<Fragment>,
+    lights_front: Vec<u32>,
+    lights_back: Vec<u32>,
+}
+
+/// Sorts `frags` and `lights` by `plane`: fragments in it, in front, behind (those it crosses
+/// are cut in two); lights by their centres.
+fn split_node(
+    plane: &SplitPlane,
+    frags: Vec<Fragment>,
+    lights: Vec<u32>,
+    triangles: &[[DVec3; 3]],
+    spheres: &[(DVec3, f64)],
+) -> Parts {
+    let (mut on, mut front, mut back) = (Vec::new(), Vec::new(), Vec::new());
+    for f in frags {
+        match plane.classify(&f, triangles) {
+            (false, false) => on.push(f),
+            (true, false) => front.push(f),
+            (false, true) => back.push(f),
+            (true, true) => {
+                let signs: Vec<Sign> = f.polygon.iter().map(|&p| plane.side(p)).collect();
+                let pl = plane.plane();
+                let values: Vec<f64> = f.polygon.iter().map(|&p| pl.eval_vec(p)).collect();
+                let poly = Polygon {
+                    verts: f.polygon,
+                    edges: f.edges,
+                };
+                // The new edge lies where the splitting plane meets the triangle's.
+                let [a, b, c] = triangles[f.triangle as usize];
+                let on_plane = Some(EdgeLine::Meet {
+                    triangle: Plane::from_points(a, b, c),
+                    split: pl,
+                });
+                let parts = split(&poly, &signs, &values, on_plane);
+                for (part, list) in [(parts.front, &mut front), (parts.back, &mut back)] {
+                    if !part.is_empty() {
+                        list.push(Fragment {
+                            triangle: f.triangle,
+                            polygon: part.verts,
+                            edges: part.edges,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    let (mut lf, mut lb) = (Vec::new(), Vec::new());
+    for l in lights {
+        if plane.side(spheres[l as usize].0) == Sign::Negative {
+            lb.push(l);
+        } else {
+            lf.push(l);
+        }
+    }
+    Parts {
+        on,
+        front,
+        back,
+        lights_front: lf,
+        lights_back: lb,
     }
 }
 
