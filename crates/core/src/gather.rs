@@ -209,7 +209,9 @@ struct Node {
 /// both compute it store the same value.
 struct Lattice {
     n: u32,
-    nodes: RwLock<HashMap<(u32, u32), Node>>,
+    /// Its nodes, each made once by the first thread to ask (the others wait for it), so
+    /// that no gather is made twice and the counts do not depend on the threads.
+    nodes: RwLock<HashMap<(u32, u32), Arc<OnceLock<Node>>>>,
 }
 
 /// One triangle's lattices: per side (+ 2 for incident fields) and refinement.
@@ -527,14 +529,23 @@ impl<'a> Gather<'a> {
                     g.edge(parent, &id);
                     id
                 });
-                let cached = lattice.nodes.read().ok().and_then(|m| m.get(&key).cloned());
-                let node = cached.unwrap_or_else(|| {
-                    let v = self.node(p, tri, side, lattice.n, key, at, id.as_deref());
-                    if let Ok(mut m) = lattice.nodes.write() {
-                        m.insert(key, v.clone());
-                    }
-                    v
-                });
+                // A node's gathers read only lattices of fewer bounces: no thread waits for
+                // a node that waits for it.
+                let cell = lattice
+                    .nodes
+                    .read()
+                    .ok()
+                    .and_then(|m| m.get(&key).cloned())
+                    .or_else(|| {
+                        lattice
+                            .nodes
+                            .write()
+                            .ok()
+                            .map(|mut m| m.entry(key).or_default().clone())
+                    })
+                    .unwrap_or_default();
+                let node = cell
+                    .get_or_init(|| self.node(p, tri, side, lattice.n, key, at, id.as_deref()));
                 (value_at(&node.value, p), node.usable)
             };
             let (sum, weight, plain) = interpolate(lattice.n, b, value);
