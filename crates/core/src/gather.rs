@@ -211,8 +211,11 @@ struct Lattice {
     n: u32,
     /// Its nodes, each made once by the first thread to ask (the others wait for it), so
     /// that no gather is made twice and the counts do not depend on the threads.
-    nodes: RwLock<HashMap<(u32, u32), Arc<OnceLock<Node>>>>,
+    nodes: RwLock<HashMap<(u32, u32), NodeCell>>,
 }
+
+/// A lattice node, made on first use.
+type NodeCell = Arc<OnceLock<Node>>;
 
 /// One triangle's lattices: per side (+ 2 for incident fields) and refinement.
 type TriangleLattices = [[OnceLock<Lattice>; LATTICE_REFINEMENTS]; 4];
