@@ -547,8 +547,8 @@ impl<'a> Gather<'a> {
                             .map(|mut m| m.entry(key).or_default().clone())
                     })
                     .unwrap_or_default();
-                let node = cell
-                    .get_or_init(|| self.node(p, tri, side, lattice.n, key, at, id.as_deref()));
+                let node =
+                    cell.get_or_init(|| self.node(p, tri, side, lattice.n, key, at, id.as_deref()));
                 (value_at(&node.value, p), node.usable)
             };
             let (sum, weight, plain) = interpolate(lattice.n, b, value);

@@ -85,6 +85,8 @@ pub struct LightStats {
     pub refined: u64,
     /// Shading cells integrated by the corner rule (centre and shared corners).
     pub corner_cells: u64,
+    /// Coarse cells ([`COARSE`]² shading cells) integrated from a shared 3 × 3 lattice.
+    pub coarse_cells: u64,
     /// Confined bundles of reflected (mirror) bundles.
     pub mirror_bundles: u64,
     /// Lit pixel pieces (a confined bundle's part in one shading cell).
@@ -107,6 +109,7 @@ impl LightStats {
         self.area_seconds += o.area_seconds;
         self.refined += o.refined;
         self.corner_cells += o.corner_cells;
+        self.coarse_cells += o.coarse_cells;
         self.mirror_bundles += o.mirror_bundles;
         self.pieces += o.pieces;
         self.groups += o.groups;
@@ -592,14 +595,89 @@ impl<'a> Shader<'a> {
         // ([`Shader::corner_rule`]).
         let mut corners = Corners::new();
         let cell_area = (1.0 / f64::from(self.shading.quality.shading_grid)).powi(2);
-        let mut start = 0;
-        while start < batch.len() {
-            let key = key_of(&batch[start]);
-            let end = start
-                + batch[start..]
-                    .iter()
-                    .take_while(|p| key_of(p) == key)
-                    .count();
+        // Whole cells on one untextured triangle, by cell: the piece.
+        let whole = |p: &Piece| {
+            p.cut == 0
+                && p.area >= cell_area * (1.0 - 1e-9)
+                && !scene.materials[scene.triangles[p.triangle as usize].material]
+                    .textures
+                    .any()
+        };
+        let runs: Vec<(usize, usize)> = {
+            let (mut out, mut start) = (Vec::new(), 0);
+            while start < batch.len() {
+                let key = key_of(&batch[start]);
+                let end = start
+                    + batch[start..]
+                        .iter()
+                        .take_while(|p| key_of(p) == key)
+                        .count();
+                out.push((start, end));
+                start = end;
+            }
+            out
+        };
+        // Coarse cells first ([`Shader::coarse_cell`]): the pieces they shade are done.
+        let mut done = vec![false; batch.len()];
+        if self.camera && self.shading.quality.max_refine > 0 {
+            let cells: std::collections::HashMap<(u32, u32), usize> = runs
+                .iter()
+                .filter(|&&(a, b)| b - a == 1 && whole(&batch[a]))
+                .map(|&(a, _)| (batch[a].cell, a))
+                .collect();
+            let origins: std::collections::BTreeSet<(u32, u32)> = cells
+                .keys()
+                .map(|&(r, c)| (r / COARSE * COARSE, c / COARSE * COARSE))
+                .collect();
+            for (r0, c0) in origins {
+                if (self.stop)() {
+                    return;
+                }
+                let Some(idx) = (0..COARSE * COARSE)
+                    .map(|k| cells.get(&(r0 + k / COARSE, c0 + k % COARSE)).copied())
+                    .collect::<Option<Vec<usize>>>()
+                else {
+                    continue;
+                };
+                let first = &batch[idx[0]];
+                if !idx.iter().all(|&i| {
+                    let p = &batch[i];
+                    p.triangle == first.triangle
+                        && p.hidden == first.hidden
+                        && p.ng == first.ng
+                        && block_of(p) == block_of(first)
+                }) {
+                    continue;
+                }
+                let block = &blocks[&block_of(first)];
+                let Some(means) = self.coarse_cell(first, (r0, c0), block, &mut corners, stats)
+                else {
+                    continue;
+                };
+                let n = self.shading.quality.shading_grid;
+                for (&i, lit) in idx.iter().zip(means) {
+                    let p = &batch[i];
+                    done[i] = true;
+                    stats.pieces += 1;
+                    stats.groups += 1;
+                    let (x, y) = (p.cell.1 / n, p.cell.0 / n);
+                    for (k, &o) in self.outputs.iter().enumerate() {
+                        let v = match o {
+                            Output::Radiance => lit.radiance,
+                            Output::Aov(Aov::Shadow) => lit.shadow,
+                            Output::Aov(Aov::Lit) => lit.class,
+                            Output::Aov(_) => continue,
+                        };
+                        let seen = Seen::Triangle(p.triangle);
+                        self.add_value(sink, (x, y, k), &p.part, p.area, v * p.area, seen);
+                    }
+                }
+            }
+        }
+        for (start, end) in runs {
+            if end - start == 1 && done[start] {
+                continue;
+            }
             let run = &batch[start..end];
             let sides: Vec<u64> = run
                 .iter()
@@ -711,7 +789,6 @@ impl<'a> Shader<'a> {
                     }
                 }
             }
-            start = end;
         }
     }
 
@@ -1061,6 +1138,128 @@ impl<'a> Shader<'a> {
         }
     }
 
+    /// The means of the lit outputs over the [`COARSE`] × [`COARSE`] whole cells from cell
+    /// `(r0, c0)` (row, column), all on `first`'s triangle, seen from one side and hidden from
+    /// the same lights, in one `block`, row by row — or `None`, and they are shaded cell by
+    /// cell. The outputs are read at the 3 × 3 lattice of the coarse cell's corners, edge
+    /// midpoints and centre (shared with the coarse cells around it and with the cells'
+    /// corners, `corners`), and each cell's mean is the integral over it of their biquadratic
+    /// interpolant (exact for quadratics). Refused where a lattice point lies in a penumbra
+    /// narrower than twice the coarse cell, where one lies lit near a penumbra's start and
+    /// none in a penumbra wider than that, or where a second difference along a row or a
+    /// column of the lattice exceeds the tolerance refinement accepts ([`Lit::close_to`] of
+    /// the midpoint and its neighbours' mean at half of it): there the light is not close to
+    /// quadratic over the coarse cell (docs/design.md, "Coarse cells").
+    fn coarse_cell(
+        &self,
+        first: &Piece,
+        (r0, c0): (u32, u32),
+        block: &Block,
+        corners: &mut Corners,
+        stats: &mut LightStats,
+    ) -> Option<Vec<Lit>> {
+        let scene = self.scene;
+        let tri = &scene.triangles[first.triangle as usize];
+        let n = f64::from(self.shading.quality.shading_grid);
+        let (x0, y0) = (f64::from(c0) / n, f64::from(r0) / n);
+        let side = f64::from(COARSE) / n;
+        let bound = vec![
+            DVec2::new(x0, y0),
+            DVec2::new(x0 + side, y0),
+            DVec2::new(x0 + side, y0 + side),
+            DVec2::new(x0, y0 + side),
+        ];
+        let t0 = Instant::now();
+        let bundles = restrict_all(scene, &block.bundles, || self.frame.region_on(tri, &bound));
+        stats.area_seconds += t0.elapsed().as_secs_f64();
+        let surface = Surface {
+            node: first.node.as_deref(),
+            id: first.triangle,
+            tri,
+            ng: first.ng,
+            bsdf: &scene.materials[tri.material].bsdf,
+            group: None,
+            shared: Some(&block.shared),
+            hidden: Some((self.exact, first.hidden)),
+        };
+        let half = COARSE / 2;
+        let (mut lit_edge, mut wide) = (false, false);
+        let mut f = [[Lit::default(); 3]; 3];
+        for (l, row) in f.iter_mut().enumerate() {
+            for (k, value) in row.iter_mut().enumerate() {
+                let (c, r) = (c0 + k as u32 * half, r0 + l as u32 * half);
+                let key = (first.triangle, first.hidden, c, r);
+                let v = match corners.get(&key) {
+                    Some(v) => *v,
+                    None => {
+                        let at = Region {
+                            centroid: DVec2::new(f64::from(c), f64::from(r)) / n,
+                            bound: bound.clone(),
+                            parts: Vec::new(),
+                            area: side * side,
+                        };
+                        let v = self.eval(&surface, &at, false, &bundles, stats);
+                        corners.insert(key, v);
+                        v
+                    }
+                };
+                match self.variation(&surface, &bundles, &bound, &v) {
+                    Variation::Edge if v.stable == 0.0 => return None,
+                    Variation::Edge => lit_edge = true,
+                    Variation::Curved if v.stable == 0.0 => wide = true,
+                    _ => {}
+                }
+                *value = v;
+            }
+        }
+        if lit_edge && !wide {
+            return None;
+        }
+        let quadratic = |a: &Lit, b: &Lit, c: &Lit| ((*a + *c) * 0.5).close_to_within(b, 0.5);
+        let rows = f.iter().all(|r| quadratic(&r[0], &r[1], &r[2]));
+        let columns = (0..3).all(|k| quadratic(&f[0][k], &f[1][k], &f[2][k]));
+        if !(rows && columns) {
+            return None;
+        }
+        // The means of the quadratic Lagrange basis on the nodes 0, ½, 1 over each of the
+        // cells' intervals [j/COARSE, (j+1)/COARSE].
+        let antiderivatives = |u: f64| {
+            [
+                (2.0 / 3.0) * u * u * u - 1.5 * u * u + u,
+                -(4.0 / 3.0) * u * u * u + 2.0 * u * u,
+                (2.0 / 3.0) * u * u * u - 0.5 * u * u,
+            ]
+        };
+        let steps = f64::from(COARSE);
+        let weights: Vec<[f64; 3]> = (0..COARSE)
+            .map(|j| {
+                let (a, b) = (
+                    antiderivatives(f64::from(j) / steps),
+                    antiderivatives(f64::from(j + 1) / steps),
+                );
+                [0, 1, 2].map(|k| (b[k] - a[k]) * steps)
+            })
+            .collect();
+        stats.coarse_cells += 1;
+        Some(
+            (0..COARSE * COARSE)
+                .map(|cell| {
+                    let (wr, wc) = (
+                        &weights[(cell / COARSE) as usize],
+                        &weights[(cell % COARSE) as usize],
+                    );
+                    let mut sum = Lit::default();
+                    for (l, row) in f.iter().enumerate() {
+                        for (k, v) in row.iter().enumerate() {
+                            sum = sum + *v * (wr[l] * wc[k]);
+                        }
+                    }
+                    sum
+                })
+                .collect(),
+        )
+    }
+
     /// The mean of the lit outputs over a whole shading cell (`region`, the only piece of its
     /// group: `piece`) whose light varies smoothly, by the cubature that weighs its centre
     /// (value `v0`) by 2/3 and the mean of its four corners by 1/3 — exact for cubic
@@ -1378,6 +1577,10 @@ struct Piece {
     /// Which part of a pixel piece cut along hard shadows it is (from 1), or 0.
     cut: u32,
 }
+
+/// The side, in shading cells, of a coarse cell ([`Shader::coarse_cell`]): even, and a
+/// divisor of [`BLOCK`].
+pub const COARSE: u32 = 4;
 
 /// Values at the corners of shading cells, by triangle, hidden lights and the corner's
 /// column and row in the shading grid ([`Shader::corner_rule`]).

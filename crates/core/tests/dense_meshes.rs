@@ -165,3 +165,57 @@ fn the_corner_rule_integrates_a_wide_penumbra() {
     );
     assert!(worst < 5e-6, "a pixel off by {worst}");
 }
+
+/// Coarse cells: 4 × 4 whole pixels on one triangle, shaded from the 3 × 3 lattice of their
+/// corners, edge midpoints and centre (`Shader::coarse_cell`), on the lit floor before the bust
+/// and on the wall where its shadow's umbra meets the penumbra, against 16 × 16 exact shading
+/// points per pixel. Measured: largest difference 5.0e-6 / 9.1e-6 (each coarse cell's 16
+/// pixels given its centre's value instead: 8.8e-3 on the floor).
+#[test]
+fn coarse_cells_follow_the_light_across_a_floor_and_a_shadow() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/nefertiti");
+    let d = scene::load_scene(&root.join("scene.xml")).unwrap();
+    let p = PreparedScene::new(&d);
+    let render = |q: &Quality, (x, y, width, height): (u32, u32, u32, u32)| {
+        let controls = bt_core::integrator::Controls {
+            progress: &|_| {},
+            stop: &|| false,
+            graph: None,
+            crop: Some(film::Crop {
+                x,
+                y,
+                width,
+                height,
+            }),
+        };
+        let (mut films, stats) =
+            bt_core::integrator::render_with(&p, &d.camera, &[Output::Radiance], q, 1, &controls);
+        (films.remove(0), stats)
+    };
+    let fine = Quality {
+        shading_grid: 16,
+        max_refine: 0,
+        ..Quality::DEFAULT
+    };
+    for (name, window) in [
+        ("lit floor", (32, 200, 16, 16)),
+        ("wall shadow", (200, 160, 16, 16)),
+    ] {
+        let ((ours, stats), (truth, _)) =
+            (render(&Quality::DEFAULT, window), render(&fine, window));
+        let (mut worst, mut dark, mut bright) = (0.0f32, f32::INFINITY, 0.0f32);
+        for (a, b) in ours.pixels.iter().zip(&truth.pixels) {
+            worst = worst.max((0..3).map(|k| (a[k] - b[k]).abs()).sum::<f32>() / 3.0);
+            dark = dark.min(b[0]);
+            bright = bright.max(b[0]);
+        }
+        let coarse = stats.light.coarse_cells;
+        eprintln!(
+            "{name}: largest difference {worst:.1e} from 16 × 16 points per pixel; {coarse} \
+             coarse cells, {} shading points; truth {dark:.4}..{bright:.4}",
+            stats.light.shading_points
+        );
+        assert!(coarse >= 4, "{name}: {coarse} coarse cells");
+        assert!(worst < 5e-5, "{name}: a pixel off by {worst}");
+    }
+}

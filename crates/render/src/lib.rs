@@ -386,6 +386,7 @@ fn bundle_stats(
         "shading_points": ls.shading_points,
         "pieces_refined": ls.refined,
         "corner_cells": ls.corner_cells,
+        "coarse_cells": ls.coarse_cells,
         "pixel_pieces": ls.pieces,
         "pixel_groups": ls.groups,
         "mirror_bundles": ls.mirror_bundles,
