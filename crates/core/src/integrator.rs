@@ -1545,8 +1545,11 @@ struct Surface<'a> {
 /// within this cosine of their mean (about 8°).
 pub const NORMALS_AGREE: f64 = 0.99;
 
-/// Shading cells per side of a block whose pieces on one surface share their area bundles.
-pub const BLOCK: u32 = 16;
+/// Shading cells per side of a block whose pieces on one surface share their area bundles
+/// (a tile holds several only when it is larger). Nefertiti at 1024² (32-pixel tiles): 16
+/// spent 24.5 CPU-s finding area bundles and 94.6 shading, 65.9 s in all; 32 spends 7.8 and
+/// 104.3 (its points test more occluders that vary across the block), 62.4 s.
+pub const BLOCK: u32 = 32;
 
 /// The area bundles of a block of shading cells on one surface, per light, with their
 /// occluders prepared for every point of the block's region.
