@@ -654,23 +654,11 @@ impl<'a> Shader<'a> {
                 else {
                     continue;
                 };
-                let n = self.shading.quality.shading_grid;
                 for (&i, lit) in idx.iter().zip(means) {
-                    let p = &batch[i];
                     done[i] = true;
                     stats.pieces += 1;
                     stats.groups += 1;
-                    let (x, y) = (p.cell.1 / n, p.cell.0 / n);
-                    for (k, &o) in self.outputs.iter().enumerate() {
-                        let v = match o {
-                            Output::Radiance => lit.radiance,
-                            Output::Aov(Aov::Shadow) => lit.shadow,
-                            Output::Aov(Aov::Lit) => lit.class,
-                            Output::Aov(_) => continue,
-                        };
-                        let seen = Seen::Triangle(p.triangle);
-                        self.add_value(sink, (x, y, k), &p.part, p.area, v * p.area, seen);
-                    }
+                    self.add_lit(sink, &batch[i], &lit);
                 }
             }
         }
@@ -752,12 +740,7 @@ impl<'a> Shader<'a> {
                 let refines = self.shading.quality.max_refine > 0;
                 let v0 = self.eval(&surface, &region, refines, &bundles, stats);
                 // A whole cell on one untextured triangle may take the corner rule.
-                let whole_cell = self.camera
-                    && refines
-                    && pieces.len() == 1
-                    && first.cut == 0
-                    && first.area >= cell_area * (1.0 - 1e-9)
-                    && !scene.materials[tri.material].textures.any();
+                let whole_cell = self.camera && refines && pieces.len() == 1 && whole(first);
                 let lit = whole_cell
                     .then(|| {
                         self.corner_rule(
@@ -774,21 +757,26 @@ impl<'a> Shader<'a> {
                     .unwrap_or_else(|| {
                         self.refine(&surface, &region, v0, &bundles, 0, stats) * (1.0 / region.area)
                     });
-                let n = self.shading.quality.shading_grid;
                 for p in &pieces {
-                    let (x, y) = (p.cell.1 / n, p.cell.0 / n);
-                    for (k, &o) in self.outputs.iter().enumerate() {
-                        let v = match o {
-                            Output::Radiance => lit.radiance,
-                            Output::Aov(Aov::Shadow) => lit.shadow,
-                            Output::Aov(Aov::Lit) => lit.class,
-                            Output::Aov(_) => continue,
-                        };
-                        let seen = Seen::Triangle(p.triangle);
-                        self.add_value(sink, (x, y, k), &p.part, p.area, v * p.area, seen);
-                    }
+                    self.add_lit(sink, p, &lit);
                 }
             }
+        }
+    }
+
+    /// Adds the lit outputs `lit` (means over the piece) of pixel piece `p` to its cell.
+    fn add_lit(&self, sink: &mut dyn Sink, p: &Piece, lit: &Lit) {
+        let n = self.shading.quality.shading_grid;
+        let (x, y) = (p.cell.1 / n, p.cell.0 / n);
+        for (k, &o) in self.outputs.iter().enumerate() {
+            let v = match o {
+                Output::Radiance => lit.radiance,
+                Output::Aov(Aov::Shadow) => lit.shadow,
+                Output::Aov(Aov::Lit) => lit.class,
+                Output::Aov(_) => continue,
+            };
+            let seen = Seen::Triangle(p.triangle);
+            self.add_value(sink, (x, y, k), &p.part, p.area, v * p.area, seen);
         }
     }
 
@@ -1138,6 +1126,35 @@ impl<'a> Shader<'a> {
         }
     }
 
+    /// The lit outputs at corner `(column, row)` of the shading grid on surface `s`'s
+    /// triangle, hidden from the lights `hidden` (`at`), from `corners` or shaded there and
+    /// kept. `bound` (a polygon holding it) is the textures' domain only: the point is shaded
+    /// without a piece's hull, so its stable margin holds for any cell that shares it.
+    fn lattice_value(
+        &self,
+        s: &Surface,
+        (hidden, column, row): (u64, u32, u32),
+        bound: &[DVec2],
+        bundles: &[AreaBundle],
+        corners: &mut Corners,
+        stats: &mut LightStats,
+    ) -> Lit {
+        let key = (s.id, hidden, column, row);
+        if let Some(v) = corners.get(&key) {
+            return *v;
+        }
+        let n = f64::from(self.shading.quality.shading_grid);
+        let at = Region {
+            centroid: DVec2::new(f64::from(column), f64::from(row)) / n,
+            bound: bound.to_vec(),
+            parts: Vec::new(),
+            area: signed_area(bound).abs(),
+        };
+        let v = self.eval(s, &at, false, bundles, stats);
+        corners.insert(key, v);
+        v
+    }
+
     /// The means of the lit outputs over the [`COARSE`] × [`COARSE`] whole cells from cell
     /// `(r0, c0)` (row, column), all on `first`'s triangle, seen from one side and hidden from
     /// the same lights, in one `block`, row by row — or `None`, and they are shaded cell by
@@ -1188,21 +1205,8 @@ impl<'a> Shader<'a> {
         for (l, row) in f.iter_mut().enumerate() {
             for (k, value) in row.iter_mut().enumerate() {
                 let (c, r) = (c0 + k as u32 * half, r0 + l as u32 * half);
-                let key = (first.triangle, first.hidden, c, r);
-                let v = match corners.get(&key) {
-                    Some(v) => *v,
-                    None => {
-                        let at = Region {
-                            centroid: DVec2::new(f64::from(c), f64::from(r)) / n,
-                            bound: bound.clone(),
-                            parts: Vec::new(),
-                            area: side * side,
-                        };
-                        let v = self.eval(&surface, &at, false, &bundles, stats);
-                        corners.insert(key, v);
-                        v
-                    }
-                };
+                let at = (first.hidden, c, r);
+                let v = self.lattice_value(&surface, at, &bound, &bundles, corners, stats);
                 match self.variation(&surface, &bundles, &bound, &v) {
                     Variation::Edge if v.stable == 0.0 => return None,
                     Variation::Edge => lit_edge = true,
@@ -1293,27 +1297,11 @@ impl<'a> Shader<'a> {
             return None;
         }
         let mut wide = !lit_edge;
-        let n = f64::from(self.shading.quality.shading_grid);
         let (row, col) = piece.cell;
         let mut mean = Lit::default();
         for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
-            let key = (piece.triangle, piece.hidden, col + dx, row + dy);
-            let v = match corners.get(&key) {
-                Some(v) => *v,
-                None => {
-                    // Shaded without the cell's hull: its stable margin then holds for any
-                    // cell that shares the corner.
-                    let at = Region {
-                        centroid: DVec2::new(f64::from(col + dx), f64::from(row + dy)) / n,
-                        bound: region.bound.clone(),
-                        parts: Vec::new(),
-                        area: region.area,
-                    };
-                    let v = self.eval(s, &at, false, bundles, stats);
-                    corners.insert(key, v);
-                    v
-                }
-            };
+            let at = (piece.hidden, col + dx, row + dy);
+            let v = self.lattice_value(s, at, &region.bound, bundles, corners, stats);
             match self.variation(s, bundles, &region.bound, &v) {
                 Variation::Edge if v.stable == 0.0 => {
                     return None;
