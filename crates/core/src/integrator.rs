@@ -695,7 +695,6 @@ impl<'a> Shader<'a> {
                 });
                 stats.area_seconds += t0.elapsed().as_secs_f64();
                 let shared = &block.shared;
-                let tri = &scene.triangles[first.triangle as usize];
                 let parts: Vec<GroupPiece> = pieces
                     .iter()
                     .map(|p| GroupPiece {
@@ -704,16 +703,8 @@ impl<'a> Shader<'a> {
                         part: &p.part,
                     })
                     .collect();
-                let surface = Surface {
-                    node: first.node.as_deref(),
-                    id: first.triangle,
-                    tri,
-                    ng: first.ng,
-                    bsdf: &scene.materials[tri.material].bsdf,
-                    group: (pieces.len() > 1).then_some(&parts[..]),
-                    shared: Some(shared),
-                    hidden: Some((self.exact, first.hidden)),
-                };
+                let group = (pieces.len() > 1).then_some(&parts[..]);
+                let surface = self.surface_of(first, group, shared);
                 // A group is integrated over its pieces (their union), bounded by their hull.
                 let mut region = if pieces.len() == 1 {
                     Region::whole(first.part.clone())
@@ -761,6 +752,27 @@ impl<'a> Shader<'a> {
                     self.add_lit(sink, p, &lit);
                 }
             }
+        }
+    }
+
+    /// The surface a group whose first piece is `first` is shaded on (`group`: its pieces,
+    /// when several), with the block's prepared occluders `shared`.
+    fn surface_of<'s>(
+        &'s self,
+        first: &'s Piece,
+        group: Option<&'s [GroupPiece<'s>]>,
+        shared: &'s [SharedEdges],
+    ) -> Surface<'s> {
+        let tri = &self.scene.triangles[first.triangle as usize];
+        Surface {
+            node: first.node.as_deref(),
+            id: first.triangle,
+            tri,
+            ng: first.ng,
+            bsdf: &self.scene.materials[tri.material].bsdf,
+            group,
+            shared: Some(shared),
+            hidden: Some((self.exact, first.hidden)),
         }
     }
 
@@ -1189,16 +1201,7 @@ impl<'a> Shader<'a> {
         let t0 = Instant::now();
         let bundles = restrict_all(scene, &block.bundles, || self.frame.region_on(tri, &bound));
         stats.area_seconds += t0.elapsed().as_secs_f64();
-        let surface = Surface {
-            node: first.node.as_deref(),
-            id: first.triangle,
-            tri,
-            ng: first.ng,
-            bsdf: &scene.materials[tri.material].bsdf,
-            group: None,
-            shared: Some(&block.shared),
-            hidden: Some((self.exact, first.hidden)),
-        };
+        let surface = self.surface_of(first, None, &block.shared);
         let half = COARSE / 2;
         let (mut lit_edge, mut wide) = (false, false);
         let mut f = [[Lit::default(); 3]; 3];

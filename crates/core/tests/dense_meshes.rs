@@ -7,9 +7,33 @@
 
 use std::path::Path;
 
-use bt_core::integrator::{render, Output};
+use bt_core::integrator::{render, Output, RenderStats};
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::Quality;
+
+/// The radiance of window `(x, y, width, height)` of `d`'s image at quality `q`, direct
+/// light only, and the render's statistics.
+fn render_window(
+    p: &PreparedScene,
+    d: &scene::SceneDesc,
+    q: &Quality,
+    (x, y, width, height): (u32, u32, u32, u32),
+) -> (film::Film, RenderStats) {
+    let controls = bt_core::integrator::Controls {
+        progress: &|_| {},
+        stop: &|| false,
+        graph: None,
+        crop: Some(film::Crop {
+            x,
+            y,
+            width,
+            height,
+        }),
+    };
+    let (mut films, stats) =
+        bt_core::integrator::render_with(p, &d.camera, &[Output::Radiance], q, 1, &controls);
+    (films.remove(0), stats)
+}
 
 #[test]
 fn a_scanned_bust_agrees_with_mitsuba_pixel_by_pixel() {
@@ -69,22 +93,7 @@ fn pixel_groups_converge_to_the_pixel_integral() {
     let d = scene::load_scene(&root.join("scene.xml")).unwrap();
     assert_eq!((d.camera.width, d.camera.height), (256, 256));
     let p = PreparedScene::new(&d);
-    let render = |q: &Quality, (x, y, width, height): (u32, u32, u32, u32)| {
-        let controls = bt_core::integrator::Controls {
-            progress: &|_| {},
-            stop: &|| false,
-            graph: None,
-            crop: Some(film::Crop {
-                x,
-                y,
-                width,
-                height,
-            }),
-        };
-        bt_core::integrator::render_with(&p, &d.camera, &[Output::Radiance], q, 1, &controls)
-            .0
-            .remove(0)
-    };
+    let render = |q: &Quality, w| render_window(&p, &d, q, w).0;
     let fine = Quality {
         shading_grid: 16,
         max_refine: 0,
@@ -110,30 +119,15 @@ fn pixel_groups_converge_to_the_pixel_integral() {
 /// The corner rule: whole pixels of the wall in the bust's wide penumbra are integrated from
 /// their centres and their shared corners (`Shader::corner_rule`), and must agree with 16 × 16
 /// exact shading points per pixel. Measured: largest difference 5.6e-7 (the centre alone, the
-/// midpoint rule: 3.0e-5, so the bound fails without the corners), 290 shading points for the
-/// 128 pixels the crop's tiles shade.
+/// midpoint rule: 3.0e-5, so the bound fails without the corners), 521 shading points for the
+/// 240 whole pixels the crop's tiles shade by the rule (about 2.2 a pixel).
 #[test]
 fn the_corner_rule_integrates_a_wide_penumbra() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/nefertiti");
     let d = scene::load_scene(&root.join("scene.xml")).unwrap();
     let p = PreparedScene::new(&d);
-    let window = (196, 146, 12, 6);
-    let render = |q: &Quality| {
-        let controls = bt_core::integrator::Controls {
-            progress: &|_| {},
-            stop: &|| false,
-            graph: None,
-            crop: Some(film::Crop {
-                x: window.0,
-                y: window.1,
-                width: window.2,
-                height: window.3,
-            }),
-        };
-        let (mut films, stats) =
-            bt_core::integrator::render_with(&p, &d.camera, &[Output::Radiance], q, 1, &controls);
-        (films.remove(0), stats)
-    };
+    let area = (196, 146, 12, 6);
+    let render = |q: &Quality| render_window(&p, &d, q, area);
     let fine = Quality {
         shading_grid: 16,
         max_refine: 0,
@@ -147,7 +141,7 @@ fn the_corner_rule_integrates_a_wide_penumbra() {
         bright = bright.max(b[0]);
     }
     let cells = stats.light.corner_cells;
-    let pixels = window.2 * window.3;
+    let pixels = area.2 * area.3;
     eprintln!(
         "wall penumbra: largest difference {worst:.1e} from 16 × 16 points per pixel; {cells} \
          pixels by the corner rule ({pixels} in the window), {} shading points; truth \
@@ -176,22 +170,7 @@ fn coarse_cells_follow_the_light_across_a_floor_and_a_shadow() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/nefertiti");
     let d = scene::load_scene(&root.join("scene.xml")).unwrap();
     let p = PreparedScene::new(&d);
-    let render = |q: &Quality, (x, y, width, height): (u32, u32, u32, u32)| {
-        let controls = bt_core::integrator::Controls {
-            progress: &|_| {},
-            stop: &|| false,
-            graph: None,
-            crop: Some(film::Crop {
-                x,
-                y,
-                width,
-                height,
-            }),
-        };
-        let (mut films, stats) =
-            bt_core::integrator::render_with(&p, &d.camera, &[Output::Radiance], q, 1, &controls);
-        (films.remove(0), stats)
-    };
+    let render = |q: &Quality, w| render_window(&p, &d, q, w);
     let fine = Quality {
         shading_grid: 16,
         max_refine: 0,
