@@ -11,6 +11,26 @@ use bt_core::integrator::{render, Output, RenderStats};
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::Quality;
 
+/// 16 × 16 exact shading points per pixel, unrefined: the truth the windows are held to (its
+/// render matches the reference path tracer to its noise).
+const TRUTH: Quality = Quality {
+    shading_grid: 16,
+    max_refine: 0,
+    ..Quality::DEFAULT
+};
+
+/// The largest difference of a pixel of `ours` from `truth` (the mean over its channels), and
+/// the range of `truth`'s first channel.
+fn compare(ours: &film::Film, truth: &film::Film) -> (f32, (f32, f32)) {
+    let (mut worst, mut dark, mut bright) = (0.0f32, f32::INFINITY, 0.0f32);
+    for (a, b) in ours.pixels.iter().zip(&truth.pixels) {
+        worst = worst.max((0..3).map(|k| (a[k] - b[k]).abs()).sum::<f32>() / 3.0);
+        dark = dark.min(b[0]);
+        bright = bright.max(b[0]);
+    }
+    (worst, (dark, bright))
+}
+
 /// The radiance of window `(x, y, width, height)` of `d`'s image at quality `q`, direct
 /// light only, and the render's statistics.
 fn render_window(
@@ -94,23 +114,13 @@ fn pixel_groups_converge_to_the_pixel_integral() {
     assert_eq!((d.camera.width, d.camera.height), (256, 256));
     let p = PreparedScene::new(&d);
     let render = |q: &Quality, w| render_window(&p, &d, q, w).0;
-    let fine = Quality {
-        shading_grid: 16,
-        max_refine: 0,
-        ..Quality::DEFAULT
-    };
     for (name, window) in [
         ("crown", (118, 42, 12, 12)),
         ("cheek", (100, 120, 8, 8)),
         ("contact shadow", (106, 218, 16, 6)),
     ] {
-        let (ours, truth) = (render(&Quality::DEFAULT, window), render(&fine, window));
-        let worst = ours
-            .pixels
-            .iter()
-            .zip(&truth.pixels)
-            .map(|(a, b)| (0..3).map(|k| (a[k] - b[k]).abs()).sum::<f32>() / 3.0)
-            .fold(0.0f32, f32::max);
+        let (ours, truth) = (render(&Quality::DEFAULT, window), render(&TRUTH, window));
+        let (worst, _) = compare(&ours, &truth);
         eprintln!("{name}: largest difference {worst:.4} from 16 × 16 points per pixel");
         assert!(worst < 0.015, "{name}: a pixel off by {worst}");
     }
@@ -128,18 +138,8 @@ fn the_corner_rule_integrates_a_wide_penumbra() {
     let p = PreparedScene::new(&d);
     let area = (196, 146, 12, 6);
     let render = |q: &Quality| render_window(&p, &d, q, area);
-    let fine = Quality {
-        shading_grid: 16,
-        max_refine: 0,
-        ..Quality::DEFAULT
-    };
-    let ((ours, stats), (truth, _)) = (render(&Quality::DEFAULT), render(&fine));
-    let (mut worst, mut dark, mut bright) = (0.0f32, f32::INFINITY, 0.0f32);
-    for (a, b) in ours.pixels.iter().zip(&truth.pixels) {
-        worst = worst.max((0..3).map(|k| (a[k] - b[k]).abs()).sum::<f32>() / 3.0);
-        dark = dark.min(b[0]);
-        bright = bright.max(b[0]);
-    }
+    let ((ours, stats), (truth, _)) = (render(&Quality::DEFAULT), render(&TRUTH));
+    let (worst, (dark, bright)) = compare(&ours, &truth);
     let cells = stats.light.corner_cells;
     let pixels = area.2 * area.3;
     eprintln!(
@@ -171,23 +171,13 @@ fn coarse_cells_follow_the_light_across_a_floor_and_a_shadow() {
     let d = scene::load_scene(&root.join("scene.xml")).unwrap();
     let p = PreparedScene::new(&d);
     let render = |q: &Quality, w| render_window(&p, &d, q, w);
-    let fine = Quality {
-        shading_grid: 16,
-        max_refine: 0,
-        ..Quality::DEFAULT
-    };
     for (name, window) in [
         ("lit floor", (32, 200, 16, 16)),
         ("wall shadow", (200, 160, 16, 16)),
     ] {
         let ((ours, stats), (truth, _)) =
-            (render(&Quality::DEFAULT, window), render(&fine, window));
-        let (mut worst, mut dark, mut bright) = (0.0f32, f32::INFINITY, 0.0f32);
-        for (a, b) in ours.pixels.iter().zip(&truth.pixels) {
-            worst = worst.max((0..3).map(|k| (a[k] - b[k]).abs()).sum::<f32>() / 3.0);
-            dark = dark.min(b[0]);
-            bright = bright.max(b[0]);
-        }
+            (render(&Quality::DEFAULT, window), render(&TRUTH, window));
+        let (worst, (dark, bright)) = compare(&ours, &truth);
         let coarse = stats.light.coarse_cells;
         eprintln!(
             "{name}: largest difference {worst:.1e} from 16 × 16 points per pixel; {coarse} \
