@@ -184,74 +184,251 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
     xs.sort_by(f64::total_cmp);
     xs.dedup();
     let chains = Chains::new(window);
+    let size = (hi - lo).length();
     let mut out = Vec::new();
     let mut active: Vec<(f64, usize)> = Vec::new();
+    let segs: Vec<Seg> = edges.iter().map(Seg::of).collect();
     // The edges by their left end; those spanning the current slab's middle, as it moves
     // right.
-    let mut order: Vec<usize> = (0..edges.len()).collect();
-    let left = |e: &Edge| e.p.x.min(e.q.x);
-    let right = |e: &Edge| e.p.x.max(e.q.x);
-    order.sort_by(|&a, &b| left(&edges[a]).total_cmp(&left(&edges[b])));
+    let mut order: Vec<usize> = (0..segs.len()).collect();
+    order.sort_by(|&a, &b| segs[a].l.x.total_cmp(&segs[b].l.x));
     let mut next = 0;
     let mut spanning: Vec<usize> = Vec::new();
+    // The visible parts of the slabs so far that may grow into the next slab ([`Open`]),
+    // bottom to top, and those of the current slab.
+    let mut open: Vec<Open> = Vec::new();
+    let mut grown: Vec<Open> = Vec::new();
+    let (mut last_x, mut last_span) = (f64::NAN, (0.0, 0.0));
     for s in xs.windows(2) {
         let (x0, x1) = (s[0], s[1]);
         if x1 <= x0 {
             continue;
         }
         let xm = 0.5 * (x0 + x1);
-        while next < order.len() && left(&edges[order[next]]) <= xm {
+        while next < order.len() && segs[order[next]].l.x <= xm {
             spanning.push(order[next]);
             next += 1;
         }
-        spanning.retain(|&k| right(&edges[k]) > xm);
+        spanning.retain(|&k| segs[k].r.x > xm);
         let (lo, hi) = chains.span(xm);
         if hi <= lo {
             continue;
         }
+        // The window's extent at the slab's left side: its right side's in the slab before.
+        let (b0, t0) = if x0 == last_x {
+            last_span
+        } else {
+            close_all(&mut open, sliver, &mut out);
+            chains.span(x0)
+        };
+        let (b1, t1) = chains.span(x1);
+        (last_x, last_span) = (x1, (b1, t1));
         let mut d = 0;
         active.clear();
         for &k in &spanning {
-            let e = &edges[k];
-            let Some(y) = at(e, xm) else { continue };
+            let e = &segs[k];
+            let Some(y) = e.at(xm) else { continue };
             if y < lo {
-                d += e.c * dir(e);
+                d += e.w;
             } else if y <= hi {
                 active.push((y, k));
             }
         }
         active.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let (b0, t0) = chains.span(x0);
-        let (b1, t1) = chains.span(x1);
         // The curves bounding the trapezoids, at both ends of the slab, clamped into the
-        // window and kept in order.
-        let mut prev = (b0, b1);
-        let emit = |lower: (f64, f64), upper: (f64, f64), out: &mut Vec<Vec<DVec2>>| {
-            let poly = dedup(vec![
-                DVec2::new(x0, lower.0),
-                DVec2::new(x1, lower.1),
-                DVec2::new(x1, upper.1),
-                DVec2::new(x0, upper.0),
-            ]);
-            if poly.len() >= 3 && crate::window::signed_area(&poly).abs() >= sliver {
-                out.push(poly);
-            }
+        // window and kept in order, with what they are (an edge, or the window's border).
+        let mut prev = (b0, b1, BOTTOM);
+        let mut emit = |lower: (f64, f64, usize), upper: (f64, f64, usize)| {
+            grow(
+                &mut open,
+                &mut grown,
+                x0,
+                x1,
+                lower,
+                upper,
+                (size, sliver),
+                &mut out,
+            );
         };
         for &(_, k) in &active {
-            let e = &edges[k];
-            let y0 = line_at(e, x0).min(t0).max(b0).max(prev.0);
-            let y1 = line_at(e, x1).min(t1).max(b1).max(prev.1);
+            let e = &segs[k];
+            let y0 = e.line_at(x0).min(t0).max(b0).max(prev.0);
+            let y1 = e.line_at(x1).min(t1).max(b1).max(prev.1);
             if d == 0 {
-                emit(prev, (y0, y1), &mut out);
+                emit(prev, (y0, y1, k));
             }
-            d += e.c * dir(e);
-            prev = (y0, y1);
+            d += e.w;
+            prev = (y0, y1, k);
         }
         if d == 0 {
-            emit(prev, (t0.max(prev.0), t1.max(prev.1)), &mut out);
+            emit(prev, (t0.max(prev.0), t1.max(prev.1), TOP));
+        }
+        close_all(&mut open, sliver, &mut out);
+        std::mem::swap(&mut open, &mut grown);
+    }
+    close_all(&mut open, sliver, &mut out);
+    out
+}
+
+/// An edge as the sweep reads it: its left and right ends, its slope, and the depth's
+/// change going up across it (`c` times [`dir`]).
+#[derive(Clone, Copy)]
+struct Seg {
+    l: DVec2,
+    r: DVec2,
+    slope: f64,
+    w: i32,
+}
+
+impl Seg {
+    fn of(e: &Edge) -> Self {
+        let (l, r) = if e.p.x < e.q.x {
+            (e.p, e.q)
+        } else {
+            (e.q, e.p)
+        };
+        let dx = r.x - l.x;
+        Self {
+            l,
+            r,
+            slope: if dx > 0.0 { (r.y - l.y) / dx } else { 0.0 },
+            w: e.c * dir(e),
         }
     }
-    out
+
+    /// Its height at `x`, where it spans `x` (half-open, as [`at`]).
+    fn at(&self, x: f64) -> Option<f64> {
+        (self.l.x <= x && x < self.r.x).then(|| self.line_at(x))
+    }
+
+    /// The height of its line at `x`, from its nearer end (as [`line_at`]).
+    fn line_at(&self, x: f64) -> f64 {
+        if self.r.x <= self.l.x {
+            return self.l.y.min(self.r.y);
+        }
+        if x - self.l.x <= self.r.x - x {
+            self.l.y + self.slope * (x - self.l.x)
+        } else {
+            self.r.y - self.slope * (self.r.x - x)
+        }
+    }
+}
+
+/// What bounds a visible part from below or above where no edge does: the window's lower or
+/// upper chain.
+const BOTTOM: usize = usize::MAX - 1;
+const TOP: usize = usize::MAX;
+
+/// A visible part of the window growing slab by slab: the union of trapezoids of
+/// consecutive slabs between the same two curves (edges, or the window's chains), which is
+/// convex where it is kept so (each new corner is checked); its lower corners left to right
+/// and its upper ones left to right. Merging them keeps the windows few: a slab boundary
+/// falls at every edge end and crossing in the window, and a visible part spans many.
+struct Open {
+    below: usize,
+    above: usize,
+    lower: Vec<DVec2>,
+    upper: Vec<DVec2>,
+}
+
+impl Open {
+    /// The part as a counter-clockwise polygon.
+    fn polygon(mut self) -> Vec<DVec2> {
+        self.upper.reverse();
+        self.lower.extend(self.upper);
+        dedup(self.lower)
+    }
+}
+
+/// Adds the trapezoid over `[x0, x1]` between `lower` and `upper` (heights at both ends,
+/// and the curve) to the part of the previous slab it continues (in `open`: the same two
+/// curves, meeting its right side exactly, and staying convex to within 1e-12 of the
+/// window's `size`), moved to `grown`; otherwise it starts a part of its own there.
+#[allow(clippy::too_many_arguments)]
+fn grow(
+    open: &mut Vec<Open>,
+    grown: &mut Vec<Open>,
+    x0: f64,
+    x1: f64,
+    lower: (f64, f64, usize),
+    upper: (f64, f64, usize),
+    (size, sliver): (f64, f64),
+    out: &mut Vec<Vec<DVec2>>,
+) {
+    let (l, u) = (DVec2::new(x1, lower.1), DVec2::new(x1, upper.1));
+    let found = open.iter().position(|o| {
+        o.below == lower.2
+            && o.above == upper.2
+            && o.lower.last() == Some(&DVec2::new(x0, lower.0))
+            && o.upper.last() == Some(&DVec2::new(x0, upper.0))
+    });
+    if let Some(i) = found {
+        let mut o = open.remove(i);
+        let tol = 1e-12 * size;
+        if let (Some(a), Some(b)) = (
+            continues(&o.lower, l, 1.0, tol),
+            continues(&o.upper, u, -1.0, tol),
+        ) {
+            extend(&mut o.lower, l, a);
+            extend(&mut o.upper, u, b);
+            grown.push(o);
+            return;
+        }
+        // Not convex (rounding where an edge meets the border): the part ends here.
+        out_polygon(o, sliver, out);
+    }
+    grown.push(Open {
+        below: lower.2,
+        above: upper.2,
+        lower: vec![DVec2::new(x0, lower.0), l],
+        upper: vec![DVec2::new(x0, upper.0), u],
+    });
+}
+
+/// How `r` continues a chain of corners that must turn to the left (`turn` 1: a lower
+/// chain) or to the right (−1: an upper one): `Some(true)` where the chain runs straight
+/// through its last corner, within `tol` (which `r` then replaces: slabs one rounding step
+/// wide turn any way), `Some(false)` where it turns the right way (`r` is added), `None`
+/// where it would turn the wrong way.
+fn continues(chain: &[DVec2], r: DVec2, turn: f64, tol: f64) -> Option<bool> {
+    let n = chain.len();
+    let (p, q) = (chain[n - 2], chain[n - 1]);
+    let len = (q - p).length();
+    // How far r lies from the line p → q, on the side the chain turns to.
+    let off = if len > 0.0 {
+        (q - p).perp_dot(r - q) * turn / len
+    } else {
+        0.0
+    };
+    if off < -tol {
+        None
+    } else {
+        Some(off <= tol)
+    }
+}
+
+/// Adds `r` to `chain` as [`continues`] found.
+fn extend(chain: &mut Vec<DVec2>, r: DVec2, straight: bool) {
+    if straight {
+        *chain.last_mut().expect("a chain has two corners") = r;
+    } else {
+        chain.push(r);
+    }
+}
+
+/// Ends every part in `open`.
+fn close_all(open: &mut Vec<Open>, sliver: f64, out: &mut Vec<Vec<DVec2>>) {
+    for o in open.drain(..) {
+        out_polygon(o, sliver, out);
+    }
+}
+
+/// Adds a finished part to `out` unless it is a sliver.
+fn out_polygon(o: Open, sliver: f64, out: &mut Vec<Vec<DVec2>>) {
+    let poly = o.polygon();
+    if poly.len() >= 3 && crate::window::signed_area(&poly).abs() >= sliver {
+        out.push(poly);
+    }
 }
 
 /// +1 where an edge runs left to right (its left side is up), −1 right to left.
@@ -433,10 +610,17 @@ fn crossing(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> Option<f64> {
     if den == 0.0 {
         return None;
     }
-    let t = (c - a).perp_dot(s) / den;
-    let u = (c - a).perp_dot(r) / den;
-    if t > 0.0 && t < 1.0 && u > 0.0 && u < 1.0 {
-        Some(a.x + r.x * t)
+    // t = tn / den and u = un / den in (0, 1), tested before dividing.
+    let (tn, un) = ((c - a).perp_dot(s), (c - a).perp_dot(r));
+    let inside = |n: f64| {
+        if den > 0.0 {
+            n > 0.0 && n < den
+        } else {
+            n < 0.0 && n > den
+        }
+    };
+    if inside(tn) && inside(un) {
+        Some(a.x + r.x * (tn / den))
     } else {
         None
     }
@@ -491,6 +675,70 @@ mod tests {
         let back = [face([a, c, b], [0, 2, 1]), face([a, d, c], [0, 3, 2])];
         let left = uncovered(&rect(-1.0, -1.0, 1.0, 1.0), &uncancelled(&back), 0.0);
         assert!((area(&left) - 3.0).abs() < 1e-12);
+    }
+
+    /// A round window (a 32-gon: a slab boundary at every corner) half hidden by a straight
+    /// edge and holed by a small square leaves a few convex windows, not one per slab, whose
+    /// area is the window's less the hidden parts.
+    #[test]
+    fn visible_parts_are_merged_across_slabs() {
+        let w: Vec<DVec2> = (0..32)
+            .map(|k| {
+                let t = std::f64::consts::TAU * f64::from(k) / 32.0;
+                DVec2::new(t.cos(), t.sin())
+            })
+            .collect();
+        // Hidden: below y = −0.25 (a rectangle in two triangles), and a small square.
+        let (p, q, r, s2) = (
+            DVec2::new(-3.0, -3.0),
+            DVec2::new(3.0, -3.0),
+            DVec2::new(3.0, -0.25),
+            DVec2::new(-3.0, -0.25),
+        );
+        let (h0, h1, h2, h3) = (
+            DVec2::new(0.1, 0.2),
+            DVec2::new(0.3, 0.2),
+            DVec2::new(0.3, 0.4),
+            DVec2::new(0.1, 0.4),
+        );
+        let faces = [
+            face([p, q, r], [0, 1, 2]),
+            face([p, r, s2], [0, 2, 3]),
+            face([h0, h1, h2], [4, 5, 6]),
+            face([h0, h2, h3], [4, 6, 7]),
+        ];
+        let left = uncovered(&w, &uncancelled(&faces), 0.0);
+        // The 32-gon's area less the segment below y = −0.25 (by the polygon cut exactly)
+        // and the hole's 0.04.
+        let (above, _) = crate::window::split(
+            &crate::window::Window {
+                edges: vec![crate::window::BORDER; w.len()],
+                verts: w.clone(),
+            },
+            &crate::window::Line2 {
+                a: 0.0,
+                b: 1.0,
+                c: 0.25,
+            },
+            0,
+        );
+        let expected = signed_area(&above.verts).abs() - 0.04;
+        assert!(
+            (area(&left) - expected).abs() < 1e-12,
+            "{} {}",
+            area(&left),
+            expected
+        );
+        for part in &left {
+            let n = part.len();
+            for k in 0..n {
+                let (u, v, x) = (part[k], part[(k + 1) % n], part[(k + 2) % n]);
+                assert!((v - u).perp_dot(x - v) >= -1e-12, "not convex: {part:?}");
+            }
+        }
+        // A slab boundary at each of the 32 corners and the hole's sides: one trapezoid per
+        // slab and gap made 35; merged, the parts left of, right of, below and above the hole.
+        assert!(left.len() <= 6, "{} parts", left.len());
     }
 
     /// Overlapping occluders hide their union; one covering the window hides it all; one
