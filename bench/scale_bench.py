@@ -15,11 +15,13 @@ for Mitsuba's fast CPU variant. Everything runs in this one invocation, one thin
   --ref-spp; the bundle integrator at its default quality, 256² (median of --runs) and --big²
   (one run; --big sets the size); Mitsuba at 16…1024 spp (medians of --runs) gives its RMSE curve, from which the
   time to reach the bundle image's RMSE is read (interpolated in 1/√spp between measured
-  points, extrapolated beyond them and marked so). A second truth is bundletrace's own
-  reference path tracer (the oracle, unbiased: --oracle-spp, two seeds, their difference
-  giving its noise): the bundle image's error and Mitsuba's converged image's own difference
-  from it are given with that noise taken out (Mitsuba offsets its shadow rays from the
-  surface, which lets light through where a scan's surface folds at grazing angles).
+  points, extrapolated beyond them and marked so); the same at `--quality low`. A second
+  truth, the exact one, is bundletrace's own reference path tracer (the oracle, unbiased:
+  --oracle-spp, two seeds, their difference giving its noise, which is taken out of every
+  RMSE against it): the bundle images' error and Mitsuba's curve against it, whose floor is
+  the converged Mitsuba image's own error (Mitsuba offsets its shadow rays from the surface,
+  which lets light through where a scan's surface folds at grazing angles; measured with
+  Mitsuba's own ray tests by bench/mitsuba_offset.py).
 * pillars subdivided 4^k (bench/make_pillars.py: every triangle split into 4^k, the same
   surfaces), 256², low and default quality: time after the scene's preparation, the
   preparation (flattening, merging flat regions, connectivity, BSP build) and the BSP build
@@ -95,6 +97,25 @@ def time_to(curve, target):
     return need, t * need / s, False
 
 
+def time_to_exact(curve, target):
+    """(spp, seconds) for Mitsuba to reach RMSE `target` against the exact image, or None if it
+    never does, with the fitted floor: against an unbiased truth its squared error is
+    b² + c/spp (b its converged image's own error), fitted by least squares (relative) over the
+    curve's points of 256 spp and more (below, the stratified sampler converges faster);
+    time grows with spp from the curve's largest point below the reference."""
+    fit = [p for p in curve if p[0] >= 256]
+    x = np.array([1.0 / s for s, _, _ in fit])
+    y = np.array([e * e for _, _, e in fit])
+    c, b2 = np.polyfit(x, y, 1, w=1.0 / y)
+    b2 = max(b2, 0.0)
+    floor = b2 ** 0.5
+    if target * target <= b2:
+        return None, floor
+    spp = c / (target * target - b2)
+    s, t, _ = curve[-2]
+    return (spp, t * spp / s), floor
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=3)
@@ -138,18 +159,33 @@ def main():
 
         def vs_oracle(im):
             return float(np.sqrt(max(((im - oracle) ** 2).mean() - noise2, 0.0)))
+        path_low = os.path.join(tmp, "nlow.pfm")
+        runs_low = [render(scene, path_low, ["--width", "256", "--height", "256", "--quality", "low"])
+                    for _ in range(a.runs)]
+        img_low = read_pfm(path_low)
+        out["nefertiti"]["low"] = {"time": statistics.median(r[0] for r in runs_low), "rmse": rmse(img_low, ref),
+                                   "oracle": vs_oracle(img_low)}
         out["nefertiti"]["oracle"] = {"spp": 2 * a.oracle_spp, "noise": noise2 ** 0.5, "bundle": vs_oracle(img),
                                       "mitsuba": vs_oracle(ref), "mean": float(oracle.mean())}
-        print("oracle", out["nefertiti"]["oracle"], file=sys.stderr)
-        curve = []
+        print("oracle", out["nefertiti"]["oracle"], out["nefertiti"]["low"], file=sys.stderr)
+        import mitsuba_offset
+        own, near = mitsuba_offset.direct_light_pair(xml, eps=1e-5, spp=128)
+        out["nefertiti"]["offset"] = {
+            "effect": rmse(own, near), "own_mean": float(own.mean()), "near_mean": float(near.mean()),
+            "ref_less_effect": vs_oracle(ref - (own - near)), "probe": mitsuba_offset.probe(xml, 132, 30)}
+        print("offset", out["nefertiti"]["offset"], file=sys.stderr)
+        curve, curve_exact = [], []
         for spp in [16, 64, 256, 1024]:
             ts, last = [], None
             for _ in range(a.runs):
                 dt, last = mitsuba(xml, spp)
                 ts.append(dt)
             curve.append((spp, statistics.median(ts), rmse(last, ref)))
-            print("mitsuba", curve[-1], file=sys.stderr)
+            curve_exact.append((spp, statistics.median(ts), vs_oracle(last)))
+            print("mitsuba", curve[-1], curve_exact[-1], file=sys.stderr)
+        curve_exact.append((a.ref_spp, t_ref, vs_oracle(ref)))
         out["nefertiti"]["mitsuba"] = curve
+        out["nefertiti"]["mitsuba_exact"] = curve_exact
         if a.big:
             path = os.path.join(tmp, "nbig.pfm")
             t, s, peak = render(scene, path, ["--width", str(a.big), "--height", str(a.big)])
@@ -215,13 +251,52 @@ def write_section(out, a):
         f"**{n['time'] / t_m:.1f}×** Mitsuba's time at equal error. Peak memory {n['peak'] / 1024:.0f} MiB.",
     ]
     if "oracle" in n:
-        o = n["oracle"]
+        o, lo = n["oracle"], n["low"]
+        spp_l, t_ml, measured_l = time_to(n["mitsuba"], lo["rmse"])
         L += [
             "",
-            f"Against bundletrace's reference path tracer ({o['spp']:,} spp in two seeds, its noise "
-            f"{o['noise']:.1e} RMSE taken out): the bundle image's RMSE is **{o['bundle']:.2e}**, and Mitsuba's "
-            f"converged image ({n['ref_spp']} spp) differs from it by {o['mitsuba']:.2e} (means "
-            f"{n['ref_mean']:.5f} and {o['mean']:.5f}): part of the bundle image's RMSE against Mitsuba is Mitsuba's own.",
+            f"At `--quality low` bundletrace takes {lo['time']:.1f} s (RMSE {lo['rmse']:.2e}); Mitsuba reaches that "
+            f"at {spp_l:,.0f} spp, {t_ml:.2f} s{'' if measured_l else ' (extrapolated)'}: **{lo['time'] / t_ml:.1f}×** "
+            "Mitsuba's time.",
+            "",
+            f"**Against the exact image.** Mitsuba's converged image is not the exact one: bundletrace's reference path "
+            f"tracer ({o['spp']:,} spp in two seeds; its noise, {o['noise']:.1e} RMSE, taken out of every figure "
+            f"below) differs from it by {o['mitsuba']:.2e} RMSE (means {n['ref_mean']:.5f} and {o['mean']:.5f}), "
+            "almost all of it Mitsuba brighter where the scan shadows itself at grazing angles: its shadow rays start "
+            "off the surface and pass over the fold that hides the light (measured with Mitsuba's own ray tests: "
+            "\"Mitsuba's shadow-ray offset\" below). Against the path tracer:",
+            "",
+            "| renderer | time | RMSE against the path tracer |",
+            "|---|---|---|",
+            f"| bundletrace, default | {n['time']:.1f} s | {o['bundle']:.2e} |",
+            f"| bundletrace, low | {lo['time']:.1f} s | {lo['oracle']:.2e} |",
+        ]
+        for sp, t, e in n["mitsuba_exact"]:
+            L.append(f"| Mitsuba 3, {sp} spp | {t:.2f} s | {e:.2e} |")
+        floor = time_to_exact(n["mitsuba_exact"], 1.0)[1]
+        said = []
+        for name, t_b, e in [("default", n["time"], o["bundle"]), ("low", lo["time"], lo["oracle"])]:
+            r, _ = time_to_exact(n["mitsuba_exact"], e)
+            if r is None:
+                said.append(f"at {name} quality ({e:.2e}) Mitsuba does not reach the bundle image's error at any "
+                            "sample count")
+            else:
+                said.append(f"at {name} quality ({e:.2e}) it needs ≈{r[0]:,.0f} spp, ≈{r[1]:.1f} s: bundletrace "
+                            f"takes **{t_b / r[1]:.1f}×** its time")
+        L += ["", f"Mitsuba's squared error against it falls as b² + c/spp with a floor b = {floor:.2e} (fitted "
+              f"over its images of 256 spp and more): " + "; ".join(said) + "."]
+    if "offset" in n:
+        f = n["offset"]
+        L += [
+            "",
+            "**Mitsuba's shadow-ray offset** (`bench/mitsuba_offset.py`): the direct light rendered with Mitsuba's own "
+            "geometry and ray tests, 128 samples per pixel, twice with the same samples — once with Mitsuba's shadow rays "
+            "(`spawn_ray_to`, origin ≈2.6e-4 off the surface here), once with origins 1e-5 off — differs by "
+            f"{f['effect']:.2e} RMSE; the means are {f['own_mean']:.5f} and {f['near_mean']:.5f} (Mitsuba's "
+            f"path tracer {n['ref_mean']:.5f}, bundletrace's {n['oracle']['mean']:.5f}). Mitsuba's converged image less "
+            f"that difference is {f['ref_less_effect']:.2e} from the path tracer's (the rest is mostly the 128-sample "
+            "difference's own noise). At one pixel on the crown's fold (132, 30), the light's visible fraction: "
+            + ", ".join(f"{k} rays {v:.4f}" for k, v in f["probe"]) + ".",
         ]
     L += [
         "",
