@@ -96,7 +96,7 @@ fn cases() -> Vec<Case> {
         case("xml-no-sensor", "s.xml", &format!("<scene version=\"3.0.0\">{RECT}{LIGHT}</scene>"), &["no <sensor>", "expected a perspective sensor"]),
         case("xml-unknown-element", "s.xml", &xml("<volume/>"), &["<volume>", "expected integrator, sensor, shape, bsdf, texture, default, path or include"]),
         case("xml-shape-type", "s.xml", &xml("<shape type=\"hair\"/>"), &["shape type 'hair'", "expected obj, ply, serialized, rectangle, cube, disk, cylinder or sphere"]),
-        case("xml-bsdf-type", "s.xml", &xml("<shape type=\"rectangle\"><bsdf type=\"plastic\"/></shape>"), &["bsdf type 'plastic'", "expected diffuse, roughconductor, conductor, roughplastic or twosided"]),
+        case("xml-bsdf-type", "s.xml", &xml("<shape type=\"rectangle\"><bsdf type=\"dielectric\"/></shape>"), &["bsdf type 'dielectric'", "expected diffuse, roughconductor, conductor, plastic, roughplastic or twosided"]),
         case("xml-bsdf-ref", "s.xml", &xml("<shape type=\"rectangle\"><ref id=\"nope\"/></shape>"), &["no bsdf with id 'nope'"]),
         case("xml-texture", "s.xml", &xml("<shape type=\"rectangle\"><bsdf type=\"diffuse\"><texture name=\"reflectance\" type=\"bitmap\"/></bsdf></shape>"), &["bitmap texture needs a 'filename'"]),
         case("xml-texture-type", "s.xml", &xml("<shape type=\"rectangle\"><bsdf type=\"diffuse\"><texture name=\"reflectance\" type=\"mesh_attribute\"/></bsdf></shape>"), &["texture type 'mesh_attribute'", "expected bitmap or checkerboard"]),

@@ -156,6 +156,9 @@ pub(crate) struct Shader<'a> {
     max_bounces: u32,
     /// The product of the mirrors' reflectances on the way.
     weight: DVec3,
+    /// The smooth coats on the way (a `plastic`'s), whose reflectance varies with the angle
+    /// of incidence and so is weighed piece by piece ([`Coat::weight`]).
+    coats: &'a [Coat],
     /// The camera's views in its mirrors, built once per mirror triangle on first use and
     /// shared by every tile (a view walks the whole BSP tree).
     mirror_views: &'a MirrorViews,
@@ -250,7 +253,10 @@ impl MirrorViews {
             .triangles
             .iter()
             .enumerate()
-            .filter(|(_, t)| scene.materials[t.material].bsdf.is_dirac())
+            .filter(|(_, t)| {
+                let b = &scene.materials[t.material].bsdf;
+                b.is_dirac() || b.coat().is_some()
+            })
             .enumerate()
             .map(|(k, (i, _))| (i as u32, k))
             .collect();
@@ -286,6 +292,7 @@ impl<'a> Shader<'a> {
             depth: 0,
             max_bounces: bounces,
             weight: DVec3::ONE,
+            coats: &[],
             mirror_views,
             gather,
             graph,
@@ -337,12 +344,22 @@ impl<'a> Shader<'a> {
         if let Target::Triangle(t) = c.target {
             let tri = &self.scene.triangles[t as usize];
             let material = &self.scene.materials[tri.material];
-            if let Bsdf::Mirror { reflectance } = material.bsdf {
-                let mid = crate::window::centroid(&c.window.verts);
-                let wo = -self.frame.direction(mid);
-                if material.oriented_normals(tri.ng, tri.ng, wo).is_some() {
-                    self.mirror(c, t, reflectance, colour, sink, stats, node);
-                }
+            let mid = crate::window::centroid(&c.window.verts);
+            let wo = -self.frame.direction(mid);
+            let facing = material.oriented_normals(tri.ng, tri.ng, wo);
+            if let (Bsdf::Mirror { reflectance }, Some(_)) = (&material.bsdf, facing) {
+                self.mirror(c, t, *reflectance, None, colour, sink, stats, node);
+            }
+            // A smooth coat reflects as a mirror does, by its Fresnel term per piece; what
+            // comes through it is shaded below.
+            if let (Some((specular, eta)), Some((normal, _))) = (material.bsdf.coat(), facing) {
+                let coat = Coat {
+                    frame: *self.frame,
+                    normal,
+                    eta,
+                    specular,
+                };
+                self.mirror(c, t, DVec3::ONE, Some(coat), colour, sink, stats, node);
             }
         }
         let (w, h) = (self.frame.sensor.width, self.frame.sensor.height);
@@ -808,7 +825,15 @@ impl<'a> Shader<'a> {
         if self.depth > 0 && !radiance {
             return;
         }
-        let v = if radiance { v * self.weight } else { v };
+        let v = if radiance {
+            let coats = self
+                .coats
+                .iter()
+                .fold(self.weight, |w, coat| w * coat.weight(centroid(part)));
+            v * coats
+        } else {
+            v
+        };
         sink.add(
             SinkPiece {
                 x,
@@ -834,11 +859,13 @@ impl<'a> Shader<'a> {
     /// mirror's reflecting side, each confined piece shaded in the mirrored frame and added,
     /// times the reflectance, to the same pixels. Up to `max_bounces` reflections in all.
     #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments)]
     fn mirror(
         &self,
         c: &Confined,
         tri_id: u32,
         reflectance: DVec3,
+        coat: Option<Coat>,
         colour: DVec3,
         sink: &mut dyn Sink,
         stats: &mut LightStats,
@@ -865,10 +892,12 @@ impl<'a> Shader<'a> {
         };
         let result = subdivide_window(self.scene, &frame, view, c.window.clone(), Some(clip));
         stats.mirror_bundles += result.confined.len() as u64;
+        let coats: Vec<Coat> = self.coats.iter().copied().chain(coat).collect();
         let child = Shader {
             frame: &frame,
             depth: self.depth + 1,
             weight: self.weight * reflectance,
+            coats: &coats,
             lighting: true,
             ..*self
         };
@@ -1368,6 +1397,27 @@ impl<'a> Shader<'a> {
         parts.iter().fold(Lit::default(), |acc, (q, v, b)| {
             acc + self.refine(s, q, *v, b, depth + 1, stats)
         })
+    }
+}
+
+/// A smooth dielectric coat on the way from the eye (a `plastic`'s, [`Bsdf::coat`]): the
+/// frame that saw it, its normal on the side seen, its index and specular factor.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Coat {
+    frame: Frame,
+    normal: DVec3,
+    eta: f64,
+    specular: DVec3,
+}
+
+impl Coat {
+    /// What the coat reflects towards film point `p`: `specular · F(cos θ)`, with `θ` the
+    /// angle between the coat's normal and the ray through `p` of the frame that saw it (the
+    /// same on the mirrored side). Taken at each piece's centroid: within a pixel the angle
+    /// varies little, and the Fresnel term slowly.
+    fn weight(&self, p: DVec2) -> DVec3 {
+        let d = self.frame.direction(p).normalize();
+        self.specular * scene::plastic::fresnel_dielectric(d.dot(self.normal).abs(), self.eta)
     }
 }
 
@@ -1977,6 +2027,7 @@ pub fn render_with(
         depth: 0,
         max_bounces,
         weight: DVec3::ONE,
+        coats: &[],
         mirror_views: &mirror_views,
         gather: &gather,
         graph,

@@ -12,8 +12,11 @@
 //!   the cells, and each part contributes `f(ω_c) · ∫_part cos θ dω`, with `ω_c` through the
 //!   part's centroid and the cosine integral exact. The error is of second order in the cell
 //!   size, and the sum is exact where `f` is constant over a cell;
-//! * `mirror`: a Dirac delta: nothing here; what a mirror shows comes through its reflected
-//!   bundle (`integrator`, thesis §2.6).
+//! * `roughplastic`, `plastic`: the same finite sums over their evaluable part (a smooth
+//!   plastic's base seen through its coat);
+//! * `mirror`, and a `plastic`'s coat: a Dirac delta: nothing here; what a mirror shows comes
+//!   through its reflected bundle (`integrator`, thesis §2.6), a coat's weighted by its
+//!   Fresnel term per piece.
 //!
 //! Normals: the horizon is the geometric tangent plane (light from below it is blocked by the
 //! surface itself) and, with smooth shading, the shading normal's tangent plane too (the
@@ -323,7 +326,8 @@ impl<'a> Shading<'a> {
                 Bsdf::Beckmann { .. }
                 | Bsdf::RoughConductor { .. }
                 | Bsdf::Facet { .. }
-                | Bsdf::RoughPlastic { .. } => quality.glossy_grid,
+                | Bsdf::RoughPlastic { .. }
+                | Bsdf::Plastic { .. } => quality.glossy_grid,
             };
             // The finite-sum grid over the silhouette's bounding square (about the gnomonic
             // origin for a sphere, whose window is centred there).

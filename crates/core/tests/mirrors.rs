@@ -1,6 +1,8 @@
 //! Mirror reflection by reflected bundles (thesis §2.6): exact against the mirrored view, and
 //! against the reference path tracer.
 
+mod common;
+
 use bt_core::integrator::{render_bounces, Output};
 use bt_core::prepared::PreparedScene;
 use bt_core::shading::Quality;
@@ -158,26 +160,14 @@ fn a_mirror_agrees_with_the_reference_tracer() {
         DVec3::new(0.0, 1.0, 0.0),
     );
     let b = image(&d, 2);
-    let oracle = |seed| {
-        reference::render(
-            &d,
-            &reference::Settings {
-                spp: 1024,
-                max_bounces: 2,
-                seed,
-                quantity: reference::Quantity::Radiance,
-            },
-            &|_| {},
-        )
-    };
-    let (o1, o2) = (oracle(3), oracle(4));
+    let o = common::oracle(&d, 1024, 2, [3, 4]);
     // Leave out the light's reflection and 2 pixels around it: a few such pixels hold nearly
     // all of the oracle's variance, which two seeds measure poorly (see `near_lights`).
     let bright: Vec<bool> = b.pixels.iter().map(|p| p[1] > 3.0).collect();
-    let keep: Vec<bool> = (0..b.pixels.len())
+    let skip: Vec<bool> = (0..b.pixels.len())
         .map(|i| {
             let (x, y) = ((i as u32 % W) as i64, (i as u32 / W) as i64);
-            !(-2..=2).any(|dy| {
+            (-2..=2).any(|dy| {
                 (-2..=2).any(|dx| {
                     let (xx, yy) = (x + dx, y + dy);
                     (0..i64::from(W)).contains(&xx)
@@ -187,31 +177,162 @@ fn a_mirror_agrees_with_the_reference_tracer() {
             })
         })
         .collect();
-    let (mut bias, mut noise, mut n, mut sb, mut so) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in (0..b.pixels.len()).filter(|&i| keep[i]) {
-        for c in 0..3 {
-            let (x, y1, y2) = (
-                f64::from(b.pixels[i][c]),
-                f64::from(o1.pixels[i][c]),
-                f64::from(o2.pixels[i][c]),
-            );
-            bias += (x - (y1 + y2) / 2.0).powi(2);
-            noise += ((y1 - y2) / 2.0).powi(2);
-            n += 1.0;
-            sb += x;
-            so += (y1 + y2) / 2.0;
-        }
-    }
-    let (rms, oracle_rms) = ((bias / n).sqrt(), (noise / n).sqrt());
-    let rel = (sb - so).abs() / so;
+    let a = common::agreement(&b, &o, &skip);
+    let (rms, oracle_rms, rel) = (a.rms, a.noise, a.relative_mean_error());
     eprintln!(
         "mirror: mean {:.5} vs {:.5} ({rel:.2e}); rms {rms:.3e} vs noise {oracle_rms:.3e}",
-        sb / n,
-        so / n
+        a.mean, a.oracle_mean
     );
     assert!(rel < 1e-2, "mean relative error {rel}");
     assert!(
         rms < 1.3 * oracle_rms + 1e-4,
         "rms {rms} vs oracle noise {oracle_rms}"
     );
+}
+
+/// A smooth plastic (Mitsuba's `plastic`): a wall of it seen at grazing angles, where its
+/// coat's Fresnel term varies threefold across the image, reflecting a lit floor and a box.
+fn plastic_scene(diffuse: Rgb) -> SceneDesc {
+    let (mut cube, light) = objects();
+    cube.transform(&DMat4::from_translation(DVec3::new(-4.0, 0.0, -5.0)));
+    let floor = Mesh {
+        name: "floor".into(),
+        positions: vec![
+            DVec3::new(-20.0, 0.0, 20.0),
+            DVec3::new(20.0, 0.0, 20.0),
+            DVec3::new(20.0, 0.0, 0.0),
+            DVec3::new(-20.0, 0.0, 0.0),
+        ],
+        normals: None,
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+        material: 0,
+        emission: None,
+        uvs: None,
+    };
+    let mut d = desc(
+        vec![cube, mirror_quad(), floor],
+        light,
+        DVec3::new(3.0, 1.0, 1.0),
+        DVec3::new(-1.0, 0.7, 0.0),
+    );
+    d.materials[1] = Material {
+        name: "plastic".into(),
+        bsdf: Bsdf::plastic(diffuse, Rgb::ONE, 1.49 / 1.000277, false),
+        two_sided: false,
+        textures: Default::default(),
+    };
+    d.validate().unwrap();
+    d
+}
+
+/// A black plastic shows only its coat's reflection: the mirrored view (a mirror of
+/// reflectance 1) times the Fresnel term at each pixel's angle of incidence.
+#[test]
+fn a_plastic_coat_reflects_by_its_fresnel_term() {
+    let coat = plastic_scene(Rgb::ZERO);
+    let mut mirror = coat.clone();
+    mirror.materials[1].bsdf = Bsdf::Mirror {
+        reflectance: Rgb::ONE,
+    };
+    let (a, b) = (image(&coat, 2), image(&mirror, 2));
+    let frame = bt_core::camera_bundles::Frame::new(&coat.camera);
+    let (mut seen, mut lo, mut hi) = (0, f64::INFINITY, 0.0f64);
+    for y in 0..H {
+        for x in 0..W {
+            let (p, q) = (a.get(x, y), b.get(x, y));
+            if q[1] <= 0.01 {
+                assert!(
+                    p[1] <= q[1] + 1e-6,
+                    "pixel ({x}, {y}): {} over the mirror's {}",
+                    p[1],
+                    q[1]
+                );
+                continue;
+            }
+            // Where the mirrored view has an edge in the pixel, what it shows there sits off the
+            // pixel's centre: compare where it is smooth (its neighbours within 10%).
+            let smooth = [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)]
+                .iter()
+                .all(|&(dx, dy)| {
+                    let (xx, yy) = (i64::from(x) + dx, i64::from(y) + dy);
+                    (0..i64::from(W)).contains(&xx)
+                        && (0..i64::from(H)).contains(&yy)
+                        && (b.get(xx as u32, yy as u32)[1] - q[1]).abs() <= 0.1 * q[1]
+                });
+            if !smooth {
+                continue;
+            }
+            let d = frame
+                .direction(glam::DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5))
+                .normalize();
+            // Only rays that meet the wall (z = 0, within the quad, above the floor) see the
+            // coat; the others see the floor, whose light reflected by the wall differs.
+            let hit = coat.camera.position - d * (coat.camera.position.z / d.z);
+            if d.z >= 0.0 || hit.x.abs() > 20.0 || hit.y.abs() > 20.0 || hit.y < 0.0 {
+                continue;
+            }
+            let f = scene::plastic::fresnel_dielectric(-d.z, 1.49 / 1.000277);
+            (lo, hi) = (lo.min(f), hi.max(f));
+            let ratio = f64::from(p[1]) / f64::from(q[1]);
+            // The term is taken at each piece's centroid, the pixel's centre here up to the
+            // pieces a silhouette cuts.
+            assert!(
+                (ratio - f).abs() <= 2e-3 * f + 1e-4,
+                "pixel ({x}, {y}): coat / mirror {ratio} vs F {f}"
+            );
+            seen += 1;
+        }
+    }
+    assert!(
+        seen > 40 && hi > 2.0 * lo,
+        "{seen} pixels, F from {lo} to {hi}"
+    );
+}
+
+/// A plastic wall against the reference path tracer (its coat sampled by its Fresnel term,
+/// its base by the cosine): base and coat in direct light (the light seen in the coat), and a
+/// black base's coat reflecting the lit floor and box, which also light the floor through
+/// it. (Two bounces off a coloured base add the floor's and the wall's diffuse
+/// interreflection, where the gathers of this 40-unit corner are 4% dark: a gathers' matter,
+/// `docs/interreflection.md`.)
+#[test]
+fn a_plastic_agrees_with_the_reference_tracer() {
+    for (diffuse, bounces) in [(Rgb::new(0.3, 0.5, 0.2), 1), (Rgb::ZERO, 2)] {
+        let d = plastic_scene(diffuse);
+        let b = image(&d, bounces);
+        let o = common::oracle(&d, 1024, bounces, [5, 6]);
+        // The light seen in the coat: a few pixels that hold most of the oracle's variance.
+        let skip: Vec<bool> = b.pixels.iter().map(|p| p[1] > 3.0).collect();
+        let a = common::agreement(&b, &o, &skip);
+        let (rms, oracle_rms, rel) = (a.rms, a.noise, a.relative_mean_error());
+        eprintln!(
+            "plastic {diffuse}, {bounces} bounces: mean {:.5} vs {:.5} ({rel:.2e}); rms {rms:.3e} vs noise {oracle_rms:.3e}",
+            a.mean, a.oracle_mean
+        );
+        assert!(rel < 1e-2, "mean relative error {rel}");
+        assert!(
+            rms < 1.3 * oracle_rms + 1e-4,
+            "rms {rms} vs oracle noise {oracle_rms}"
+        );
+    }
+}
+
+/// Mitsuba's Cornell box with its white surfaces and blocks in smooth `plastic`
+/// (`scenes/mitsuba_cbox/cbox-plastic.xml`, ours) against Mitsuba 3's own render of the file
+/// (`llvm_ad_rgb`, 16,384 samples per pixel, 128², stored beside it): direct light and two
+/// bounces within 0.5% of its mean, the per-pixel RMSE at its noise (without the coats'
+/// reflections the RMSE is 1.9e-2).
+#[test]
+fn a_plastic_cornell_box_agrees_with_mitsuba() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/mitsuba_cbox");
+    let mut d = scene::load_scene(&root.join("cbox-plastic.xml")).unwrap();
+    (d.camera.width, d.camera.height) = (128, 128);
+    for (bounces, file) in [(1, "mitsuba_plastic_d1.exr"), (2, "mitsuba_plastic_d2.exr")] {
+        let ours = image(&d, bounces);
+        let theirs = film::input::read_image(&root.join(file)).unwrap();
+        let (rel, rmse) = common::against_image(&ours, &theirs);
+        eprintln!("cbox-plastic.xml, {bounces} bounce(s), against Mitsuba: mean {rel:+.3e}, RMSE {rmse:.2e}");
+        assert!(rel.abs() < 5e-3, "mean {rel:+.2e} off Mitsuba's");
+        assert!(rmse < 3e-3, "RMSE {rmse:.2e}");
+    }
 }

@@ -204,17 +204,7 @@ fn a_textured_mitsuba_scene_agrees_with_mitsuba() {
         let ours = bundle_image(&d, bounces);
         let theirs = film::input::read_image(&scenes().join(file)).unwrap();
         assert_eq!((theirs.width, theirs.height), (160, 120));
-        let (mut sq, mut a, mut b) = (0.0, 0.0, 0.0);
-        for (p, q) in ours.pixels.iter().zip(&theirs.pixels) {
-            for k in 0..3 {
-                let (x, y) = (f64::from(p[k]), f64::from(q[k]));
-                sq += (x - y) * (x - y);
-                a += x;
-                b += y;
-            }
-        }
-        let rmse = (sq / (ours.pixels.len() * 3) as f64).sqrt();
-        let rel = (a - b) / b;
+        let (rel, rmse) = common::against_image(&ours, &theirs);
         eprintln!(
             "textured.xml, {bounces} bounce(s), against Mitsuba: mean {rel:+.3e}, RMSE {rmse:.2e}"
         );

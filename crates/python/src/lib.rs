@@ -142,7 +142,8 @@ impl PyScene {
 
     /// Adds a material: `kind` is "diffuse" (`reflectance`), "beckmann" (`reflectance` as the
     /// specular factor, `roughness` = α), "mirror" (`reflectance`), "facet" (`reflectance`,
-    /// `roughness` = σ) or "roughplastic" (Mitsuba's: `reflectance` of the base, `roughness` =
+    /// `roughness` = σ), "plastic" (Mitsuba's: `reflectance` of the base under a smooth coat
+    /// of index 1.49) or "roughplastic" (Mitsuba's: `reflectance` of the base, `roughness` =
     /// the coat's α, default 0.1). Returns its index.
     #[pyo3(signature = (name, kind="diffuse", reflectance=(0.8, 0.8, 0.8), roughness=None, two_sided=false))]
     fn add_material(
@@ -187,9 +188,10 @@ impl PyScene {
                 1.49 / 1.000277,
                 false,
             ),
+            "plastic" => Bsdf::plastic(r, Rgb::ONE, 1.49 / 1.000277, false),
             _ => {
                 return Err(value_error(format!(
-                "material kind '{kind}': expected diffuse, beckmann, mirror, facet or roughplastic"
+                "material kind '{kind}': expected diffuse, beckmann, mirror, facet, plastic or roughplastic"
             )))
             }
         };

@@ -211,6 +211,20 @@ pub fn sample_bsdf(
             let m = beckmann_normal(ns, alpha, u, v);
             m * (2.0 * m.dot(wo)) - wo
         }
+        Bsdf::Plastic { specular, eta, .. } => {
+            // The coat's Dirac reflection with probability `p`, else the base by the cosine.
+            let co = ns.dot(wo);
+            let p = plastic_specular_probability(bsdf, co);
+            if u < p {
+                let f = scene::plastic::fresnel_dielectric(co, eta);
+                return Some(BsdfSample {
+                    wi: ns * (2.0 * co) - wo,
+                    weight: specular * (f / p),
+                    pdf: 0.0,
+                });
+            }
+            cosine_hemisphere(ns, ((u - p) / (1.0 - p)).min(1.0 - 1e-16), v)
+        }
         Bsdf::RoughPlastic { alpha, .. } => {
             // One 2D sample: `u` picks the lobe and, rescaled, samples it.
             let p = plastic_specular_probability(bsdf, ns.dot(wo));
@@ -247,6 +261,10 @@ pub fn bsdf_pdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, wi: DVec3) -> f64 {
             let p = plastic_specular_probability(bsdf, ns.dot(wo));
             p * beckmann_pdf(ns, wo, wi, alpha) + (1.0 - p) * c / std::f64::consts::PI
         }
+        // The coat's Dirac part has no density.
+        Bsdf::Plastic { .. } => {
+            (1.0 - plastic_specular_probability(bsdf, ns.dot(wo))) * c / std::f64::consts::PI
+        }
     }
 }
 
@@ -260,22 +278,35 @@ fn beckmann_pdf(ns: DVec3, wo: DVec3, wi: DVec3, alpha: f64) -> f64 {
     scene::material::beckmann_d(ns.dot(h), alpha) * ns.dot(h) / (4.0 * hw)
 }
 
-/// How often a `roughplastic` seen at `cos θ = cos_o` samples its coat rather than its base:
-/// Mitsuba's weighting, the coat's reflectance `1 − t` against the transmittance `t`, each
-/// weighted by the mean specular and diffuse reflectance.
+/// How often a `plastic` or `roughplastic` seen at `cos θ = cos_o` samples its coat rather
+/// than its base: Mitsuba's weighting, the coat's reflectance `1 − t` against the
+/// transmittance `t`, each weighted by the mean specular and diffuse reflectance.
 fn plastic_specular_probability(bsdf: &Bsdf, cos_o: f64) -> f64 {
-    let Bsdf::RoughPlastic {
-        diffuse,
-        specular,
-        ref transmittance,
-        ..
-    } = *bsdf
-    else {
-        return 0.0;
+    let (diffuse, specular, t) = match *bsdf {
+        Bsdf::RoughPlastic {
+            diffuse,
+            specular,
+            ref transmittance,
+            ..
+        } => (
+            diffuse,
+            specular,
+            scene::plastic::lerp_table(transmittance, cos_o),
+        ),
+        Bsdf::Plastic {
+            diffuse,
+            specular,
+            eta,
+            ..
+        } => (
+            diffuse,
+            specular,
+            1.0 - scene::plastic::fresnel_dielectric(cos_o, eta),
+        ),
+        _ => return 0.0,
     };
     let (d, s) = (diffuse.element_sum() / 3.0, specular.element_sum() / 3.0);
     let w = if d + s > 0.0 { s / (d + s) } else { 0.5 };
-    let t = scene::plastic::lerp_table(transmittance, cos_o);
     let (ps, pd) = ((1.0 - t) * w, t * (1.0 - w));
     if ps + pd > 0.0 {
         (ps / (ps + pd)).clamp(0.0, 1.0)

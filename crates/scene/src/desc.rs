@@ -157,7 +157,9 @@ impl SceneDesc {
                     ));
                 }
             }
-            if let crate::Bsdf::RoughPlastic { specular, eta, .. } = m.bsdf {
+            if let crate::Bsdf::RoughPlastic { specular, eta, .. }
+            | crate::Bsdf::Plastic { specular, eta, .. } = m.bsdf
+            {
                 if !specular.is_finite() || specular.min_element() < 0.0 {
                     return Err(err(
                         elem,

@@ -8,6 +8,7 @@
 //! | `mirror` | a Dirac delta in the mirror direction, weight `ks` | `conductor`, `material="none"` |
 //! | `facet` | the thesis's §3.2 model, see [`facet_brdf`] | — |
 //! | `roughplastic` | a diffuse base under a rough (Beckmann) dielectric coat, see [`crate::plastic`] | `roughplastic`, `distribution="beckmann"` |
+//! | `plastic` | a diffuse base under a smooth dielectric coat: a Dirac delta in the mirror direction, weight `ks F(cos θo)`, over `ρ / (1 − Fdr) · (1 − F(cos θi)) (1 − F(cos θo)) / (π η²)`, see [`crate::plastic::smooth_eval`] | `plastic` |
 //!
 //! Surfaces are one-sided unless `two_sided`: the front is where the counter-clockwise
 //! normal `(v₁ − v₀) × (v₂ − v₀)` points, and seen from behind a one-sided surface is black.
@@ -84,6 +85,23 @@ pub enum Bsdf {
         /// The coat's internal diffuse reflectance.
         internal: f64,
     },
+    /// A diffuse base under a smooth dielectric coat (Mitsuba's `plastic`): the coat
+    /// reflects `specular · F(cos θo)` in the mirror direction (followed as a mirror is), and
+    /// the base's light comes through it ([`crate::plastic::smooth_eval`]); build it with
+    /// [`Bsdf::plastic`].
+    Plastic {
+        /// The base's albedo per channel.
+        diffuse: Rgb,
+        /// The coat's specular reflectance factor per channel (Mitsuba's default 1).
+        specular: Rgb,
+        /// Relative index of refraction, interior over exterior.
+        eta: f64,
+        /// Mitsuba's `nonlinear`: the base's colour shifts by internal scattering.
+        nonlinear: bool,
+        /// The coat's internal diffuse reflectance (Mitsuba's fit,
+        /// [`crate::plastic::diffuse_fresnel`] of `1/η`).
+        internal: f64,
+    },
     /// The thesis's microfacet model of §3.2, with Gaussian slope deviation `sigma`.
     Facet {
         /// Reflectance factor per channel (the thesis has none: 1).
@@ -129,6 +147,9 @@ impl Bsdf {
             }
             Bsdf::RoughPlastic {
                 diffuse, specular, ..
+            }
+            | Bsdf::Plastic {
+                diffuse, specular, ..
             } => {
                 if let Some(r) = values.reflectance {
                     *diffuse = r;
@@ -139,6 +160,29 @@ impl Bsdf {
             }
         }
         Cow::Owned(b)
+    }
+
+    /// A smooth `plastic` with its coat's internal reflectance as Mitsuba computes it.
+    #[must_use]
+    pub fn plastic(diffuse: Rgb, specular: Rgb, eta: f64, nonlinear: bool) -> Self {
+        Bsdf::Plastic {
+            diffuse,
+            specular,
+            eta,
+            nonlinear,
+            internal: crate::plastic::diffuse_fresnel(1.0 / eta),
+        }
+    }
+
+    /// The Dirac part of a model that has one besides an evaluable part: a smooth plastic's
+    /// coat, as (specular factor, η); its weight in the mirror direction is
+    /// `specular · F(cos θ)` ([`crate::plastic::fresnel_dielectric`]).
+    #[must_use]
+    pub fn coat(&self) -> Option<(Rgb, f64)> {
+        match *self {
+            Bsdf::Plastic { specular, eta, .. } => Some((specular, eta)),
+            _ => None,
+        }
     }
 
     /// A `roughplastic` with its coat tabulated ([`crate::plastic::coat_tables`]).
@@ -174,7 +218,7 @@ impl Bsdf {
             Bsdf::RoughConductor {
                 specular, eta, k, ..
             } => specular * fresnel_conductor(1.0, eta, k),
-            Bsdf::RoughPlastic { diffuse, .. } => diffuse,
+            Bsdf::RoughPlastic { diffuse, .. } | Bsdf::Plastic { diffuse, .. } => diffuse,
         }
     }
 
@@ -226,6 +270,13 @@ impl Bsdf {
                 internal,
             ),
             Bsdf::Diffuse { reflectance } => reflectance / PI,
+            Bsdf::Plastic {
+                diffuse,
+                eta,
+                nonlinear,
+                internal,
+                ..
+            } => crate::plastic::smooth_eval(ci, co, diffuse, eta, nonlinear, internal),
             Bsdf::Beckmann { specular, alpha } => {
                 let h = (wi + wo).normalize();
                 if h.dot(wi) <= 0.0 {

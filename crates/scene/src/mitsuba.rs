@@ -8,7 +8,7 @@
 //! | `film` | `hdrfilm` | `width`, `height`, `rfilter` (rendered as a box filter whatever its type) |
 //! | `sampler` | any type | `sample_count` |
 //! | `shape` | `obj`, `ply`, `serialized`, `rectangle`, `cube`, `disk`, `cylinder`, `sphere` | `filename`, `face_normals`, `flip_normals`, `to_world`, `shape_index` (`serialized`, [`crate::serialized`]); a `sphere` with an `area` emitter is a sphere light, without one it is tessellated; a `disk` is tessellated into a 256-gon, a `cylinder` (`p0`, `p1`, `radius`) into 128 quads with smooth normals |
-//! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `roughplastic`, `twosided` | see [`parse_bsdf`](self) for the mapping; `roughplastic` as Mitsuba defines it ([`crate::plastic`]), with `int_ior`/`ext_ior` as numbers or Mitsuba's names |
+//! | `bsdf` | `diffuse`, `roughconductor`, `conductor`, `plastic`, `roughplastic`, `twosided` | see [`parse_bsdf`](self) for the mapping; `plastic` and `roughplastic` as Mitsuba defines them ([`crate::plastic`]), with `int_ior`/`ext_ior` as numbers or Mitsuba's names |
 //! | `texture` | `bitmap` (`filename`: PNG, JPEG, EXR; `filter_type`, `wrap_mode`, `raw`, `to_uv`), `checkerboard` (`color0`, `color1` as colours, `to_uv`); nested in a BSDF or at the top level with an `id` and `<ref name=… id=…>` | for `diffuse` `reflectance`, `roughconductor` `specular_reflectance` and `alpha`, `conductor` `specular_reflectance`, `roughplastic` `diffuse_reflectance` and `specular_reflectance` ([`crate::texture`]); UVs from `obj` (`vt`, flipped as Mitsuba flips them), `ply` (`u v`, `s t`), `rectangle` |
 //! | `rgb`, `float`, `spectrum` | colours | a `spectrum` is one constant, a `wavelength:value` list or a `filename` (Mitsuba's `.spd`: lines of wavelength and value), converted to linear sRGB as Mitsuba's RGB variants do ([`crate::spectrum`]) |
 //! | `emitter` | `area`, inside a shape or at the top level with an `id` referenced by shapes; `point`, `spot`, `directional` at the top level | `area`: `radiance`; on a mesh shape it emits from the front faces (one-sided, as Mitsuba). `point`: `position` or `to_world`, `intensity`. `spot`: `to_world`, `intensity`, `cutoff_angle`, `beam_width`. `directional`: `direction` or `to_world`, `irradiance`. Other emitters are errors |
@@ -1071,7 +1071,8 @@ impl<'a, 'i> Ctx<'a, 'i> {
     /// default 0.1, `specular_reflectance`), Fresnel = 1 as with `material="none"`;
     /// `conductor` → mirror (`specular_reflectance`); `roughplastic` → roughplastic (`alpha`
     /// default 0.1, `diffuse_reflectance` 0.5, `specular_reflectance` 1, `int_ior` 1.49,
-    /// `ext_ior` 1.000277, `nonlinear`); `twosided` makes its child two-sided.
+    /// `ext_ior` 1.000277, `nonlinear`); `plastic` → plastic (the same but `alpha`; a colour
+    /// for `specular_reflectance`); `twosided` makes its child two-sided.
     fn parse_bsdf(&mut self, n: Node<'a, 'i>, name: &str) -> Result<Material, SceneError> {
         let t = self.plugin_type(n)?;
         if t == "twosided" {
@@ -1203,8 +1204,23 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 props.get("sample_visible");
                 Bsdf::rough_plastic(diffuse, specular, alpha, int_ior / ext_ior, nonlinear)
             }
+            "plastic" => {
+                let int_ior = self.ior(&mut props, "int_ior", 1.49)?;
+                let ext_ior = self.ior(&mut props, "ext_ior", 1.000277)?;
+                if int_ior == ext_ior {
+                    return Err(self.err(n, "int_ior equals ext_ior: expected two different indices of refraction"));
+                }
+                textures.reflectance = self.texture_of(&mut props, "diffuse_reflectance")?;
+                if self.texture_of(&mut props, "specular_reflectance")?.is_some() {
+                    return Err(self.err(n, "a textured specular_reflectance on plastic is not supported: expected a colour (the diffuse_reflectance may be a texture)"));
+                }
+                let diffuse = self.colour_of(&mut props, "diffuse_reflectance", 0.5, crate::spectrum::Kind::Reflectance)?;
+                let specular = self.colour_of(&mut props, "specular_reflectance", 1.0, crate::spectrum::Kind::Reflectance)?;
+                let nonlinear = self.boolean(&mut props, "nonlinear")?;
+                Bsdf::plastic(diffuse, specular, int_ior / ext_ior, nonlinear)
+            }
             other => {
-                return Err(self.err(n, format!("bsdf type '{other}' is not supported: expected diffuse, roughconductor, conductor, roughplastic or twosided")))
+                return Err(self.err(n, format!("bsdf type '{other}' is not supported: expected diffuse, roughconductor, conductor, plastic, roughplastic or twosided")))
             }
         };
         let what = format!("bsdf '{t}'");

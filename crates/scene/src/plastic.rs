@@ -48,6 +48,50 @@ pub fn fresnel_dielectric(cos_i: f64, eta: f64) -> f64 {
     0.5 * (rs * rs + rp * rp)
 }
 
+/// The diffuse Fresnel reflectance of an interface of relative index `eta` (the hemispherical
+/// average of [`fresnel_dielectric`] weighted by the cosine), by the fits Mitsuba 3 uses
+/// (`fresnel_diffuse_reflectance`): Egan and Hilgeman's (1973) for `eta < 1`, d'Eon and
+/// Irving's (2011) otherwise; within 0.1% of the integral for `eta` in 1–2.
+#[must_use]
+pub fn diffuse_fresnel(eta: f64) -> f64 {
+    let inv = 1.0 / eta;
+    if eta < 1.0 {
+        0.0636 * inv + eta * (eta * -1.4399 + 0.7099) + 0.6681
+    } else {
+        let (i2, i3) = (inv * inv, inv * inv * inv);
+        let (i4, i5) = (i3 * inv, i3 * inv * inv);
+        0.919317 - 3.4793 * inv + 6.75335 * i2 - 7.80989 * i3 + 4.98554 * i4 - 1.36881 * i5
+    }
+}
+
+/// A smooth `plastic`'s evaluable part (Mitsuba 3's `plastic`): the diffuse base seen
+/// through the coat, `ρ' (1 − F(cos θi)) (1 − F(cos θo)) / (π η²)` with `ρ' = ρ / (1 − Fdr)`
+/// (`nonlinear`: `ρ / (1 − ρ Fdr)` per channel), `Fdr` the coat's internal diffuse
+/// reflectance (`internal`), for the cosines `ci`, `co` of the light's and the viewer's
+/// directions (both positive). The coat's own reflection is a Dirac delta
+/// ([`crate::Bsdf::coat`]).
+#[must_use]
+pub fn smooth_eval(
+    ci: f64,
+    co: f64,
+    diffuse: Rgb,
+    eta: f64,
+    nonlinear: bool,
+    internal: f64,
+) -> Rgb {
+    let t = (1.0 - fresnel_dielectric(ci, eta)) * (1.0 - fresnel_dielectric(co, eta));
+    let base = if nonlinear {
+        Rgb::new(
+            diffuse.x / (1.0 - diffuse.x * internal),
+            diffuse.y / (1.0 - diffuse.y * internal),
+            diffuse.z / (1.0 - diffuse.z * internal),
+        )
+    } else {
+        diffuse / (1.0 - internal)
+    };
+    base * (t / (PI * eta * eta))
+}
+
 /// Gauss–Legendre nodes and weights on `[0, 1]`.
 fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
     (0..n)

@@ -15,7 +15,7 @@
 //! max_bounces = 1
 //!
 //! [material.grey]
-//! type = "diffuse"          # diffuse | beckmann | mirror | facet | roughplastic
+//! type = "diffuse"          # diffuse | beckmann | mirror | facet | plastic | roughplastic
 //! reflectance = [0.7, 0.7, 0.7]
 //!
 //! [[mesh]]
@@ -162,6 +162,20 @@ enum MaterialToml {
         #[serde(default)]
         two_sided: bool,
     },
+    /// Mitsuba's `plastic` (its defaults): a diffuse base under a smooth coat.
+    Plastic {
+        #[serde(default = "white")]
+        reflectance: [f64; 3],
+        reflectance_texture: Option<TextureToml>,
+        #[serde(default = "white")]
+        specular: [f64; 3],
+        #[serde(default = "plastic_ior")]
+        ior: f64,
+        #[serde(default)]
+        nonlinear: bool,
+        #[serde(default)]
+        two_sided: bool,
+    },
     /// Mitsuba's `roughplastic` (its defaults).
     Roughplastic {
         #[serde(default = "white")]
@@ -245,6 +259,18 @@ impl TextureToml {
 
 fn plastic_alpha() -> f64 {
     0.1
+}
+
+/// A plastic's `ior`: positive, finite and not 1 (an interface that is there).
+fn check_ior(path: &Path, name: &str, ior: f64) -> Result<(), SceneError> {
+    if ior > 0.0 && ior.is_finite() && ior != 1.0 {
+        return Ok(());
+    }
+    Err(SceneError::at_element(
+        path,
+        format!("[material.{name}]"),
+        format!("ior = {ior}: expected a positive index of refraction other than 1"),
+    ))
 }
 
 fn plastic_ior() -> f64 {
@@ -405,6 +431,21 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
                     two_sided,
                 )
             }
+            MaterialToml::Plastic {
+                reflectance,
+                ref reflectance_texture,
+                specular,
+                ior,
+                nonlinear,
+                two_sided,
+            } => {
+                check_ior(path, name, ior)?;
+                textures.reflectance = tex(reflectance_texture)?;
+                (
+                    Bsdf::plastic(v3(reflectance), v3(specular), ior, nonlinear),
+                    two_sided,
+                )
+            }
             MaterialToml::Roughplastic {
                 reflectance,
                 ref reflectance_texture,
@@ -415,15 +456,7 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
                 nonlinear,
                 two_sided,
             } => {
-                if !(ior > 0.0 && ior.is_finite() && ior != 1.0) {
-                    return Err(SceneError::at_element(
-                        path,
-                        format!("[material.{name}]"),
-                        format!(
-                            "ior = {ior}: expected a positive index of refraction other than 1"
-                        ),
-                    ));
-                }
+                check_ior(path, name, ior)?;
                 if !(alpha > 0.0 && alpha.is_finite()) {
                     return Err(SceneError::at_element(
                         path,

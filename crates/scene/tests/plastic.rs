@@ -112,3 +112,80 @@ fn roughplastic_matches_mitsuba() {
         "alpha 0.2, ior 1.33, nonlinear",
     );
 }
+
+/// Smooth `plastic` (`mi.load_dict({"type": "plastic", ...})`, the same directions): its
+/// `eval` is the base seen through the coat (the coat's Dirac part is not evaluable).
+#[test]
+fn plastic_matches_mitsuba() {
+    let rho = Rgb::new(0.5, 0.3, 0.2);
+    let eta = 1.49 / 1.000277;
+    check(
+        &Bsdf::plastic(rho, Rgb::ONE, eta, false),
+        [
+            [
+                0.1543630212545395,
+                0.09261781722307205,
+                0.061745207756757736,
+            ],
+            [
+                0.13843728601932526,
+                0.08306238055229187,
+                0.05537491664290428,
+            ],
+            [
+                0.15373924374580383,
+                0.09224354475736618,
+                0.06149569898843765,
+            ],
+            [
+                0.16186551749706268,
+                0.09711931645870209,
+                0.06474620848894119,
+            ],
+            [
+                0.07109379023313522,
+                0.04265627637505531,
+                0.02843751572072506,
+            ],
+        ],
+        "plastic",
+    );
+    check(
+        &Bsdf::plastic(rho, Rgb::ONE, eta, true),
+        [
+            [
+                0.08969700336456299,
+                0.04609425738453865,
+                0.028672007843852043,
+            ],
+            [
+                0.08044291287660599,
+                0.041338685899972916,
+                0.025713900104165077,
+            ],
+            [
+                0.08933454006910324,
+                0.045907992869615555,
+                0.02855614572763443,
+            ],
+            [
+                0.09405654668807983,
+                0.048334576189517975,
+                0.03006555326282978,
+            ],
+            [
+                0.04131105914711952,
+                0.021229278296232224,
+                0.013205246068537235,
+            ],
+        ],
+        "plastic, nonlinear",
+    );
+    // The coat's weight in the mirror direction, as Mitsuba samples it at cos θ = 0.6: its
+    // sampling weight 0.375297 over the probability 0.167723 it gave that lobe.
+    let f = scene::plastic::fresnel_dielectric(0.6, eta);
+    assert!(
+        (f / 0.167_722_687_125_206 - 0.375_297).abs() < 1e-5,
+        "F(0.6) = {f}"
+    );
+}

@@ -146,3 +146,19 @@ pub fn direct_image(d: &SceneDesc) -> Film {
         .0
         .remove(0)
 }
+
+/// The relative difference of the means and the per-pixel RMSE of `ours` against another
+/// renderer's image `theirs` of the same size (Mitsuba's, stored beside a scene).
+pub fn against_image(ours: &Film, theirs: &Film) -> (f64, f64) {
+    assert_eq!((ours.width, ours.height), (theirs.width, theirs.height));
+    let (mut sq, mut a, mut b) = (0.0, 0.0, 0.0);
+    for (p, q) in ours.pixels.iter().zip(&theirs.pixels) {
+        for k in 0..3 {
+            let (x, y) = (f64::from(p[k]), f64::from(q[k]));
+            sq += (x - y) * (x - y);
+            a += x;
+            b += y;
+        }
+    }
+    ((a - b) / b, (sq / (ours.pixels.len() * 3) as f64).sqrt())
+}
