@@ -61,6 +61,7 @@ def main():
     rows = []
     cases = [("cbox-rgb.xml", SCENE, b, 2.75357) for b in [1, 2, 3]]
     cases.append(("cbox-roughplastic.xml", os.path.join(os.path.dirname(SCENE), "cbox-roughplastic.xml"), 1, 2.75357))
+    cases += [("cbox-plastic.xml", os.path.join(os.path.dirname(SCENE), "cbox-plastic.xml"), b, 2.75357) for b in [1, 2]]
     cases.append(("punctual/scene.xml", os.path.join(ROOT, "scenes", "punctual", "scene.xml"), 1, float("inf")))
     with tempfile.TemporaryDirectory() as tmp:
         for label, scene, bounces, lights_max in cases:
@@ -114,7 +115,8 @@ def write_section(rows, a):
     L = ["<!-- area-lights: written by bench/area_light_bench.py; do not edit by hand -->",
          "## Lights of any shape: Mitsuba's own Cornell box, plastic, point lights (issue 14)", "",
          f"Machine: {machine()}. `scenes/mitsuba_cbox/cbox-rgb.xml` as Mitsuba ships it (256×256, a "
-         "quad `area` emitter on an OBJ mesh); `cbox-roughplastic.xml`, the same box in `roughplastic`; "
+         "quad `area` emitter on an OBJ mesh); `cbox-roughplastic.xml` and `cbox-plastic.xml`, the same box in "
+         "`roughplastic` and in smooth `plastic` (its coats reflect the light and, with two bounces, the room); "
          "`scenes/punctual/scene.xml`, a point, a spot and a directional light (hard shadows). Medians of "
          f"{a.runs} runs in one invocation. The truth is Mitsuba 3 itself (`{MITSUBA_VARIANT}`, "
          f"`stratified` sampler) at {a.ref_spp} spp, two seeds; bundle RMSE is the bias left after "

@@ -350,13 +350,13 @@ impl<'a> Shader<'a> {
             if let (Bsdf::Mirror { reflectance }, Some(_)) = (&material.bsdf, facing) {
                 self.mirror(c, t, *reflectance, None, colour, sink, stats, node);
             }
-            // A smooth coat reflects as a mirror does, by its Fresnel term per piece; what
-            // comes through it is shaded below.
-            if let (Some((specular, eta)), Some((normal, _))) = (material.bsdf.coat(), facing) {
+            // A smooth coat (or conductor) reflects as a mirror does, by its Fresnel term per
+            // piece; what comes through a coat is shaded below.
+            if let (Some((specular, fresnel)), Some((normal, _))) = (material.bsdf.coat(), facing) {
                 let coat = Coat {
                     frame: *self.frame,
                     normal,
-                    eta,
+                    fresnel,
                     specular,
                 };
                 self.mirror(c, t, DVec3::ONE, Some(coat), colour, sink, stats, node);
@@ -1400,13 +1400,14 @@ impl<'a> Shader<'a> {
     }
 }
 
-/// A smooth dielectric coat on the way from the eye (a `plastic`'s, [`Bsdf::coat`]): the
-/// frame that saw it, its normal on the side seen, its index and specular factor.
+/// A reflection whose weight varies with the angle of incidence on the way from the eye (a
+/// `plastic`'s coat, a smooth conductor: [`Bsdf::coat`]): the frame that saw it, its normal
+/// on the side seen, its Fresnel term and specular factor.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Coat {
     frame: Frame,
     normal: DVec3,
-    eta: f64,
+    fresnel: scene::material::Fresnel,
     specular: DVec3,
 }
 
@@ -1417,7 +1418,7 @@ impl Coat {
     /// varies little, and the Fresnel term slowly.
     fn weight(&self, p: DVec2) -> DVec3 {
         let d = self.frame.direction(p).normalize();
-        self.specular * scene::plastic::fresnel_dielectric(d.dot(self.normal).abs(), self.eta)
+        self.specular * self.fresnel.eval(d.dot(self.normal).abs())
     }
 }
 

@@ -322,7 +322,7 @@ impl<'a> Shading<'a> {
             let mut reflected = Rgb::ZERO;
             let grid = match bsdf {
                 Bsdf::Diffuse { .. } => 1,
-                Bsdf::Mirror { .. } => 0,
+                Bsdf::Mirror { .. } | Bsdf::Conductor { .. } => 0,
                 Bsdf::Beckmann { .. }
                 | Bsdf::RoughConductor { .. }
                 | Bsdf::Facet { .. }

@@ -225,68 +225,85 @@ fn plastic_scene(diffuse: Rgb) -> SceneDesc {
     d
 }
 
-/// A black plastic shows only its coat's reflection: the mirrored view (a mirror of
-/// reflectance 1) times the Fresnel term at each pixel's angle of incidence.
+/// A black plastic shows only its coat's reflection, and a smooth gold conductor only its
+/// own: the mirrored view (a mirror of reflectance 1) times the Fresnel term at each pixel's
+/// angle of incidence, channel by channel.
 #[test]
-fn a_plastic_coat_reflects_by_its_fresnel_term() {
-    let coat = plastic_scene(Rgb::ZERO);
-    let mut mirror = coat.clone();
+fn coats_and_conductors_reflect_by_their_fresnel_term() {
+    let gold = Bsdf::Conductor {
+        specular: Rgb::ONE,
+        eta: Rgb::new(0.143_036, 0.375_307, 1.442_045),
+        k: Rgb::new(3.982_997, 2.385_556, 1.603_359),
+    };
+    let base = plastic_scene(Rgb::ZERO);
+    let mut mirror = base.clone();
     mirror.materials[1].bsdf = Bsdf::Mirror {
         reflectance: Rgb::ONE,
     };
-    let (a, b) = (image(&coat, 2), image(&mirror, 2));
-    let frame = bt_core::camera_bundles::Frame::new(&coat.camera);
-    let (mut seen, mut lo, mut hi) = (0, f64::INFINITY, 0.0f64);
-    for y in 0..H {
-        for x in 0..W {
-            let (p, q) = (a.get(x, y), b.get(x, y));
-            if q[1] <= 0.01 {
-                assert!(
-                    p[1] <= q[1] + 1e-6,
-                    "pixel ({x}, {y}): {} over the mirror's {}",
-                    p[1],
-                    q[1]
-                );
-                continue;
+    let b = image(&mirror, 2);
+    let frame = bt_core::camera_bundles::Frame::new(&base.camera);
+    for bsdf in [base.materials[1].bsdf.clone(), gold] {
+        let (_, fresnel) = bsdf.coat().unwrap();
+        let mut d = base.clone();
+        d.materials[1].bsdf = bsdf;
+        let a = image(&d, 2);
+        let (mut seen, mut lo, mut hi) = (0, Rgb::INFINITY, Rgb::ZERO);
+        for y in 0..H {
+            for x in 0..W {
+                let (p, q) = (a.get(x, y), b.get(x, y));
+                if q[1] <= 0.01 {
+                    assert!(
+                        p[1] <= q[1] + 1e-6,
+                        "pixel ({x}, {y}): {} over the mirror's {}",
+                        p[1],
+                        q[1]
+                    );
+                    continue;
+                }
+                // Where the mirrored view has an edge in the pixel, what it shows there sits
+                // off the pixel's centre: compare where it is smooth (neighbours within 10%).
+                let smooth = [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)]
+                    .iter()
+                    .all(|&(dx, dy)| {
+                        let (xx, yy) = (i64::from(x) + dx, i64::from(y) + dy);
+                        (0..i64::from(W)).contains(&xx)
+                            && (0..i64::from(H)).contains(&yy)
+                            && (b.get(xx as u32, yy as u32)[1] - q[1]).abs() <= 0.1 * q[1]
+                    });
+                if !smooth {
+                    continue;
+                }
+                let dir = frame
+                    .direction(glam::DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5))
+                    .normalize();
+                // Only rays that meet the wall (z = 0, within the quad, above the floor) see
+                // it; the others see the floor, whose light reflected by the wall differs.
+                let hit = base.camera.position - dir * (base.camera.position.z / dir.z);
+                if dir.z >= 0.0 || hit.x.abs() > 20.0 || hit.y.abs() > 20.0 || hit.y < 0.0 {
+                    continue;
+                }
+                let f = fresnel.eval(-dir.z);
+                (lo, hi) = (lo.min(f), hi.max(f));
+                for c in 0..3 {
+                    let ratio = f64::from(p[c]) / f64::from(q[c]);
+                    // The term is taken at each piece's centroid, the pixel's centre here up
+                    // to the pieces a silhouette cuts.
+                    assert!(
+                        (ratio - f[c]).abs() <= 2e-3 * f[c] + 1e-4,
+                        "pixel ({x}, {y}) channel {c}: {fresnel:?} / mirror {ratio} vs F {}",
+                        f[c]
+                    );
+                }
+                seen += 1;
             }
-            // Where the mirrored view has an edge in the pixel, what it shows there sits off the
-            // pixel's centre: compare where it is smooth (its neighbours within 10%).
-            let smooth = [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)]
-                .iter()
-                .all(|&(dx, dy)| {
-                    let (xx, yy) = (i64::from(x) + dx, i64::from(y) + dy);
-                    (0..i64::from(W)).contains(&xx)
-                        && (0..i64::from(H)).contains(&yy)
-                        && (b.get(xx as u32, yy as u32)[1] - q[1]).abs() <= 0.1 * q[1]
-                });
-            if !smooth {
-                continue;
-            }
-            let d = frame
-                .direction(glam::DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5))
-                .normalize();
-            // Only rays that meet the wall (z = 0, within the quad, above the floor) see the
-            // coat; the others see the floor, whose light reflected by the wall differs.
-            let hit = coat.camera.position - d * (coat.camera.position.z / d.z);
-            if d.z >= 0.0 || hit.x.abs() > 20.0 || hit.y.abs() > 20.0 || hit.y < 0.0 {
-                continue;
-            }
-            let f = scene::plastic::fresnel_dielectric(-d.z, 1.49 / 1.000277);
-            (lo, hi) = (lo.min(f), hi.max(f));
-            let ratio = f64::from(p[1]) / f64::from(q[1]);
-            // The term is taken at each piece's centroid, the pixel's centre here up to the
-            // pieces a silhouette cuts.
-            assert!(
-                (ratio - f).abs() <= 2e-3 * f + 1e-4,
-                "pixel ({x}, {y}): coat / mirror {ratio} vs F {f}"
-            );
-            seen += 1;
         }
+        // Over these angles the dielectric's term varies threefold, gold's blue by 30%.
+        let spread = (hi / lo).max_element();
+        assert!(
+            seen > 40 && spread > 1.25,
+            "{seen} pixels, F from {lo} to {hi}"
+        );
     }
-    assert!(
-        seen > 40 && hi > 2.0 * lo,
-        "{seen} pixels, F from {lo} to {hi}"
-    );
 }
 
 /// A plastic wall against the reference path tracer (its coat sampled by its Fresnel term,

@@ -205,6 +205,14 @@ pub fn sample_bsdf(
                 pdf: 0.0,
             });
         }
+        Bsdf::Conductor { specular, eta, k } => {
+            let co = ns.dot(wo);
+            return Some(BsdfSample {
+                wi: ns * (2.0 * co) - wo,
+                weight: specular * scene::material::fresnel_conductor(co, eta, k),
+                pdf: 0.0,
+            });
+        }
         Bsdf::Diffuse { .. } => cosine_hemisphere(ns, u, v),
         Bsdf::Facet { .. } => uniform_hemisphere(ns, u, v),
         Bsdf::Beckmann { alpha, .. } | Bsdf::RoughConductor { alpha, .. } => {
@@ -251,7 +259,7 @@ pub fn bsdf_pdf(bsdf: &Bsdf, ns: DVec3, wo: DVec3, wi: DVec3) -> f64 {
         return 0.0;
     }
     match *bsdf {
-        Bsdf::Mirror { .. } => 0.0,
+        Bsdf::Mirror { .. } | Bsdf::Conductor { .. } => 0.0,
         Bsdf::Diffuse { .. } => c / std::f64::consts::PI,
         Bsdf::Facet { .. } => 1.0 / (2.0 * std::f64::consts::PI),
         Bsdf::Beckmann { alpha, .. } | Bsdf::RoughConductor { alpha, .. } => {

@@ -146,7 +146,9 @@ impl SceneDesc {
                     format!("reflectance {colour:?}: expected finite values >= 0"),
                 ));
             }
-            if let crate::Bsdf::RoughConductor { eta, k, .. } = m.bsdf {
+            if let crate::Bsdf::RoughConductor { eta, k, .. }
+            | crate::Bsdf::Conductor { eta, k, .. } = m.bsdf
+            {
                 if !(eta.is_finite() && k.is_finite())
                     || eta.min_element() < 0.0
                     || k.min_element() < 0.0

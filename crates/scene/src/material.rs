@@ -6,6 +6,7 @@
 //! | `beckmann` | `ks · D(h) G(ωi, ωo) / (4 cos θi cos θo)`, Fresnel = 1 | `roughconductor`, `distribution="beckmann"`, `material="none"` |
 //! | `roughconductor` | `beckmann` times a conductor's Fresnel term [`fresnel_conductor`] | `roughconductor` with a `material` preset or `eta`, `k` |
 //! | `mirror` | a Dirac delta in the mirror direction, weight `ks` | `conductor`, `material="none"` |
+//! | `conductor` | a Dirac delta in the mirror direction, weight `ks` times a conductor's Fresnel term | `conductor` with a `material` preset or `eta`, `k` |
 //! | `facet` | the thesis's §3.2 model, see [`facet_brdf`] | — |
 //! | `roughplastic` | a diffuse base under a rough (Beckmann) dielectric coat, see [`crate::plastic`] | `roughplastic`, `distribution="beckmann"` |
 //! | `plastic` | a diffuse base under a smooth dielectric coat: a Dirac delta in the mirror direction, weight `ks F(cos θo)`, over `ρ / (1 − Fdr) · (1 − F(cos θi)) (1 − F(cos θo)) / (π η²)`, see [`crate::plastic::smooth_eval`] | `plastic` |
@@ -65,6 +66,17 @@ pub enum Bsdf {
     Mirror {
         /// Reflectance per channel.
         reflectance: Rgb,
+    },
+    /// A smooth conductor (Mitsuba's `conductor` with a `material` preset or `eta`/`k`): a
+    /// mirror whose reflectance is `specular` times the unpolarised Fresnel reflectance of
+    /// complex index `eta + i k` at the angle of incidence ([`Bsdf::coat`]).
+    Conductor {
+        /// Specular reflectance factor per channel.
+        specular: Rgb,
+        /// Real part of the relative index of refraction, per channel.
+        eta: Rgb,
+        /// Imaginary part (absorption), per channel.
+        k: Rgb,
     },
     /// A diffuse base under a rough dielectric coat (Mitsuba's `roughplastic`,
     /// [`crate::plastic`]); build it with [`Bsdf::rough_plastic`], which tabulates the coat.
@@ -134,6 +146,11 @@ impl Bsdf {
                     *reflectance = r;
                 }
             }
+            Bsdf::Conductor { specular, .. } => {
+                if let Some(s) = values.specular.or(values.reflectance) {
+                    *specular = s;
+                }
+            }
             Bsdf::Beckmann { specular, alpha }
             | Bsdf::RoughConductor {
                 specular, alpha, ..
@@ -174,13 +191,14 @@ impl Bsdf {
         }
     }
 
-    /// The Dirac part of a model that has one besides an evaluable part: a smooth plastic's
-    /// coat, as (specular factor, η); its weight in the mirror direction is
-    /// `specular · F(cos θ)` ([`crate::plastic::fresnel_dielectric`]).
+    /// A reflection in the mirror direction whose weight varies with the angle of incidence:
+    /// a smooth plastic's coat (beside its evaluable base) or a smooth conductor; its weight
+    /// is `specular · F(cos θ)` ([`Fresnel::eval`]).
     #[must_use]
-    pub fn coat(&self) -> Option<(Rgb, f64)> {
+    pub fn coat(&self) -> Option<(Rgb, Fresnel)> {
         match *self {
-            Bsdf::Plastic { specular, eta, .. } => Some((specular, eta)),
+            Bsdf::Plastic { specular, eta, .. } => Some((specular, Fresnel::Dielectric(eta))),
+            Bsdf::Conductor { specular, eta, k } => Some((specular, Fresnel::Conductor(eta, k))),
             _ => None,
         }
     }
@@ -217,7 +235,8 @@ impl Bsdf {
             Bsdf::Beckmann { specular, .. } => specular,
             Bsdf::RoughConductor {
                 specular, eta, k, ..
-            } => specular * fresnel_conductor(1.0, eta, k),
+            }
+            | Bsdf::Conductor { specular, eta, k } => specular * fresnel_conductor(1.0, eta, k),
             Bsdf::RoughPlastic { diffuse, .. } | Bsdf::Plastic { diffuse, .. } => diffuse,
         }
     }
@@ -236,7 +255,7 @@ impl Bsdf {
     /// Whether the model is a Dirac delta (cannot be evaluated, only followed).
     #[must_use]
     pub fn is_dirac(&self) -> bool {
-        matches!(self, Bsdf::Mirror { .. })
+        matches!(self, Bsdf::Mirror { .. } | Bsdf::Conductor { .. })
     }
 
     /// The BRDF `f(ωi, ωo)` for unit directions on the front side of unit normal `n`
@@ -300,7 +319,7 @@ impl Bsdf {
                 let g = smith_g1(wi, h, n, alpha) * smith_g1(wo, h, n, alpha);
                 specular * fresnel_conductor(h.dot(wi), eta, k) * (d * g / (4.0 * ci * co))
             }
-            Bsdf::Mirror { .. } => Rgb::ZERO,
+            Bsdf::Mirror { .. } | Bsdf::Conductor { .. } => Rgb::ZERO,
             Bsdf::Facet { reflectance, sigma } => reflectance * facet_brdf(n, wi, wo, sigma),
         }
     }
@@ -340,6 +359,26 @@ impl Material {
             Some((-ng, -ns))
         } else {
             None
+        }
+    }
+}
+
+/// The Fresnel term of a reflection in the mirror direction ([`Bsdf::coat`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fresnel {
+    /// A dielectric interface of relative index `η` (interior over exterior).
+    Dielectric(f64),
+    /// A conductor of complex relative index `eta + i k`, per channel.
+    Conductor(Rgb, Rgb),
+}
+
+impl Fresnel {
+    /// The reflectance at `cos θ` of the angle of incidence, per channel.
+    #[must_use]
+    pub fn eval(&self, cos: f64) -> Rgb {
+        match *self {
+            Fresnel::Dielectric(eta) => Rgb::splat(crate::plastic::fresnel_dielectric(cos, eta)),
+            Fresnel::Conductor(eta, k) => fresnel_conductor(cos, eta, k),
         }
     }
 }

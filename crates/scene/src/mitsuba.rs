@@ -1136,21 +1136,17 @@ impl<'a, 'i> Ctx<'a, 'i> {
                 let specular_texture = self.texture_of(&mut props, "specular_reflectance")?;
                 let specular = self.colour_of(&mut props, "specular_reflectance", 1.0, crate::spectrum::Kind::Reflectance)?;
                 if t == "conductor" {
-                    // A mirror's reflectance is its texture; a Fresnel preset's factor multiplies it.
-                    if let Some(mut st) = specular_texture {
-                        if let Some((eta, k)) = fresnel {
-                            st.scale = crate::material::fresnel_conductor(1.0, eta, k);
-                        }
-                        textures.reflectance = Some(st);
-                    }
-                    let reflectance = match fresnel {
+                    // A mirror's reflectance is its texture (a conductor's specular factor).
+                    match fresnel {
                         Some((eta, k)) => {
-                            self.warn(n, "a smooth conductor's Fresnel term is rendered at normal incidence (a mirror of that reflectance): its rise towards grazing angles is not followed");
-                            specular * crate::material::fresnel_conductor(1.0, eta, k)
+                            textures.specular = specular_texture;
+                            Bsdf::Conductor { specular, eta, k }
                         }
-                        None => specular,
-                    };
-                    Bsdf::Mirror { reflectance }
+                        None => {
+                            textures.reflectance = specular_texture;
+                            Bsdf::Mirror { reflectance: specular }
+                        }
+                    }
                 } else {
                     if let Some((d, node)) = self.string(&mut props, "distribution")? {
                         if d != "beckmann" {

@@ -7,7 +7,9 @@ use scene::{load_scene, Bsdf, Rgb};
 
 type Case = ([f64; 3], [f64; 3], [f64; 3]);
 
-fn bsdf_of(material: &str, alpha: f64) -> Bsdf {
+/// The BSDF of a rectangle with a `roughconductor` of `material` and `alpha` (a smooth
+/// `conductor` for `alpha` 0), and the loader's warnings.
+fn bsdf_and_warnings(material: &str, alpha: f64) -> (Bsdf, Vec<String>) {
     let dir = std::env::temp_dir().join(format!("bt-conductor-{}-{material}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("s.xml");
@@ -19,14 +21,28 @@ fn bsdf_of(material: &str, alpha: f64) -> Bsdf {
     <transform name="to_world"><lookat origin="0,0,5" target="0,0,0" up="0,1,0"/></transform>
     <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
   </sensor>
-  <shape type="rectangle"><bsdf type="roughconductor"><string name="material" value="{material}"/>
-    <float name="alpha" value="{alpha}"/></bsdf></shape>
-</scene>"#
+  <shape type="rectangle"><bsdf type="{kind}"><string name="material" value="{material}"/>
+    {alpha}</bsdf></shape>
+</scene>"#,
+            kind = if alpha > 0.0 {
+                "roughconductor"
+            } else {
+                "conductor"
+            },
+            alpha = if alpha > 0.0 {
+                format!("<float name=\"alpha\" value=\"{alpha}\"/>")
+            } else {
+                String::new()
+            },
         ),
     )
     .unwrap();
     let d = load_scene(&p).unwrap();
-    d.materials[d.meshes[0].material].bsdf.clone()
+    (d.materials[d.meshes[0].material].bsdf.clone(), d.warnings)
+}
+
+fn bsdf_of(material: &str, alpha: f64) -> Bsdf {
+    bsdf_and_warnings(material, alpha).0
 }
 
 fn check(bsdf: &Bsdf, cases: &[Case], label: &str) {
@@ -86,6 +102,39 @@ fn roughconductor_presets_match_mitsuba() {
     // Fresnel = 1 for eta 0, k 1; gold's normal-incidence reflectance is gold.
     let one = scene::material::fresnel_conductor(0.3, DVec3::ZERO, DVec3::ONE);
     assert!((one - DVec3::ONE).abs().max_element() < 1e-12);
+}
+
+/// A smooth `conductor` with a preset is a mirror whose Fresnel term follows the angle of
+/// incidence (no warning), with the preset's complex index; with `none`, a plain mirror.
+#[test]
+fn a_smooth_conductor_keeps_its_fresnel_term() {
+    let (gold, warnings) = bsdf_and_warnings("Au", 0.0);
+    let Bsdf::Conductor { specular, eta, k } = gold else {
+        panic!("{gold:?}")
+    };
+    assert_eq!(specular, DVec3::ONE);
+    assert!(
+        (eta - DVec3::new(0.143_036, 0.375_307, 1.442_045))
+            .abs()
+            .max_element()
+            < 1e-6
+    );
+    assert!(
+        (k - DVec3::new(3.982_997, 2.385_556, 1.603_359))
+            .abs()
+            .max_element()
+            < 1e-6
+    );
+    assert!(
+        !warnings.iter().any(|w| w.contains("Fresnel")),
+        "{warnings:?}"
+    );
+    let (_, f) = gold.coat().unwrap();
+    assert!(
+        f.eval(0.2).z > f.eval(1.0).z,
+        "gold's blue rises towards grazing angles"
+    );
+    assert!(matches!(bsdf_of("none", 0.0), Bsdf::Mirror { .. }));
 }
 
 #[test]
