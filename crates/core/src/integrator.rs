@@ -156,8 +156,8 @@ pub(crate) struct Shader<'a> {
     max_bounces: u32,
     /// The product of the mirrors' reflectances on the way.
     weight: DVec3,
-    /// The smooth coats on the way (a `plastic`'s), whose reflectance varies with the angle
-    /// of incidence and so is weighed piece by piece ([`Coat::weight`]).
+    /// The reflections on the way whose reflectance varies with the angle of incidence (a
+    /// `plastic`'s coat, a smooth conductor), weighed piece by piece ([`Coat::weight`]).
     coats: &'a [Coat],
     /// The camera's views in its mirrors, built once per mirror triangle on first use and
     /// shared by every tile (a view walks the whole BSP tree).
@@ -857,8 +857,8 @@ impl<'a> Shader<'a> {
     /// The reflected bundle of confined bundle `c` on mirror triangle `tri_id` (thesis §2.6):
     /// from the mirrored apex through the same window, subdivided front to back on the
     /// mirror's reflecting side, each confined piece shaded in the mirrored frame and added,
-    /// times the reflectance, to the same pixels. Up to `max_bounces` reflections in all.
-    #[allow(clippy::too_many_arguments)]
+    /// times the reflectance (and, for a `coat`, its Fresnel term at the piece), to the same
+    /// pixels. Up to `max_bounces` reflections in all.
     #[allow(clippy::too_many_arguments)]
     fn mirror(
         &self,

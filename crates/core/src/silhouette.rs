@@ -20,8 +20,10 @@
 //! above the window's bottom is the signed count of the edges below it (a vertical
 //! ray-crossing count: far below every occluder `D = 0`), and it changes by `c_e` across
 //! each edge going up. The trapezoids where `D = 0` are the visible part, exactly (in
-//! floating point: crossings and ends are rounded, and trapezoids narrower than the sliver
-//! area are dropped). Nothing here depends on the mesh being closed or manifold: an edge
+//! floating point: crossings and ends are rounded, and parts smaller than the sliver area are
+//! dropped). Trapezoids of consecutive slabs between the same two curves (an edge, or the
+//! window's border) are joined into one convex window, so that the visible part is a few
+//! windows, not one per slab. Nothing here depends on the mesh being closed or manifold: an edge
 //! that does not cancel is kept, so T-junctions and cracks cost edges, never light.
 
 use glam::DVec2;
