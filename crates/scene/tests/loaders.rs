@@ -766,6 +766,56 @@ fn mitsuba_roughplastic_loads_with_its_defaults_and_named_iors() {
     );
 }
 
+/// Smooth `plastic` from Mitsuba (the plastic Cornell box: Mitsuba's defaults and a named
+/// index) and from TOML; an index of 1 is an error naming the material, a textured specular
+/// reflectance one naming the line.
+#[test]
+fn plastic_loads_from_mitsuba_and_toml() {
+    let d = load_scene(&repo("scenes/mitsuba_cbox/cbox-plastic.xml")).unwrap();
+    let white = d.materials.iter().find(|m| m.name == "white").unwrap();
+    let Bsdf::Plastic {
+        eta,
+        specular,
+        nonlinear,
+        ..
+    } = white.bsdf
+    else {
+        panic!("{:?}", white.bsdf)
+    };
+    assert!((eta - 1.5046 / 1.000277).abs() < 1e-12);
+    assert_eq!(specular, DVec3::ONE);
+    assert!(!nonlinear);
+    let dir = scratch("plastic");
+    let cam =
+        "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\nwidth = 8\nheight = 8\n";
+    let mesh = "[[mesh]]\npositions = [[0,0,0],[1,0,0],[0,1,0]]\ntriangles = [[0,1,2]]\nmaterial = \"m\"\n";
+    let p = write(
+        &dir,
+        "a.toml",
+        &format!("{cam}[material.m]\ntype = \"plastic\"\nreflectance = [0.5, 0.3, 0.2]\nnonlinear = true\n{mesh}"),
+    );
+    let d = load_scene(&p).unwrap();
+    assert!(matches!(
+        d.materials[0].bsdf,
+        Bsdf::Plastic { diffuse, nonlinear: true, eta, .. }
+            if diffuse == DVec3::new(0.5, 0.3, 0.2) && (eta - 1.49 / 1.000277).abs() < 1e-12
+    ));
+    let e = error_of(&write(
+        &dir,
+        "b.toml",
+        &format!("{cam}[material.m]\ntype = \"plastic\"\nior = 1.0\n{mesh}"),
+    ));
+    assert_error(&e, "b.toml", &["[material.m]", "ior = 1"]);
+    assert_error(
+        &xml_error(
+            "plastic-texture",
+            "<shape type=\"cube\"><bsdf type=\"plastic\"><texture type=\"checkerboard\" name=\"specular_reflectance\"/></bsdf></shape>",
+        ),
+        "scene.xml:3",
+        &["textured specular_reflectance on plastic is not supported"],
+    );
+}
+
 /// Mitsuba's `point`, `spot` and `directional` emitters, and TOML's point, spot and directional
 /// lights, load as lights without extent.
 #[test]
