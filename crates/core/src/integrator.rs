@@ -24,7 +24,7 @@ use film::Film;
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 use scene::texture::TextureValues;
-use scene::{Bsdf, Camera};
+use scene::Camera;
 
 use crate::aov::{bundle_colour, lit_colour, shadow_colour, tile_size, unlit, Aov, CameraStats};
 use crate::area_bundle::{
@@ -154,10 +154,8 @@ pub(crate) struct Shader<'a> {
     depth: u32,
     /// Reflections a path may make (1 = direct light only).
     max_bounces: u32,
-    /// The product of the mirrors' reflectances on the way.
-    weight: DVec3,
-    /// The reflections on the way whose reflectance varies with the angle of incidence (a
-    /// `plastic`'s coat, a smooth conductor), weighed piece by piece ([`Coat::weight`]).
+    /// The mirror reflections on the way (mirrors, smooth conductors, plastics' coats), whose
+    /// reflectances weigh what is seen in them piece by piece ([`Coat::weight`]).
     coats: &'a [Coat],
     /// The camera's views in its mirrors, built once per mirror triangle on first use and
     /// shared by every tile (a view walks the whole BSP tree).
@@ -253,10 +251,7 @@ impl MirrorViews {
             .triangles
             .iter()
             .enumerate()
-            .filter(|(_, t)| {
-                let b = &scene.materials[t.material].bsdf;
-                b.is_dirac() || b.coat().is_some()
-            })
+            .filter(|(_, t)| scene.materials[t.material].bsdf.coat().is_some())
             .enumerate()
             .map(|(k, (i, _))| (i as u32, k))
             .collect();
@@ -291,7 +286,6 @@ impl<'a> Shader<'a> {
             lighting: true,
             depth: 0,
             max_bounces: bounces,
-            weight: DVec3::ONE,
             coats: &[],
             mirror_views,
             gather,
@@ -347,10 +341,7 @@ impl<'a> Shader<'a> {
             let mid = crate::window::centroid(&c.window.verts);
             let wo = -self.frame.direction(mid);
             let facing = material.oriented_normals(tri.ng, tri.ng, wo);
-            if let (Bsdf::Mirror { reflectance }, Some(_)) = (&material.bsdf, facing) {
-                self.mirror(c, t, *reflectance, None, colour, sink, stats, node);
-            }
-            // A smooth coat (or conductor) reflects as a mirror does, by its Fresnel term per
+            // A mirror, a smooth conductor or a plastic's coat reflects by its Fresnel term per
             // piece; what comes through a coat is shaded below.
             if let (Some((specular, fresnel)), Some((normal, _))) = (material.bsdf.coat(), facing) {
                 let coat = Coat {
@@ -359,7 +350,7 @@ impl<'a> Shader<'a> {
                     fresnel,
                     specular,
                 };
-                self.mirror(c, t, DVec3::ONE, Some(coat), colour, sink, stats, node);
+                self.mirror(c, t, coat, colour, sink, stats, node);
             }
         }
         let (w, h) = (self.frame.sensor.width, self.frame.sensor.height);
@@ -826,11 +817,8 @@ impl<'a> Shader<'a> {
             return;
         }
         let v = if radiance {
-            let coats = self
-                .coats
-                .iter()
-                .fold(self.weight, |w, coat| w * coat.weight(centroid(part)));
-            v * coats
+            let p = centroid(part);
+            self.coats.iter().fold(v, |v, coat| v * coat.weight(p))
         } else {
             v
         };
@@ -857,15 +845,14 @@ impl<'a> Shader<'a> {
     /// The reflected bundle of confined bundle `c` on mirror triangle `tri_id` (thesis §2.6):
     /// from the mirrored apex through the same window, subdivided front to back on the
     /// mirror's reflecting side, each confined piece shaded in the mirrored frame and added,
-    /// times the reflectance (and, for a `coat`, its Fresnel term at the piece), to the same
-    /// pixels. Up to `max_bounces` reflections in all.
+    /// times the `coat`'s reflectance at the piece, to the same pixels. Up to `max_bounces`
+    /// reflections in all.
     #[allow(clippy::too_many_arguments)]
     fn mirror(
         &self,
         c: &Confined,
         tri_id: u32,
-        reflectance: DVec3,
-        coat: Option<Coat>,
+        coat: Coat,
         colour: DVec3,
         sink: &mut dyn Sink,
         stats: &mut LightStats,
@@ -892,11 +879,10 @@ impl<'a> Shader<'a> {
         };
         let result = subdivide_window(self.scene, &frame, view, c.window.clone(), Some(clip));
         stats.mirror_bundles += result.confined.len() as u64;
-        let coats: Vec<Coat> = self.coats.iter().copied().chain(coat).collect();
+        let coats: Vec<Coat> = self.coats.iter().copied().chain([coat]).collect();
         let child = Shader {
             frame: &frame,
             depth: self.depth + 1,
-            weight: self.weight * reflectance,
             coats: &coats,
             lighting: true,
             ..*self
@@ -1400,9 +1386,9 @@ impl<'a> Shader<'a> {
     }
 }
 
-/// A reflection whose weight varies with the angle of incidence on the way from the eye (a
-/// `plastic`'s coat, a smooth conductor: [`Bsdf::coat`]): the frame that saw it, its normal
-/// on the side seen, its Fresnel term and specular factor.
+/// A mirror reflection on the way from the eye (a mirror, a smooth conductor, a `plastic`'s
+/// coat: [`scene::Bsdf::coat`]): the frame that saw it, its normal on the side seen, its Fresnel
+/// term and specular factor.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Coat {
     frame: Frame,
@@ -1412,7 +1398,7 @@ pub(crate) struct Coat {
 }
 
 impl Coat {
-    /// What the coat reflects towards film point `p`: `specular · F(cos θ)`, with `θ` the
+    /// What it reflects towards film point `p`: `specular · F(cos θ)`, with `θ` the
     /// angle between the coat's normal and the ray through `p` of the frame that saw it (the
     /// same on the mirrored side). Taken at each piece's centroid: within a pixel the angle
     /// varies little, and the Fresnel term slowly.
@@ -2027,7 +2013,6 @@ pub fn render_with(
         lighting: outputs.iter().any(|o| o.needs_light()),
         depth: 0,
         max_bounces,
-        weight: DVec3::ONE,
         coats: &[],
         mirror_views: &mirror_views,
         gather: &gather,

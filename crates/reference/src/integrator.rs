@@ -197,21 +197,8 @@ pub fn sample_bsdf(
 ) -> Option<BsdfSample> {
     let (u, v) = sampler.next_2d();
     let wi = match *bsdf {
-        Bsdf::Mirror { reflectance } => {
-            let wi = ns * (2.0 * ns.dot(wo)) - wo;
-            return Some(BsdfSample {
-                wi,
-                weight: reflectance,
-                pdf: 0.0,
-            });
-        }
-        Bsdf::Conductor { specular, eta, k } => {
-            let co = ns.dot(wo);
-            return Some(BsdfSample {
-                wi: ns * (2.0 * co) - wo,
-                weight: specular * scene::material::fresnel_conductor(co, eta, k),
-                pdf: 0.0,
-            });
+        Bsdf::Mirror { .. } | Bsdf::Conductor { .. } => {
+            return Some(mirror_sample(bsdf, ns, wo, 1.0))
         }
         Bsdf::Diffuse { .. } => cosine_hemisphere(ns, u, v),
         Bsdf::Facet { .. } => uniform_hemisphere(ns, u, v),
@@ -219,17 +206,11 @@ pub fn sample_bsdf(
             let m = beckmann_normal(ns, alpha, u, v);
             m * (2.0 * m.dot(wo)) - wo
         }
-        Bsdf::Plastic { specular, eta, .. } => {
+        Bsdf::Plastic { .. } => {
             // The coat's Dirac reflection with probability `p`, else the base by the cosine.
-            let co = ns.dot(wo);
-            let p = plastic_specular_probability(bsdf, co);
+            let p = plastic_specular_probability(bsdf, ns.dot(wo));
             if u < p {
-                let f = scene::plastic::fresnel_dielectric(co, eta);
-                return Some(BsdfSample {
-                    wi: ns * (2.0 * co) - wo,
-                    weight: specular * (f / p),
-                    pdf: 0.0,
-                });
+                return Some(mirror_sample(bsdf, ns, wo, p));
             }
             cosine_hemisphere(ns, ((u - p) / (1.0 - p)).min(1.0 - 1e-16), v)
         }
@@ -250,6 +231,18 @@ pub fn sample_bsdf(
     }
     let weight = bsdf.eval_local(ns, wi, wo) * (ns.dot(wi) / pdf);
     Some(BsdfSample { wi, weight, pdf })
+}
+
+/// The reflection in the mirror direction of `bsdf` ([`Bsdf::coat`]: a mirror, a smooth
+/// conductor, a plastic's coat), chosen with probability `p`: weight `specular · F(cos θ) / p`.
+fn mirror_sample(bsdf: &Bsdf, ns: DVec3, wo: DVec3, p: f64) -> BsdfSample {
+    let co = ns.dot(wo);
+    let (specular, fresnel) = bsdf.coat().expect("a model with a mirror reflection");
+    BsdfSample {
+        wi: ns * (2.0 * co) - wo,
+        weight: specular * fresnel.eval(co) / p,
+        pdf: 0.0,
+    }
 }
 
 /// The solid-angle density of [`sample_bsdf`] choosing `wi`.

@@ -191,12 +191,13 @@ impl Bsdf {
         }
     }
 
-    /// A reflection in the mirror direction whose weight varies with the angle of incidence:
-    /// a smooth plastic's coat (beside its evaluable base) or a smooth conductor; its weight
-    /// is `specular · F(cos θ)` ([`Fresnel::eval`]).
+    /// The reflection in the mirror direction a model has, if any: a mirror's, a smooth
+    /// conductor's, a smooth plastic's coat (beside its evaluable base); its weight is
+    /// `specular · F(cos θ)` ([`Fresnel::eval`]; 1 for a mirror).
     #[must_use]
     pub fn coat(&self) -> Option<(Rgb, Fresnel)> {
         match *self {
+            Bsdf::Mirror { reflectance } => Some((reflectance, Fresnel::One)),
             Bsdf::Plastic { specular, eta, .. } => Some((specular, Fresnel::Dielectric(eta))),
             Bsdf::Conductor { specular, eta, k } => Some((specular, Fresnel::Conductor(eta, k))),
             _ => None,
@@ -366,6 +367,8 @@ impl Material {
 /// The Fresnel term of a reflection in the mirror direction ([`Bsdf::coat`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Fresnel {
+    /// None: a mirror reflects the same at every angle.
+    One,
     /// A dielectric interface of relative index `η` (interior over exterior).
     Dielectric(f64),
     /// A conductor of complex relative index `eta + i k`, per channel.
@@ -377,6 +380,7 @@ impl Fresnel {
     #[must_use]
     pub fn eval(&self, cos: f64) -> Rgb {
         match *self {
+            Fresnel::One => Rgb::ONE,
             Fresnel::Dielectric(eta) => Rgb::splat(crate::plastic::fresnel_dielectric(cos, eta)),
             Fresnel::Conductor(eta, k) => fresnel_conductor(cos, eta, k),
         }
