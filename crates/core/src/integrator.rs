@@ -156,7 +156,7 @@ pub(crate) struct Shader<'a> {
     max_bounces: u32,
     /// The mirror reflections on the way (mirrors, smooth conductors, plastics' coats), whose
     /// reflectances weigh what is seen in them piece by piece ([`Coat::weight`]).
-    coats: &'a [Coat],
+    coats: &'a [Coat<'a>],
     /// The camera's views in its mirrors, built once per mirror triangle on first use and
     /// shared by every tile (a view walks the whole BSP tree).
     mirror_views: &'a MirrorViews,
@@ -349,6 +349,7 @@ impl<'a> Shader<'a> {
                     normal,
                     fresnel,
                     specular,
+                    textured: material.textures.any().then_some((tri, material)),
                 };
                 self.mirror(c, t, coat, colour, sink, stats, node);
             }
@@ -852,7 +853,7 @@ impl<'a> Shader<'a> {
         &self,
         c: &Confined,
         tri_id: u32,
-        coat: Coat,
+        coat: Coat<'a>,
         colour: DVec3,
         sink: &mut dyn Sink,
         stats: &mut LightStats,
@@ -879,7 +880,7 @@ impl<'a> Shader<'a> {
         };
         let result = subdivide_window(self.scene, &frame, view, c.window.clone(), Some(clip));
         stats.mirror_bundles += result.confined.len() as u64;
-        let coats: Vec<Coat> = self.coats.iter().copied().chain([coat]).collect();
+        let coats: Vec<Coat<'a>> = self.coats.iter().copied().chain([coat]).collect();
         let child = Shader {
             frame: &frame,
             depth: self.depth + 1,
@@ -1388,23 +1389,32 @@ impl<'a> Shader<'a> {
 
 /// A mirror reflection on the way from the eye (a mirror, a smooth conductor, a `plastic`'s
 /// coat: [`scene::Bsdf::coat`]): the frame that saw it, its normal on the side seen, its Fresnel
-/// term and specular factor.
+/// term and specular factor, and its triangle and material where a texture gives the factor.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Coat {
+pub(crate) struct Coat<'a> {
     frame: Frame,
     normal: DVec3,
     fresnel: scene::material::Fresnel,
     specular: DVec3,
+    textured: Option<(&'a crate::prepared::Triangle, &'a scene::Material)>,
 }
 
-impl Coat {
+impl Coat<'_> {
     /// What it reflects towards film point `p`: `specular · F(cos θ)`, with `θ` the
     /// angle between the coat's normal and the ray through `p` of the frame that saw it (the
     /// same on the mirrored side). Taken at each piece's centroid: within a pixel the angle
     /// varies little, and the Fresnel term slowly.
+    /// A textured factor is read where the ray meets the surface.
     fn weight(&self, p: DVec2) -> DVec3 {
         let d = self.frame.direction(p).normalize();
-        self.specular * self.fresnel.eval(d.dot(self.normal).abs())
+        let specular = self
+            .textured
+            .and_then(|(tri, m)| {
+                let values = crate::texturing::values_at(&self.frame, &m.textures, tri, p)?;
+                m.bsdf.with_values(&values).coat()
+            })
+            .map_or(self.specular, |(s, _)| s);
+        specular * self.fresnel.eval(d.dot(self.normal).abs())
     }
 }
 

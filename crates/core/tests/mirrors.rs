@@ -353,3 +353,68 @@ fn a_plastic_cornell_box_agrees_with_mitsuba() {
         assert!(rmse < 3e-3, "RMSE {rmse:.2e}");
     }
 }
+
+/// A mirror's reflectance given by a texture is read where each ray meets it: a checkerboard
+/// of one colour on a mirror of reflectance 1 shows what a mirror of that colour shows, and a
+/// checkerboard of two colours shows each where its checks are.
+#[test]
+fn a_textured_mirror_reflects_by_its_texture() {
+    let (cube, light) = objects();
+    let eye = DVec3::new(0.0, 1.0, 4.0);
+    let mut quad = mirror_quad();
+    quad.uvs = Some(
+        quad.positions
+            .iter()
+            .map(|p| glam::DVec2::new(p.x, p.y) * 0.25)
+            .collect(),
+    );
+    let plain = |reflectance: Rgb| {
+        let mut d = desc(
+            vec![cube.clone(), quad.clone()],
+            light.clone(),
+            eye,
+            DVec3::new(0.0, 1.0, 0.0),
+        );
+        d.materials[1].bsdf = Bsdf::Mirror { reflectance };
+        d
+    };
+    let (c0, c1) = (Rgb::new(0.5, 0.25, 0.1), Rgb::new(0.2, 0.6, 0.3));
+    let textured = |a: Rgb, b: Rgb| {
+        let mut d = plain(Rgb::ONE);
+        d.materials[1].textures.reflectance = Some(scene::texture::Texture::checkerboard(a, b));
+        image(&d, 2)
+    };
+    let (one, want) = (image(&plain(Rgb::ONE), 2), image(&plain(c0), 2));
+    let same = textured(c0, c0);
+    let mut seen = 0;
+    for (k, (p, q)) in same.pixels.iter().zip(&want.pixels).enumerate() {
+        for c in 0..3 {
+            assert!(
+                (p[c] - q[c]).abs() <= 1e-6 * q[c].abs().max(1e-3),
+                "pixel {k} channel {c}: {} vs {}",
+                p[c],
+                q[c]
+            );
+        }
+        seen += usize::from(q[1] > 0.01);
+    }
+    assert!(seen > 30, "{seen} pixels show the box in the mirror");
+    // Two colours: every pixel shows one check's colour, or a mix of the two where a check's
+    // edge crosses it.
+    let two = textured(c0, c1);
+    for (p, q) in two.pixels.iter().zip(&one.pixels) {
+        if q[1] <= 0.01 || q[1] > 3.0 {
+            continue;
+        }
+        let r = [0, 1, 2].map(|c| f64::from(p[c]) / f64::from(q[c]));
+        let t = (r[0] - c1.x) / (c0.x - c1.x);
+        assert!((-1e-3..=1.0 + 1e-3).contains(&t), "{r:?}");
+        for c in 0..3 {
+            let mix = c1[c] + t * (c0[c] - c1[c]);
+            assert!(
+                (r[c] - mix).abs() <= 2e-3,
+                "{r:?} vs a mix {t} of the checks"
+            );
+        }
+    }
+}
