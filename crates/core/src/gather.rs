@@ -84,8 +84,17 @@ pub const NODE_INSET: f64 = 1e-6;
 
 /// Lattices per triangle: where a lattice triangle holds a node inside an object, the point
 /// reads the next lattice, with four times as many steps per edge; after the last, it gathers
-/// for itself.
+/// for itself. Where the first lattice is too coarse for how the light curves
+/// ([`CURVATURE_TOLERANCE`]), the point reads the second.
 pub const LATTICE_REFINEMENTS: usize = 3;
+
+/// A point reads the second lattice (a quarter of the spacing) where linear interpolation's
+/// estimated error over its lattice triangle of the first ([`interpolation_error`]) exceeds
+/// this fraction of the interpolated value: where the light it gathers curves faster than
+/// the lattice is spaced (a light close to a surface, seen from a wall beside it; near
+/// corners and where objects stand). The estimate is of a quadratic's error; the light rises
+/// faster than that near a corner, so the tolerance is lower than the error it is to catch.
+pub const CURVATURE_TOLERANCE: f64 = 0.1;
 
 /// The most lattice steps along a triangle's edge (of the first lattice).
 pub const MAX_LATTICE: u32 = 64;
@@ -522,7 +531,7 @@ impl<'a> Gather<'a> {
                 n: n0 << (2 * r),
                 nodes: RwLock::new(HashMap::new()),
             });
-            let value = |ci: u32, cj: u32| -> (Rgb, bool) {
+            let mut value = |ci: u32, cj: u32| -> (Rgb, bool) {
                 let key = (ci, cj);
                 let id = self.graph.map(|g| {
                     let id = format!(
@@ -551,9 +560,20 @@ impl<'a> Gather<'a> {
                     cell.get_or_init(|| self.node(p, tri, side, lattice.n, key, at, id.as_deref()));
                 (value_at(&node.value, p), node.usable)
             };
-            let (sum, weight, plain) = interpolate(lattice.n, b, value);
+            let corners = lattice_triangle(lattice.n, b);
+            let (sum, weight, plain) = interpolate(&corners, &mut value);
             if weight >= 1.0 - 1e-12 {
-                return Some(sum / weight);
+                // A lattice too coarse for how the light curves here: the next one.
+                let finer = r == 0
+                    && lattices > 1
+                    && interpolation_error(lattice.n, &corners, &mut value)
+                        .is_some_and(|e| e > CURVATURE_TOLERANCE * size(sum));
+                if !finer {
+                    return Some(sum / weight);
+                }
+                partial = Some(sum / weight);
+                plain_value = plain;
+                continue;
             }
             partial = (weight > 0.0).then(|| sum / weight);
             plain_value = plain;
@@ -1004,19 +1024,19 @@ fn reflect(field: &[(DVec3, Rgb)], p: &SurfacePoint) -> Rgb {
         .sum()
 }
 
-/// Linear interpolation at barycentric coordinates `b` over the lattice of `n` steps whose
-/// node values `value` gives (with whether each is usable): the weighted sum and the weight
-/// of the usable nodes, and the interpolation over all nodes.
-fn interpolate(
-    n: u32,
-    b: [f64; 3],
-    mut value: impl FnMut(u32, u32) -> (Rgb, bool),
-) -> (Rgb, f64, Rgb) {
+/// The size of a colour: the sum of its channels' magnitudes.
+fn size(c: Rgb) -> f64 {
+    c.x.abs() + c.y.abs() + c.z.abs()
+}
+
+/// The lattice triangle of a lattice of `n` steps holding barycentric coordinates `b`: its
+/// corners `(i, j)`, the first the one its two edges leave from, with their weights.
+fn lattice_triangle(n: u32, b: [f64; 3]) -> [((u32, u32), f64); 3] {
     let (s, t) = (b[1] * f64::from(n), b[2] * f64::from(n));
     let i = (s.floor().max(0.0) as u32).min(n - 1);
     let j = (t.floor().max(0.0) as u32).min(n - 1 - i);
     let (fs, ft) = (s - f64::from(i), t - f64::from(j));
-    let corners: [((u32, u32), f64); 3] = if fs + ft <= 1.0 || i + j + 2 > n {
+    if fs + ft <= 1.0 || i + j + 2 > n {
         [((i, j), 1.0 - fs - ft), ((i + 1, j), fs), ((i, j + 1), ft)]
     } else {
         [
@@ -1024,9 +1044,18 @@ fn interpolate(
             ((i, j + 1), 1.0 - fs),
             ((i + 1, j), 1.0 - ft),
         ]
-    };
+    }
+}
+
+/// Linear interpolation over the lattice triangle `corners` ([`lattice_triangle`]) whose
+/// node values `value` gives (with whether each is usable): the weighted sum and the weight
+/// of the usable nodes, and the interpolation over all nodes.
+fn interpolate(
+    corners: &[((u32, u32), f64); 3],
+    mut value: impl FnMut(u32, u32) -> (Rgb, bool),
+) -> (Rgb, f64, Rgb) {
     let (mut sum, mut weight, mut plain, mut total) = (Rgb::ZERO, 0.0, Rgb::ZERO, 0.0);
-    for ((ci, cj), w) in corners {
+    for &((ci, cj), w) in corners {
         let w = w.clamp(0.0, 1.0);
         if w == 0.0 {
             continue;
@@ -1044,6 +1073,46 @@ fn interpolate(
     }
     // Normalised by the total weight (clamping may leave it off 1 outside the triangle).
     (sum / total, weight / total, plain / total)
+}
+
+/// An estimate of linear interpolation's error over the lattice triangle `corners` (of a
+/// lattice of `n` steps), from the three nodes across its edges: with the triangle `P`,
+/// `P + u`, `P + v`, the parallelograms it makes with them give the second differences
+/// `Δ₁ = f(P) + f(P+u+v) − f(P+u) − f(P+v) = uHv`, `Δ₂ = f(P+v) + f(P+u−v) − f(P) − f(P+u)
+/// = vHv − uHv` and `Δ₃ = f(P+u) + f(P+v−u) − f(P) − f(P+v) = uHu − uHv` (`H` the Hessian),
+/// and the error at the midpoint of an edge `e` is `eHe / 8`: the largest of
+/// `|Δ₁ + Δ₃|`, `|Δ₁ + Δ₂|`, `|Δ₂ + Δ₃|` over 8 (summed over the channels). Where a node
+/// across an edge lies off the lattice or inside an object, the other differences alone
+/// (each over 4). `None` where no difference is available.
+fn interpolation_error(
+    n: u32,
+    corners: &[((u32, u32), f64); 3],
+    mut value: impl FnMut(u32, u32) -> (Rgb, bool),
+) -> Option<f64> {
+    let at = |(i, j): (u32, u32)| (i64::from(i), i64::from(j));
+    let (p, a, b) = (at(corners[0].0), at(corners[1].0), at(corners[2].0));
+    let (u, v) = ((a.0 - p.0, a.1 - p.1), (b.0 - p.0, b.1 - p.1));
+    let mut node = |x: (i64, i64)| -> Option<Rgb> {
+        let n = i64::from(n);
+        if x.0 < 0 || x.1 < 0 || x.0 + x.1 > n {
+            return None;
+        }
+        let (v, usable) = value(x.0 as u32, x.1 as u32);
+        usable.then_some(v)
+    };
+    let (fp, fa, fb) = (node(p)?, node(a)?, node(b)?);
+    let d1 = node((p.0 + u.0 + v.0, p.1 + u.1 + v.1)).map(|f| fp + f - fa - fb);
+    let d2 = node((p.0 + u.0 - v.0, p.1 + u.1 - v.1)).map(|f| fb + f - fp - fa);
+    let d3 = node((p.0 + v.0 - u.0, p.1 + v.1 - u.1)).map(|f| fa + f - fp - fb);
+    if let (Some(d1), Some(d2), Some(d3)) = (d1, d2, d3) {
+        let e = size(d1 + d3).max(size(d1 + d2)).max(size(d2 + d3));
+        return Some(e / 8.0);
+    }
+    [d1, d2, d3]
+        .into_iter()
+        .flatten()
+        .map(|d| size(d) / 4.0)
+        .reduce(f64::max)
 }
 
 /// Triangles per tile of a gather window: a window is subdivided in `k × k` tiles for about
@@ -1158,4 +1227,80 @@ fn windows(p: &SurfacePoint, g: u32, lobe: bool) -> Vec<(Frame, Window)> {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A quadratic `f(i, j) = ½ xᵀHx + g·x + c` over lattice coordinates, the same in each
+    /// channel.
+    fn quadratic(h: [f64; 3], i: u32, j: u32) -> (Rgb, bool) {
+        let (x, y) = (f64::from(i), f64::from(j));
+        let f = 0.5 * (h[0] * x * x + 2.0 * h[1] * x * y + h[2] * y * y) + 0.3 * x - 0.7 * y + 5.0;
+        (Rgb::splat(f), true)
+    }
+
+    /// Linear interpolation's largest error at an edge's midpoint over the lattice triangle
+    /// `corners`, for the quadratic of Hessian `h`: `|eHe| / 8`.
+    fn edge_error(h: [f64; 3], corners: &[((u32, u32), f64); 3]) -> f64 {
+        let mut worst = 0.0f64;
+        for (k, l) in [(0, 1), (1, 2), (2, 0)] {
+            let (a, b) = (corners[k].0, corners[l].0);
+            let e = (
+                f64::from(b.0) - f64::from(a.0),
+                f64::from(b.1) - f64::from(a.1),
+            );
+            let ehe = h[0] * e.0 * e.0 + 2.0 * h[1] * e.0 * e.1 + h[2] * e.1 * e.1;
+            worst = worst.max(ehe.abs() / 8.0);
+        }
+        worst
+    }
+
+    #[test]
+    fn the_interpolation_error_is_exact_for_quadratics() {
+        let n = 8;
+        for h in [
+            [1.0, 0.0, 1.0],
+            [0.0, 1.0, 0.0],
+            [-2.0, 0.5, 0.3],
+            [0.0, 0.0, 0.0],
+        ] {
+            // Up and down lattice triangles inside the lattice, where all three nodes across
+            // their edges exist.
+            for b in [[0.55, 0.3, 0.15], [0.4, 0.32, 0.28], [0.2, 0.41, 0.39]] {
+                let corners = lattice_triangle(n, b);
+                let e = interpolation_error(n, &corners, |i, j| quadratic(h, i, j)).unwrap();
+                // Summed over the three channels.
+                let want = 3.0 * edge_error(h, &corners);
+                assert!(
+                    (e - want).abs() < 1e-9,
+                    "H {h:?} at {b:?}: {e} against {want}"
+                );
+                // Linear interpolation's actual error at the first edge's midpoint.
+                let (a, c) = (corners[0].0, corners[1].0);
+                let mid = |p: u32, q: u32| f64::from(p + q) / 2.0;
+                let (x, y) = (mid(a.0, c.0), mid(a.1, c.1));
+                let f = 0.5 * (h[0] * x * x + 2.0 * h[1] * x * y + h[2] * y * y) + 0.3 * x
+                    - 0.7 * y
+                    + 5.0;
+                let lin = (quadratic(h, a.0, a.1).0.x + quadratic(h, c.0, c.1).0.x) / 2.0;
+                assert!((lin - f).abs() <= e / 3.0 + 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn the_interpolation_error_skips_what_it_cannot_read() {
+        let n = 4;
+        // The corner triangle at (0, 0): the nodes across two of its edges lie off the
+        // lattice; the one across the third gives uHv alone.
+        let corners = lattice_triangle(n, [0.9, 0.05, 0.05]);
+        assert_eq!(corners[0].0, (0, 0));
+        let e = interpolation_error(n, &corners, |i, j| quadratic([0.0, 1.0, 0.0], i, j));
+        assert!((e.unwrap() - 3.0 / 4.0).abs() < 1e-12);
+        // Nodes inside an object are not read; with a corner of the triangle inside, none.
+        let hidden = |i: u32, j: u32| (quadratic([1.0, 0.0, 1.0], i, j).0, (i, j) != (0, 0));
+        assert!(interpolation_error(n, &corners, hidden).is_none());
+    }
 }

@@ -82,6 +82,14 @@ fn a_glossy_floor_a_mirror_and_a_box_agree_with_the_reference_tracer() {
     check("scenes/glossy/scene.xml", 2, 1e-2, 0.03);
 }
 
+/// A wall and a floor 40 units wide meeting at a corner, lit by a small light close to the
+/// floor: the wall's light from the floor curves faster than the scene's lattice is spaced,
+/// and the lattice refines there (without it, 4.1% dark).
+#[test]
+fn a_corner_lit_from_close_by_agrees_with_the_reference_tracer() {
+    check("scenes/corner/scene.toml", 2, 1e-2, 0.02);
+}
+
 /// A closed room of one diffuse albedo `rho` lit from inside: with each bounce the image
 /// gains less than before, by about `rho` (every reflected ray meets a wall again), and stays
 /// under the geometric series' bound `m₁ / (1 − ρ)`.
