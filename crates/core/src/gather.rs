@@ -188,8 +188,15 @@ enum Kind {
 enum Value {
     Irradiance(Rgb),
     Radiance(Rgb),
-    Field(Arc<[(DVec3, Rgb)]>),
+    Field(Arc<[Term]>),
 }
+
+/// One term of an incident field: the direction `ω_c`, the light `L · ∫cos dω` arriving
+/// from it, and the side in radians over which [`reflect`] spreads the BRDF: the largest of
+/// the field's window cells (one lobe for the whole sum: spread by each cell's own size, the
+/// lobe would differ from cell to cell, and the sum lose 4% of it), 0 for the pieces of a
+/// lobe's window, which is smaller than the lobe.
+type Term = (DVec3, Rgb, f64);
 
 /// A gather made at a site: its value, whether it may be interpolated from (it does not lie
 /// inside an object), and the radius over which it stands for its neighbourhood.
@@ -263,9 +270,9 @@ fn value_at(v: &Value, p: &SurfacePoint) -> Rgb {
 /// What a lattice node or a record made at `q` keeps of the incident field `field` gathered
 /// there: the irradiance (diffuse), the radiance towards the eye for a specular factor of one
 /// (glossy, for the camera: [`specular_factor`]), or the field itself.
-fn stored(kind: Kind, field: &[(DVec3, Rgb)], q: &SurfacePoint) -> Value {
+fn stored(kind: Kind, field: &[Term], q: &SurfacePoint) -> Value {
     match kind {
-        Kind::Diffuse => Value::Irradiance(field.iter().map(|&(_, l)| l).sum()),
+        Kind::Diffuse => Value::Irradiance(field.iter().map(|&(_, l, _)| l).sum()),
         Kind::CameraGlossy => Value::Radiance(reflect(
             field,
             &SurfacePoint {
@@ -313,10 +320,11 @@ pub struct Gather<'a> {
     spacing: f64,
     /// The corner of the scene's bounding box: the origin of the voxel grids.
     origin: DVec3,
-    /// Lattices per (bounces left − 1, triangle, side + 2 for incident fields, refinement);
-    /// a triangle's are allocated when first read.
-    lattices: Vec<Vec<OnceLock<Box<TriangleLattices>>>>,
-    /// Per bounces left − 1: the diffuse records, and the glossy ones per (material, kind).
+    /// Lattices per (level and bounces left: [`Gather::slot`], triangle, side + 2 for
+    /// incident fields, refinement); a slot's and a triangle's are allocated when first read.
+    lattices: Vec<OnceLock<Vec<OnceLock<Box<TriangleLattices>>>>>,
+    /// Per level and bounces left ([`Gather::slot`]): the diffuse records, and the glossy
+    /// ones per (material, kind).
     records: Vec<(Refinements, GlossyRecords)>,
     /// The counts.
     pub counters: GatherCounters,
@@ -352,7 +360,7 @@ pub struct SurfacePoint<'b> {
 /// the fraction of the cosine-weighted view that is back faces of one-sided surfaces, and the
 /// harmonic mean distance of what it sees (Ward's `R`).
 struct Incident {
-    field: Vec<(DVec3, Rgb)>,
+    field: Vec<Term>,
     inside: f64,
     harmonic: f64,
 }
@@ -386,7 +394,7 @@ impl<'a> Gather<'a> {
             })
             .collect();
         let levels = max_bounces.saturating_sub(1) as usize;
-        let records = (0..levels)
+        let records = (0..levels * levels)
             .map(|_| {
                 let per_material = glossy
                     .iter()
@@ -396,13 +404,7 @@ impl<'a> Gather<'a> {
                 (Refinements::default(), per_material)
             })
             .collect();
-        let lattices = (0..levels)
-            .map(|_| {
-                (0..scene.triangles.len())
-                    .map(|_| OnceLock::new())
-                    .collect()
-            })
-            .collect();
+        let lattices = (0..levels * levels).map(|_| OnceLock::new()).collect();
         Self {
             scene,
             shading,
@@ -442,16 +444,21 @@ impl<'a> Gather<'a> {
         self
     }
 
-    /// The level of a gather for a point with `bounces` reflections left after its own
-    /// (0 for the points the camera sees directly).
-    fn level(&self, bounces: u32) -> u32 {
-        self.max_bounces.saturating_sub(1).saturating_sub(bounces)
+    /// The slot of the lattices and records for points with `bounces` (≥ 1) reflections
+    /// left before their own, read at gather level `level`: `level + bounces` is at most
+    /// `max_bounces − 1` (each gather above and each mirror on the way took one reflection).
+    fn slot(&self, bounces: u32, level: u32) -> usize {
+        let levels = self.max_bounces.saturating_sub(1) as usize;
+        (level as usize).min(levels - 1) * levels + (bounces - 1) as usize
     }
 
     /// The radiance leaving `p` towards its viewer that was reflected at least once before
     /// (by other surfaces), with up to `bounces` (≥ 1) reflections before `p`'s own.
     /// `from_camera`: the viewer is the camera's eye, not a gather's point or a mirror image.
-    /// `parent`: the bundle asking, in the bundle graph.
+    /// `level`: the gather bundles above `p` (0 for what the camera sees, directly or in
+    /// mirrors): each halves the grid and doubles the spacing of the gathers `p` reads, as
+    /// the thesis's §4.2 lets the accuracy fall with the bounces of the bundle, not with the
+    /// mirrors on the way. `parent`: the bundle asking, in the bundle graph.
     ///
     /// A triangle longer than the gather spacing reads its own lattice
     /// ([`Gather::read_lattice`]); smaller triangles (dense meshes) share records placed in
@@ -462,12 +469,12 @@ impl<'a> Gather<'a> {
         p: &SurfacePoint,
         bounces: u32,
         from_camera: bool,
+        level: u32,
         parent: Option<&str>,
     ) -> Rgb {
         if bounces == 0 || p.bsdf.is_dirac() {
             return Rgb::ZERO;
         }
-        let level = self.level(bounces);
         if self.shading.quality.gather_nodes == 0 {
             // No lattice: every shading point gathers for itself.
             bump(&self.counters.own_gathers, level, 1);
@@ -520,13 +527,17 @@ impl<'a> Gather<'a> {
         } = *at;
         let tri = &self.scene.triangles[p.triangle as usize];
         let side = usize::from(p.ng.dot(tri.ng) < 0.0);
-        let slots = &self.lattices[(bounces - 1) as usize][p.triangle as usize]
+        let slots = &self.lattices[self.slot(bounces, level)].get_or_init(|| {
+            (0..self.scene.triangles.len())
+                .map(|_| OnceLock::new())
+                .collect()
+        })[p.triangle as usize]
             .get_or_init(Box::default)[side + if kind == Kind::Field { 2 } else { 0 }];
         let b = tri.barycentric(p.x);
         let (mut partial, mut plain_value) = (None, Rgb::ZERO);
-        // Later bounces, coarser, read the first lattice only.
-        let lattices = if level == 0 { LATTICE_REFINEMENTS } else { 1 };
-        for (r, slot) in slots.iter().enumerate().take(lattices) {
+        // Every level refines where nodes lie inside objects (a later level's lattice is
+        // coarser, so more of its triangles hold one); only the first refines for curvature.
+        for (r, slot) in slots.iter().enumerate() {
             let lattice = slot.get_or_init(|| Lattice {
                 n: n0 << (2 * r),
                 nodes: RwLock::new(HashMap::new()),
@@ -565,7 +576,7 @@ impl<'a> Gather<'a> {
             if weight >= 1.0 - 1e-12 {
                 // A lattice too coarse for how the light curves here: the next one.
                 let finer = r == 0
-                    && lattices > 1
+                    && level == 0
                     && interpolation_error(lattice.n, &corners, &mut value)
                         .is_some_and(|e| e > CURVATURE_TOLERANCE * size(sum));
                 if !finer {
@@ -601,7 +612,7 @@ impl<'a> Gather<'a> {
             step,
         } = *at;
         let material = self.scene.triangles[p.triangle as usize].material;
-        let (diffuse, glossy) = &self.records[(bounces - 1) as usize];
+        let (diffuse, glossy) = &self.records[self.slot(bounces, level)];
         let sets = match kind {
             Kind::Diffuse => diffuse,
             _ => glossy.get(&(material, kind))?,
@@ -834,6 +845,7 @@ impl<'a> Gather<'a> {
                 self.graph,
                 self.stop,
                 bounces,
+                level + 1,
             );
             let mut stats = LightStats::default();
             shader.shade(&result, &|_| DVec3::ZERO, id, &mut sink, &mut stats);
@@ -842,14 +854,22 @@ impl<'a> Gather<'a> {
             inside += sink.inside;
             per_distance += sink.per_distance;
             // A field (for any viewer) keeps one term per cell: the cosine-weighted mean
-            // direction and the summed light of the parts in it.
+            // direction and the summed light of the parts in it, and the cell's size.
             let cells = std::mem::take(&mut sink.cells);
             field.extend(
                 cells
                     .into_iter()
-                    .filter(|(_, l)| *l != Rgb::ZERO)
-                    .map(|(d, l)| (d.normalize(), l)),
+                    .enumerate()
+                    .filter(|(_, (_, l))| *l != Rgb::ZERO)
+                    .map(|(k, (d, l))| {
+                        let (x, y) = ((k as u32 % cw) as f64, (k as u32 / cw) as f64);
+                        (d.normalize(), l, cell_side(&frame, x, y))
+                    }),
             );
+        }
+        let widest = field.iter().map(|t| t.2).fold(0.0, f64::max);
+        for t in &mut field {
+            t.2 = widest;
         }
         let inside = if all > 0.0 { inside / all } else { 0.0 };
         // Lights and what is seen past mirrors count as far away.
@@ -887,7 +907,7 @@ struct GatherSink<'f> {
     lobe: bool,
     width: u32,
     cells: Vec<(DVec3, Rgb)>,
-    field: &'f mut Vec<(DVec3, Rgb)>,
+    field: &'f mut Vec<Term>,
     all: f64,
     inside: f64,
     per_distance: f64,
@@ -929,7 +949,7 @@ impl Sink for GatherSink<'_> {
         }
         let d = frame.direction(c).normalize();
         if self.lobe {
-            self.field.push((d, radiance * w));
+            self.field.push((d, radiance * w, 0.0));
         } else {
             let ch = self.cells.len() as u32 / self.width;
             let (x, y) = (cell.x.min(self.width - 1), cell.y.min(ch - 1));
@@ -1016,12 +1036,23 @@ fn fit(p: &SurfacePoint, records: &[(DVec3, Rgb, f64)]) -> Rgb {
     a.clamp(lo, hi)
 }
 
-/// The finite sum `Σ f(ω_c, ωo) · L_c ∫cos dω` of an incident field at `p`.
-fn reflect(field: &[(DVec3, Rgb)], p: &SurfacePoint) -> Rgb {
+/// The finite sum `Σ f(ω_c, ωo) · L_c ∫cos dω` of an incident field at `p`, the BRDF spread
+/// over each term's cell ([`Bsdf::eval_local_spread`]): a lobe narrower than the cells would
+/// otherwise be sampled at a few directions, bright where one falls near its peak and dark
+/// between (the light within a cell is its mean anyway).
+fn reflect(field: &[Term], p: &SurfacePoint) -> Rgb {
     field
         .iter()
-        .map(|&(wi, l)| p.bsdf.eval_local(p.ns, wi, p.wo) * l)
+        .map(|&(wi, l, side)| p.bsdf.eval_local_spread(p.ns, wi, p.wo, side) * l)
         .sum()
+}
+
+/// The side in radians of the cell `(x, y)` of a gather window's frame: the square root of
+/// the solid angle its four corners' directions span.
+fn cell_side(frame: &Frame, x: f64, y: f64) -> f64 {
+    let d = |u: f64, v: f64| frame.direction(glam::DVec2::new(u, v)).normalize();
+    let (a, b, c, e) = (d(x, y), d(x + 1.0, y), d(x + 1.0, y + 1.0), d(x, y + 1.0));
+    (0.5 * ((c - a).cross(e - b)).length()).sqrt()
 }
 
 /// The size of a colour: the sum of its channels' magnitudes.

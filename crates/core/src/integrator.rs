@@ -154,6 +154,9 @@ pub(crate) struct Shader<'a> {
     depth: u32,
     /// Reflections a path may make (1 = direct light only).
     max_bounces: u32,
+    /// The gather bundles above this frame: 0 for the camera's (and its mirrors'), one more
+    /// than its gather's level for a gather's face. What it shades reads gathers of this level.
+    level: u32,
     /// The mirror reflections on the way (mirrors, smooth conductors, plastics' coats), whose
     /// reflectances weigh what is seen in them piece by piece ([`Coat::weight`]).
     coats: &'a [Coat<'a>],
@@ -264,7 +267,7 @@ impl MirrorViews {
 
 impl<'a> Shader<'a> {
     /// The kernel for one face of a gather bundle ([`crate::gather`]) with `bounces`
-    /// reflections left for what it sees: radiance only, lights seen only in mirrors, the
+    /// reflections left for what it sees, whose points read gathers of `level`: radiance only, lights seen only in mirrors, the
     /// gather's `shading` (one shading cell per window cell, no refinement), hard shadows
     /// tested per point.
     #[allow(clippy::too_many_arguments)]
@@ -277,6 +280,7 @@ impl<'a> Shader<'a> {
         graph: Option<&'a BundleGraph>,
         stop: &'a (dyn Fn() -> bool + Sync),
         bounces: u32,
+        level: u32,
     ) -> Self {
         Shader {
             scene,
@@ -286,6 +290,7 @@ impl<'a> Shader<'a> {
             lighting: true,
             depth: 0,
             max_bounces: bounces,
+            level,
             coats: &[],
             mirror_views,
             gather,
@@ -1037,8 +1042,13 @@ impl<'a> Shader<'a> {
                 wo,
                 bsdf: &bsdf,
             };
-            self.gather
-                .indirect(&p, before, self.camera && self.depth == 0, s.node)
+            self.gather.indirect(
+                &p,
+                before,
+                self.camera && self.depth == 0,
+                self.level,
+                s.node,
+            )
         } else {
             DVec3::ZERO
         };
@@ -2023,6 +2033,7 @@ pub fn render_with(
         lighting: outputs.iter().any(|o| o.needs_light()),
         depth: 0,
         max_bounces,
+        level: 0,
         coats: &[],
         mirror_views: &mirror_views,
         gather: &gather,

@@ -36,7 +36,7 @@ fn image(d: &SceneDesc, q: &Quality, bounces: u32) -> Film {
 /// `mean_tol`, the per-pixel RMS difference under the oracle's noise plus `grid` times the
 /// mean (the gather grid's documented error), and the light reflected more than once a real
 /// part of the image (so that leaving it out fails).
-fn check(file: &str, bounces: u32, mean_tol: f64, grid: f64) {
+fn check(file: &str, bounces: u32, mean_tol: f64, grid: f64) -> common::Agreement {
     let d = load(file, 48, 48);
     let b = image(&d, &Quality::DEFAULT, bounces);
     let direct = image(&d, &Quality::DEFAULT, 1);
@@ -65,6 +65,7 @@ fn check(file: &str, bounces: u32, mean_tol: f64, grid: f64) {
         a.noise,
         grid * a.oracle_mean
     );
+    a
 }
 
 #[test]
@@ -80,6 +81,23 @@ fn the_cornell_box_with_three_bounces_agrees_with_the_reference_tracer() {
 #[test]
 fn a_glossy_floor_a_mirror_and_a_box_agree_with_the_reference_tracer() {
     check("scenes/glossy/scene.xml", 2, 1e-2, 0.03);
+}
+
+/// Three bounces on the glossy floor with the mirror: what the camera sees in the mirror reads
+/// gathers as fine as what it sees directly (a mirror is not a gather bounce), and the glossy
+/// fields of later gathers spread the lobe over their cells.
+#[test]
+fn a_glossy_floor_and_a_mirror_with_three_bounces_agree_with_the_reference_tracer() {
+    let a = check("scenes/glossy/scene.xml", 3, 1e-2, 0.03);
+    // The bias (the RMS difference with the tracer's noise taken out) under 2% of the mean:
+    // measured 1.15e-2 (1.1%); 3.3e-2 when mirrored points read the coarser gathers of the
+    // next level and fields were summed at their cells' centres.
+    let bias = (a.rms * a.rms - a.noise * a.noise).max(0.0).sqrt();
+    assert!(
+        bias < 0.02 * a.oracle_mean,
+        "bias {bias} of {}",
+        a.oracle_mean
+    );
 }
 
 /// A wall and a floor 40 units wide meeting at a corner, lit by a small light close to the

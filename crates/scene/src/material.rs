@@ -259,6 +259,74 @@ impl Bsdf {
         matches!(self, Bsdf::Mirror { .. } | Bsdf::Conductor { .. })
     }
 
+    /// [`Bsdf::eval_local`] with its glossy lobe spread over incident directions in a cell of
+    /// side `side` radians around `wi`, for finite sums over cells that may be wider than the
+    /// lobe (a gather's incident field): the lobe's slope distribution is convolved with a
+    /// Gaussian of per-axis deviation `0.275 · side` in half-vector slopes (a cell's width in
+    /// `ωi` is half that in the half vector; a Gaussian sampled at spacing `Δ` sums to its
+    /// integral within 0.2% once its deviation reaches `0.55 Δ`). Beckmann lobes take
+    /// `α'² = α² + 2 (0.275 side)²`, a facet lobe `σ'² = σ² + (0.275 side)²` (and its
+    /// albedo, `∝ σ²`, kept); other models, and `side = 0`, are [`Bsdf::eval_local`].
+    #[must_use]
+    pub fn eval_local_spread(&self, n: DVec3, wi: DVec3, wo: DVec3, side: f64) -> Rgb {
+        let s2 = (SPREAD_PER_SIDE * side) * (SPREAD_PER_SIDE * side);
+        if s2 <= 0.0 {
+            return self.eval_local(n, wi, wo);
+        }
+        let widen = |alpha: f64| (alpha * alpha + 2.0 * s2).sqrt();
+        match *self {
+            Bsdf::Beckmann { specular, alpha } => Bsdf::Beckmann {
+                specular,
+                alpha: widen(alpha),
+            }
+            .eval_local(n, wi, wo),
+            Bsdf::RoughConductor {
+                specular,
+                alpha,
+                eta,
+                k,
+            } => Bsdf::RoughConductor {
+                specular,
+                alpha: widen(alpha),
+                eta,
+                k,
+            }
+            .eval_local(n, wi, wo),
+            Bsdf::RoughPlastic {
+                diffuse,
+                specular,
+                alpha,
+                eta,
+                nonlinear,
+                ref transmittance,
+                internal,
+            } => {
+                if n.dot(wi) <= 0.0 || n.dot(wo) <= 0.0 {
+                    return Rgb::ZERO;
+                }
+                // The coat's lobe spread; the base (through the coat's transmittance, a
+                // function of the cosines alone) as it is.
+                crate::plastic::eval(
+                    n,
+                    wi,
+                    wo,
+                    diffuse,
+                    specular,
+                    widen(alpha),
+                    eta,
+                    nonlinear,
+                    transmittance,
+                    internal,
+                )
+            }
+            Bsdf::Facet { reflectance, sigma } => {
+                let wide = (sigma * sigma + s2).sqrt();
+                reflectance * facet_brdf(n, wi, wo, wide) * (sigma * sigma / (wide * wide))
+            }
+            _ => self.eval_local(n, wi, wo),
+        }
+    }
+
     /// The BRDF `f(ωi, ωo)` for unit directions on the front side of unit normal `n`
     /// (`ωi` towards the light, `ωo` towards the viewer); zero below the horizon and for a
     /// mirror.
@@ -440,6 +508,10 @@ pub fn smith_g1(v: DVec3, m: DVec3, n: DVec3, alpha: f64) -> f64 {
         (3.535 * a + 2.181 * a * a) / (1.0 + 2.276 * a + 2.577 * a * a)
     }
 }
+
+/// The deviation, in half-vector slopes per radian of a cell's side, of the Gaussian that
+/// [`Bsdf::eval_local_spread`] convolves a lobe with.
+pub const SPREAD_PER_SIDE: f64 = 0.275;
 
 /// The thesis's reflection model (§3.2) as a BRDF.
 ///
