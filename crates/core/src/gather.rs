@@ -30,21 +30,24 @@
 //!   surfaces) is not interpolated from: a point whose lattice triangle holds such a node
 //!   (next to where an object stands on the surface) reads a lattice four times finer
 //!   there, twice; on the finest it interpolates from the usable nodes alone, and with none
-//!   it gathers for itself. Later bounces read the first lattice only, and use all of its
-//!   nodes where none is usable.
+//!   it gathers for itself (at later levels: all nodes). Where the light curves faster than
+//!   the first lattice is spaced (the second differences of the nodes across the lattice
+//!   triangle's edges; [`crate::shading::Quality::gather_curvature`]), a point at level 0
+//!   reads the second.
 //!   With `gather_nodes` 0 there is no lattice: every shading point gathers for itself (a
 //!   reference for the lattice's error; slow).
 //! * Coarsening (§4.2, "the accuracy should decrease as the bundle is the result of
-//!   multiple bounces"): each further bounce halves the gather grid (down to 2) and doubles
-//!   the node spacing.
+//!   multiple bounces"): each gather bundle above a point (its level; mirrors on the way do
+//!   not count) halves the grid of the gathers it reads (down to 2) and doubles the node
+//!   spacing.
 //! * Caching: a diffuse node's value does not depend on the viewer, so each node is gathered
 //!   once per render and bounce level, whichever tile asks first (two threads asking at the
 //!   same moment may both compute it, with the same result). A glossy node's value
 //!   does: for the camera's eye its lattice holds the radiance towards the eye, gathered
 //!   through the lobe; for glossy surfaces seen by gathers or in mirrors it holds the
 //!   incident light of a hemicube gather, one term per cell (its cosine-weighted mean
-//!   direction and light), and the BRDF is summed over it for each viewer — the coarser
-//!   finite sum of a later bounce.
+//!   direction and light), and the BRDF, its lobe spread over the cells' size, is summed over
+//!   it for each viewer — the coarser finite sum of a later bounce.
 //! * Lights seen by a gather add nothing (the light bundles count them as direct light),
 //!   except through a mirror, which reflects them as a child bundle does for the camera.
 //!
@@ -71,6 +74,8 @@ use crate::integrator::{LightStats, MirrorViews, Seen, Shader, Sink, SinkPiece};
 use crate::light_bundle::cosine_integral_of;
 use crate::prepared::PreparedScene;
 use crate::records::{Site, Sites, LOOKUP};
+#[cfg(doc)]
+use crate::shading::Quality;
 use crate::shading::Shading;
 use crate::window::{centroid, split, Line2, Window, BORDER};
 
@@ -84,17 +89,13 @@ pub const NODE_INSET: f64 = 1e-6;
 
 /// Lattices per triangle: where a lattice triangle holds a node inside an object, the point
 /// reads the next lattice, with four times as many steps per edge; after the last, it gathers
-/// for itself. Where the first lattice is too coarse for how the light curves
-/// ([`CURVATURE_TOLERANCE`]), the point reads the second.
+/// for itself. Where the first lattice is too coarse for how the light curves, the point
+/// reads the second: where linear interpolation's estimated error over its lattice triangle
+/// of the first (from the second differences of its nodes) exceeds [`Quality::gather_curvature`] percent of
+/// the interpolated value (the light a wall gathers from a floor lit by a light close to it,
+/// near corners, where objects stand). The estimate is a quadratic's; the light rises faster
+/// than that above a corner, so the tolerance sits below the errors it is to catch.
 pub const LATTICE_REFINEMENTS: usize = 3;
-
-/// A point reads the second lattice (a quarter of the spacing) where linear interpolation's
-/// estimated error over its lattice triangle of the first ([`interpolation_error`]) exceeds
-/// this fraction of the interpolated value: where the light it gathers curves faster than
-/// the lattice is spaced (a light close to a surface, seen from a wall beside it; near
-/// corners and where objects stand). The estimate is of a quadratic's error; the light rises
-/// faster than that near a corner, so the tolerance is lower than the error it is to catch.
-pub const CURVATURE_TOLERANCE: f64 = 0.1;
 
 /// The most lattice steps along a triangle's edge (of the first lattice).
 pub const MAX_LATTICE: u32 = 64;
@@ -535,6 +536,7 @@ impl<'a> Gather<'a> {
             .get_or_init(Box::default)[side + if kind == Kind::Field { 2 } else { 0 }];
         let b = tri.barycentric(p.x);
         let (mut partial, mut plain_value) = (None, Rgb::ZERO);
+        let curvature = f64::from(self.shading.quality.gather_curvature) / 100.0;
         // Every level refines where nodes lie inside objects (a later level's lattice is
         // coarser, so more of its triangles hold one); only the first refines for curvature.
         for (r, slot) in slots.iter().enumerate() {
@@ -546,7 +548,7 @@ impl<'a> Gather<'a> {
                 let key = (ci, cj);
                 let id = self.graph.map(|g| {
                     let id = format!(
-                        "gather b{bounces} t{} s{side} k{kind:?} n{} ({ci},{cj})",
+                        "gather b{bounces} L{level} t{} s{side} k{kind:?} n{} ({ci},{cj})",
                         p.triangle, lattice.n
                     );
                     g.edge(parent, &id);
@@ -577,8 +579,9 @@ impl<'a> Gather<'a> {
                 // A lattice too coarse for how the light curves here: the next one.
                 let finer = r == 0
                     && level == 0
+                    && curvature > 0.0
                     && interpolation_error(lattice.n, &corners, &mut value)
-                        .is_some_and(|e| e > CURVATURE_TOLERANCE * size(sum));
+                        .is_some_and(|e| e > curvature * size(sum));
                 if !finer {
                     return Some(sum / weight);
                 }
@@ -644,7 +647,9 @@ impl<'a> Gather<'a> {
                 }
                 let record = sites.record(i, |site| {
                     let id = self.graph.map(|g| {
-                        let id = format!("gather b{bounces} {kind:?} m{material} r{r} site {i}");
+                        let id = format!(
+                            "gather b{bounces} L{level} {kind:?} m{material} r{r} site {i}"
+                        );
                         g.edge(parent, &id);
                         id
                     });
@@ -1037,9 +1042,9 @@ fn fit(p: &SurfacePoint, records: &[(DVec3, Rgb, f64)]) -> Rgb {
 }
 
 /// The finite sum `Σ f(ω_c, ωo) · L_c ∫cos dω` of an incident field at `p`, the BRDF spread
-/// over each term's cell ([`Bsdf::eval_local_spread`]): a lobe narrower than the cells would
-/// otherwise be sampled at a few directions, bright where one falls near its peak and dark
-/// between (the light within a cell is its mean anyway).
+/// over the field's cells ([`Bsdf::eval_local_spread`], [`Term`]): a lobe narrower than the
+/// cells would otherwise be sampled at a few directions, bright where one falls near its
+/// peak and dark between (the light within a cell is its mean anyway).
 fn reflect(field: &[Term], p: &SurfacePoint) -> Rgb {
     field
         .iter()

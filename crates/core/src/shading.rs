@@ -52,11 +52,16 @@ pub struct Quality {
     /// gathers pixels interpolate; halved at each further bounce. 0: no grid, a gather at
     /// every shading point (slow; a reference for the grid's error).
     pub gather_nodes: u32,
+    /// Where linear interpolation over a gather lattice errs by more than this percentage of
+    /// the light it interpolates (estimated from the nodes' second differences), a point reads
+    /// the lattice four times finer ([`crate::gather`]). 0: never.
+    pub gather_curvature: u32,
 }
 
 impl Quality {
-    /// `low` = `1,16,2,0,4,8`: one shading point per pixel piece, not refined; 16-gon lights;
-    /// 2 × 2 glossy cells; gathers of 4 × 4 cells per face, 8 per scene diagonal.
+    /// `low` = `1,16,2,0,4,8,0`: one shading point per pixel piece, not refined; 16-gon lights;
+    /// 2 × 2 glossy cells; gathers of 4 × 4 cells per face, 8 per scene diagonal, lattices not
+    /// refined for curvature.
     pub const LOW: Quality = Quality {
         shading_grid: 1,
         light_sides: 16,
@@ -64,9 +69,11 @@ impl Quality {
         max_refine: 0,
         gather_grid: 4,
         gather_nodes: 8,
+        gather_curvature: 0,
     };
-    /// `default` = `1,32,4,2,8,16`: one shading point per pixel piece, refined up to twice;
-    /// 32-gon lights; 4 × 4 glossy cells; gathers of 8 × 8 cells per face, 16 per diagonal.
+    /// `default` = `1,32,4,2,8,16,10`: one shading point per pixel piece, refined up to twice;
+    /// 32-gon lights; 4 × 4 glossy cells; gathers of 8 × 8 cells per face, 16 per diagonal,
+    /// lattices refined where interpolation errs by more than 10%.
     pub const DEFAULT: Quality = Quality {
         shading_grid: 1,
         light_sides: 32,
@@ -74,9 +81,11 @@ impl Quality {
         max_refine: 2,
         gather_grid: 8,
         gather_nodes: 16,
+        gather_curvature: 10,
     };
-    /// `high` = `2,96,8,4,16,32`: 2 × 2 shading points per pixel, refined up to 4 times;
-    /// 96-gon lights; 8 × 8 glossy cells; gathers of 16 × 16 cells per face, 32 per diagonal.
+    /// `high` = `2,96,8,4,16,32,5`: 2 × 2 shading points per pixel, refined up to 4 times;
+    /// 96-gon lights; 8 × 8 glossy cells; gathers of 16 × 16 cells per face, 32 per diagonal,
+    /// lattices refined where interpolation errs by more than 5%.
     pub const HIGH: Quality = Quality {
         shading_grid: 2,
         light_sides: 96,
@@ -84,12 +93,15 @@ impl Quality {
         max_refine: 4,
         gather_grid: 16,
         gather_nodes: 32,
+        gather_curvature: 5,
     };
 
-    /// Parses `low`, `default`, `high`, or four or six numbers
-    /// `GRID,SIDES,GLOSSY,REFINE[,GATHER,NODES]` (for example `2,64,6,3` or `1,32,4,2,12,24`):
-    /// shading grid 1–16, light sides 3–4096, glossy grid 1–64, refinement 0–8, gather grid
-    /// 2–64 (even), gather nodes 0–256 (0: a gather at every shading point). Without the last two, the default's are used.
+    /// Parses `low`, `default`, `high`, or four, six or seven numbers
+    /// `GRID,SIDES,GLOSSY,REFINE[,GATHER,NODES[,CURVE]]` (for example `2,64,6,3` or
+    /// `1,32,4,2,12,24`): shading grid 1–16, light sides 3–4096, glossy grid 1–64, refinement
+    /// 0–8, gather grid 2–64 (even), gather nodes 0–256 (0: a gather at every shading point),
+    /// curvature tolerance 0–100 percent (0: lattices not refined for curvature). What is left
+    /// out is the default's.
     ///
     /// # Errors
     /// A message saying what was expected.
@@ -101,19 +113,22 @@ impl Quality {
             _ => {}
         }
         let bad = || {
-            format!("--quality {s}: expected low, default, high, or GRID,SIDES,GLOSSY,REFINE[,GATHER,NODES] (for example 2,64,6,3) with GRID 1–16, SIDES 3–4096, GLOSSY 1–64, REFINE 0–8, GATHER 2–64 and even, NODES 0–256")
+            format!("--quality {s}: expected low, default, high, or GRID,SIDES,GLOSSY,REFINE[,GATHER,NODES[,CURVE]] (for example 2,64,6,3) with GRID 1–16, SIDES 3–4096, GLOSSY 1–64, REFINE 0–8, GATHER 2–64 and even, NODES 0–256, CURVE 0–100")
         };
         let parts: Vec<u64> = s
             .split(',')
             .map(|p| p.trim().parse::<u64>())
             .collect::<Result<_, _>>()
             .map_err(|_| bad())?;
-        let (gather, nodes) = match parts[..] {
+        let d = Self::DEFAULT;
+        let (gather, nodes, curve) = match parts[..] {
             [_, _, _, _] => (
-                u64::from(Self::DEFAULT.gather_grid),
-                u64::from(Self::DEFAULT.gather_nodes),
+                u64::from(d.gather_grid),
+                u64::from(d.gather_nodes),
+                u64::from(d.gather_curvature),
             ),
-            [_, _, _, _, a, b] => (a, b),
+            [_, _, _, _, a, b] => (a, b, u64::from(d.gather_curvature)),
+            [_, _, _, _, a, b, c] => (a, b, c),
             _ => return Err(bad()),
         };
         match parts[..4] {
@@ -124,7 +139,8 @@ impl Quality {
                     && r <= 8
                     && (2..=64).contains(&gather)
                     && gather % 2 == 0
-                    && nodes <= 256 =>
+                    && nodes <= 256
+                    && curve <= 100 =>
             {
                 Ok(Quality {
                     shading_grid: g as u32,
@@ -133,6 +149,7 @@ impl Quality {
                     max_refine: r as u32,
                     gather_grid: gather as u32,
                     gather_nodes: nodes as u32,
+                    gather_curvature: curve as u32,
                 })
             }
             _ => Err(bad()),
@@ -386,5 +403,26 @@ impl<'a> Shading<'a> {
             LitClass::Penumbra
         };
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Quality;
+
+    #[test]
+    fn quality_strings_parse_with_or_without_the_gather_settings() {
+        assert_eq!(Quality::parse("default"), Ok(Quality::DEFAULT));
+        assert_eq!(Quality::parse("1,32,4,2"), Ok(Quality::DEFAULT));
+        assert_eq!(Quality::parse("1,32,4,2,8,16"), Ok(Quality::DEFAULT));
+        assert_eq!(Quality::parse("1,32,4,2,8,16,10"), Ok(Quality::DEFAULT));
+        assert_eq!(Quality::parse("1,16,2,0,4,8,0"), Ok(Quality::LOW));
+        assert_eq!(Quality::parse("2,96,8,4,16,32,5"), Ok(Quality::HIGH));
+        let q = Quality::parse("1,32,4,2,8,16,0").unwrap();
+        assert_eq!(q.gather_curvature, 0);
+        for bad in ["1,32,4,2,8,16,101", "1,32,4,2,8", "1,32,4,2,8,16,10,1"] {
+            let e = Quality::parse(bad).unwrap_err();
+            assert!(e.contains("CURVE 0–100"), "{bad}: {e}");
+        }
     }
 }

@@ -414,6 +414,7 @@ fn bundle_stats(
     let g = &rs.gather;
     stats["gather_bundles"] = serde_json::json!({
         "gather_grid": quality.gather_grid, "gather_nodes": quality.gather_nodes,
+        "gather_curvature": quality.gather_curvature,
         "gathers_per_level": g.gathers, "confined_per_level": g.confined,
         "shading_points_per_level": g.shading_points,
         "own_gathers": g.own_gathers,

@@ -269,62 +269,12 @@ impl Bsdf {
     /// albedo, `∝ σ²`, kept); other models, and `side = 0`, are [`Bsdf::eval_local`].
     #[must_use]
     pub fn eval_local_spread(&self, n: DVec3, wi: DVec3, wo: DVec3, side: f64) -> Rgb {
-        let s2 = (SPREAD_PER_SIDE * side) * (SPREAD_PER_SIDE * side);
-        if s2 <= 0.0 {
-            return self.eval_local(n, wi, wo);
-        }
-        let widen = |alpha: f64| (alpha * alpha + 2.0 * s2).sqrt();
-        match *self {
-            Bsdf::Beckmann { specular, alpha } => Bsdf::Beckmann {
-                specular,
-                alpha: widen(alpha),
-            }
-            .eval_local(n, wi, wo),
-            Bsdf::RoughConductor {
-                specular,
-                alpha,
-                eta,
-                k,
-            } => Bsdf::RoughConductor {
-                specular,
-                alpha: widen(alpha),
-                eta,
-                k,
-            }
-            .eval_local(n, wi, wo),
-            Bsdf::RoughPlastic {
-                diffuse,
-                specular,
-                alpha,
-                eta,
-                nonlinear,
-                ref transmittance,
-                internal,
-            } => {
-                if n.dot(wi) <= 0.0 || n.dot(wo) <= 0.0 {
-                    return Rgb::ZERO;
-                }
-                // The coat's lobe spread; the base (through the coat's transmittance, a
-                // function of the cosines alone) as it is.
-                crate::plastic::eval(
-                    n,
-                    wi,
-                    wo,
-                    diffuse,
-                    specular,
-                    widen(alpha),
-                    eta,
-                    nonlinear,
-                    transmittance,
-                    internal,
-                )
-            }
-            Bsdf::Facet { reflectance, sigma } => {
-                let wide = (sigma * sigma + s2).sqrt();
-                reflectance * facet_brdf(n, wi, wo, wide) * (sigma * sigma / (wide * wide))
-            }
-            _ => self.eval_local(n, wi, wo),
-        }
+        self.eval_spread(
+            n,
+            wi,
+            wo,
+            (SPREAD_PER_SIDE * side) * (SPREAD_PER_SIDE * side),
+        )
     }
 
     /// The BRDF `f(ωi, ωo)` for unit directions on the front side of unit normal `n`
@@ -332,10 +282,24 @@ impl Bsdf {
     /// mirror.
     #[must_use]
     pub fn eval_local(&self, n: DVec3, wi: DVec3, wo: DVec3) -> Rgb {
+        self.eval_spread(n, wi, wo, 0.0)
+    }
+
+    /// The BRDF with its lobe's slope distribution convolved with a Gaussian of per-axis
+    /// variance `s2` (0: the BRDF itself, bit for bit).
+    fn eval_spread(&self, n: DVec3, wi: DVec3, wo: DVec3, s2: f64) -> Rgb {
         let (ci, co) = (n.dot(wi), n.dot(wo));
         if ci <= 0.0 || co <= 0.0 {
             return Rgb::ZERO;
         }
+        // Beckmann's per-axis slope variance is α²/2.
+        let widen = |alpha: f64| {
+            if s2 > 0.0 {
+                (alpha * alpha + 2.0 * s2).sqrt()
+            } else {
+                alpha
+            }
+        };
         match *self {
             Bsdf::RoughPlastic {
                 diffuse,
@@ -351,7 +315,9 @@ impl Bsdf {
                 wo,
                 diffuse,
                 specular,
-                alpha,
+                // The coat's lobe spread; the base (through the coat's transmittance, a
+                // function of the cosines alone) as it is.
+                widen(alpha),
                 eta,
                 nonlinear,
                 transmittance,
@@ -366,6 +332,7 @@ impl Bsdf {
                 ..
             } => crate::plastic::smooth_eval(ci, co, diffuse, eta, nonlinear, internal),
             Bsdf::Beckmann { specular, alpha } => {
+                let alpha = widen(alpha);
                 let h = (wi + wo).normalize();
                 if h.dot(wi) <= 0.0 {
                     return Rgb::ZERO;
@@ -380,6 +347,7 @@ impl Bsdf {
                 eta,
                 k,
             } => {
+                let alpha = widen(alpha);
                 let h = (wi + wo).normalize();
                 if h.dot(wi) <= 0.0 {
                     return Rgb::ZERO;
@@ -389,6 +357,11 @@ impl Bsdf {
                 specular * fresnel_conductor(h.dot(wi), eta, k) * (d * g / (4.0 * ci * co))
             }
             Bsdf::Mirror { .. } | Bsdf::Conductor { .. } => Rgb::ZERO,
+            Bsdf::Facet { reflectance, sigma } if s2 > 0.0 => {
+                // The facet lobe's albedo grows as σ²: kept.
+                let wide = (sigma * sigma + s2).sqrt();
+                reflectance * facet_brdf(n, wi, wo, wide) * (sigma * sigma / (wide * wide))
+            }
             Bsdf::Facet { reflectance, sigma } => reflectance * facet_brdf(n, wi, wo, sigma),
         }
     }
