@@ -267,9 +267,9 @@ impl MirrorViews {
 
 impl<'a> Shader<'a> {
     /// The kernel for one face of a gather bundle ([`crate::gather`]) with `bounces`
-    /// reflections left for what it sees, whose points read gathers of `level`: radiance only, lights seen only in mirrors, the
-    /// gather's `shading` (one shading cell per window cell, no refinement), hard shadows
-    /// tested per point.
+    /// reflections left for what it sees, whose points read gathers of `level`: radiance
+    /// only, lights seen only in mirrors, the gather's `shading` (one shading cell per window
+    /// cell, no refinement), hard shadows tested per point.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn for_gather(
         scene: &'a PreparedScene,
