@@ -29,8 +29,9 @@
 //!   than [`INSIDE_FRACTION`] of its cosine-weighted view on back faces of one-sided
 //!   surfaces) is not interpolated from: a point whose lattice triangle holds such a node
 //!   (next to where an object stands on the surface) reads a lattice four times finer
-//!   there, twice; on the finest it interpolates from the usable nodes alone, and with none
-//!   it gathers for itself (at later levels: all nodes). Where the light curves faster than
+//!   there, twice (at later levels once, [`LATER_LATTICES`]); on the finest it interpolates
+//!   from the usable nodes alone, and with none it gathers for itself (at later levels: all
+//!   nodes). Where the light curves faster than
 //!   the first lattice is spaced (the second differences of the nodes across the lattice
 //!   triangle's edges; [`crate::shading::Quality::gather_curvature`]), a point at level 0
 //!   reads the second.
@@ -96,6 +97,12 @@ pub const NODE_INSET: f64 = 1e-6;
 /// near corners, where objects stand). The estimate is a quadratic's; the light rises faster
 /// than that above a corner, so the tolerance sits below the errors it is to catch.
 pub const LATTICE_REFINEMENTS: usize = 3;
+
+/// Lattices read at later levels (gathers above the point): where a lattice triangle of the
+/// first holds a node inside an object, the next, once. (Reading all of the first's nodes
+/// there left the glossy floor by the mirror's wall 5% dark at three bounces; a second
+/// refinement, as at level 0, made 3.7× the later gathers for the same image.)
+pub const LATER_LATTICES: usize = 2;
 
 /// The most lattice steps along a triangle's edge (of the first lattice).
 pub const MAX_LATTICE: u32 = 64;
@@ -538,8 +545,14 @@ impl<'a> Gather<'a> {
         let (mut partial, mut plain_value) = (None, Rgb::ZERO);
         let curvature = f64::from(self.shading.quality.gather_curvature) / 100.0;
         // Every level refines where nodes lie inside objects (a later level's lattice is
-        // coarser, so more of its triangles hold one); only the first refines for curvature.
-        for (r, slot) in slots.iter().enumerate() {
+        // coarser, so more of its triangles hold one), later levels once; only the first
+        // refines for curvature.
+        let lattices = if level == 0 {
+            LATTICE_REFINEMENTS
+        } else {
+            LATER_LATTICES
+        };
+        for (r, slot) in slots.iter().enumerate().take(lattices) {
             let lattice = slot.get_or_init(|| Lattice {
                 n: n0 << (2 * r),
                 nodes: RwLock::new(HashMap::new()),
