@@ -196,15 +196,19 @@ enum Kind {
 enum Value {
     Irradiance(Rgb),
     Radiance(Rgb),
-    Field(Arc<[Term]>),
+    Field(Arc<Field>),
 }
 
-/// One term of an incident field: the direction `ω_c`, the light `L · ∫cos dω` arriving
-/// from it, and the side in radians over which [`reflect`] spreads the BRDF: the largest of
+/// An incident field: its terms, each a direction `ω_c` and the light `L · ∫cos dω` arriving
+/// from it, and the side in radians over which [`reflect`] spreads the BRDF — the largest of
 /// the field's window cells (one lobe for the whole sum: spread by each cell's own size, the
 /// lobe would differ from cell to cell, and the sum lose 4% of it), 0 for the pieces of a
 /// lobe's window, which is smaller than the lobe.
-type Term = (DVec3, Rgb, f64);
+#[derive(Clone, Debug, Default)]
+struct Field {
+    terms: Vec<(DVec3, Rgb)>,
+    spread: f64,
+}
 
 /// A gather made at a site: its value, whether it may be interpolated from (it does not lie
 /// inside an object), and the radius over which it stands for its neighbourhood.
@@ -278,9 +282,9 @@ fn value_at(v: &Value, p: &SurfacePoint) -> Rgb {
 /// What a lattice node or a record made at `q` keeps of the incident field `field` gathered
 /// there: the irradiance (diffuse), the radiance towards the eye for a specular factor of one
 /// (glossy, for the camera: [`specular_factor`]), or the field itself.
-fn stored(kind: Kind, field: &[Term], q: &SurfacePoint) -> Value {
+fn stored(kind: Kind, field: &Field, q: &SurfacePoint) -> Value {
     match kind {
-        Kind::Diffuse => Value::Irradiance(field.iter().map(|&(_, l, _)| l).sum()),
+        Kind::Diffuse => Value::Irradiance(field.terms.iter().map(|&(_, l)| l).sum()),
         Kind::CameraGlossy => Value::Radiance(reflect(
             field,
             &SurfacePoint {
@@ -288,7 +292,7 @@ fn stored(kind: Kind, field: &[Term], q: &SurfacePoint) -> Value {
                 ..*q
             },
         )),
-        Kind::Field => Value::Field(field.into()),
+        Kind::Field => Value::Field(Arc::new(field.clone())),
     }
 }
 
@@ -368,7 +372,7 @@ pub struct SurfacePoint<'b> {
 /// the fraction of the cosine-weighted view that is back faces of one-sided surfaces, and the
 /// harmonic mean distance of what it sees (Ward's `R`).
 struct Incident {
-    field: Vec<Term>,
+    field: Field,
     inside: f64,
     harmonic: f64,
 }
@@ -806,7 +810,7 @@ impl<'a> Gather<'a> {
         let [a, b, c] = tri.v;
         let longest = (b - a).length().max((c - a).length()).max(1e-300);
         let side = orient3d(a, b, c, a + p.ng * longest);
-        let mut field = Vec::new();
+        let mut field = Field::default();
         if side == Sign::Zero {
             return Incident {
                 field,
@@ -849,7 +853,7 @@ impl<'a> Gather<'a> {
                 lobe,
                 width: cw,
                 cells: vec![(DVec3::ZERO, Rgb::ZERO); if lobe { 0 } else { (cw * ch) as usize }],
-                field: &mut field,
+                field: &mut field.terms,
                 all: 0.0,
                 inside: 0.0,
                 per_distance: 0.0,
@@ -872,22 +876,17 @@ impl<'a> Gather<'a> {
             inside += sink.inside;
             per_distance += sink.per_distance;
             // A field (for any viewer) keeps one term per cell: the cosine-weighted mean
-            // direction and the summed light of the parts in it, and the cell's size.
+            // direction and the summed light of the parts in it; the widest cell with light
+            // sets the spread.
             let cells = std::mem::take(&mut sink.cells);
-            field.extend(
-                cells
-                    .into_iter()
-                    .enumerate()
-                    .filter(|(_, (_, l))| *l != Rgb::ZERO)
-                    .map(|(k, (d, l))| {
-                        let (x, y) = ((k as u32 % cw) as f64, (k as u32 / cw) as f64);
-                        (d.normalize(), l, cell_side(&frame, x, y))
-                    }),
-            );
-        }
-        let widest = field.iter().map(|t| t.2).fold(0.0, f64::max);
-        for t in &mut field {
-            t.2 = widest;
+            for (k, (d, l)) in cells.into_iter().enumerate() {
+                if l == Rgb::ZERO {
+                    continue;
+                }
+                let (x, y) = ((k as u32 % cw) as f64, (k as u32 / cw) as f64);
+                field.spread = field.spread.max(cell_side(&frame, x, y));
+                field.terms.push((d.normalize(), l));
+            }
         }
         let inside = if all > 0.0 { inside / all } else { 0.0 };
         // Lights and what is seen past mirrors count as far away.
@@ -925,7 +924,7 @@ struct GatherSink<'f> {
     lobe: bool,
     width: u32,
     cells: Vec<(DVec3, Rgb)>,
-    field: &'f mut Vec<Term>,
+    field: &'f mut Vec<(DVec3, Rgb)>,
     all: f64,
     inside: f64,
     per_distance: f64,
@@ -967,7 +966,7 @@ impl Sink for GatherSink<'_> {
         }
         let d = frame.direction(c).normalize();
         if self.lobe {
-            self.field.push((d, radiance * w, 0.0));
+            self.field.push((d, radiance * w));
         } else {
             let ch = self.cells.len() as u32 / self.width;
             let (x, y) = (cell.x.min(self.width - 1), cell.y.min(ch - 1));
@@ -1055,13 +1054,14 @@ fn fit(p: &SurfacePoint, records: &[(DVec3, Rgb, f64)]) -> Rgb {
 }
 
 /// The finite sum `Σ f(ω_c, ωo) · L_c ∫cos dω` of an incident field at `p`, the BRDF spread
-/// over the field's cells ([`Bsdf::eval_local_spread`], [`Term`]): a lobe narrower than the
+/// over the field's cells ([`Bsdf::eval_local_spread`], [`Field`]): a lobe narrower than the
 /// cells would otherwise be sampled at a few directions, bright where one falls near its
 /// peak and dark between (the light within a cell is its mean anyway).
-fn reflect(field: &[Term], p: &SurfacePoint) -> Rgb {
+fn reflect(field: &Field, p: &SurfacePoint) -> Rgb {
     field
+        .terms
         .iter()
-        .map(|&(wi, l, side)| p.bsdf.eval_local_spread(p.ns, wi, p.wo, side) * l)
+        .map(|&(wi, l)| p.bsdf.eval_local_spread(p.ns, wi, p.wo, field.spread) * l)
         .sum()
 }
 
