@@ -596,17 +596,23 @@ impl Tile {
     }
 }
 
+/// What of a fragment lies on a mirror's reflecting side ([`clip_to_mirror`]).
+enum Clipped {
+    /// All of it.
+    Whole,
+    /// Nothing (or it is the mirror, or lies in its plane).
+    Nothing,
+    /// This part.
+    Part(crate::polygon::Polygon),
+}
+
 /// The part of fragment `frag` (of the triangle with corners `tri`) on the reflecting side of
-/// `mirror`: `None` when nothing of it is (or it is the mirror, or lies in its plane).
-fn clip_to_mirror(
-    frag: &crate::bsp::Fragment,
-    tri: &[DVec3; 3],
-    mirror: &MirrorClip,
-) -> Option<crate::polygon::Polygon> {
+/// `mirror`.
+fn clip_to_mirror(frag: &crate::bsp::Fragment, tri: &[DVec3; 3], mirror: &MirrorClip) -> Clipped {
     use crate::polygon::{split, Polygon};
     let [a, b, c] = mirror.verts;
     if frag.triangle == mirror.triangle {
-        return None;
+        return Clipped::Nothing;
     }
     let signs: Vec<Sign> = frag
         .polygon
@@ -620,16 +626,16 @@ fn clip_to_mirror(
             }
         })
         .collect();
+    if !signs.contains(&Sign::Positive) {
+        return Clipped::Nothing;
+    }
+    if !signs.contains(&Sign::Negative) {
+        return Clipped::Whole;
+    }
     let poly = Polygon {
         verts: frag.polygon.clone(),
         edges: frag.edges.clone(),
     };
-    if !signs.contains(&Sign::Positive) {
-        return None;
-    }
-    if !signs.contains(&Sign::Negative) {
-        return Some(poly);
-    }
     let plane = pga::Plane::from_points(a, b, c);
     let plane = if mirror.side == Sign::Positive {
         plane
@@ -642,7 +648,11 @@ fn clip_to_mirror(
         split: plane,
     });
     let part = split(&poly, &signs, &values, on_plane).front;
-    (!part.is_empty()).then_some(part)
+    if part.is_empty() {
+        Clipped::Nothing
+    } else {
+        Clipped::Part(part)
+    }
 }
 
 /// The silhouette of sphere light `(c, r)` seen from `eye`, as an area-preserving polygon of
@@ -725,8 +735,24 @@ pub fn subdivide_window(
     window: Window,
     mirror: Option<MirrorClip>,
 ) -> TileResult {
+    let mut visited = 0;
+    subdivide_window_within(scene, frame, view, window, mirror, &mut visited, u64::MAX)
+        .unwrap_or_default()
+}
+
+/// [`subdivide_window`], unless the walk meets more than `budget` fragments in all
+/// (`visited` counts them, over several calls): then `None`, as soon as it does.
+#[must_use]
+pub fn subdivide_window_within(
+    scene: &PreparedScene,
+    frame: &Frame,
+    view: &CameraView,
+    window: Window,
+    mirror: Option<MirrorClip>,
+    visited: &mut u64,
+    budget: u64,
+) -> Option<TileResult> {
     let r = window_bounds(std::slice::from_ref(&window));
-    let (u0, v0, u1, v1) = (r[0], r[1], r[2], r[3]);
     let first = (window, r);
     let mut tile = Tile {
         out: TileResult::default(),
@@ -734,75 +760,100 @@ pub fn subdivide_window(
         lines: Vec::new(),
         changed: 0,
     };
-    let bounds = Cell::new([u0, v0, u1, v1]);
+    let bounds = Cell::new(r);
+    let before = *visited;
+    let within = walk(
+        scene,
+        frame,
+        view,
+        mirror,
+        &bounds,
+        (visited, budget),
+        |polygon, edges, film_rect, target| {
+            tile.cut(frame, polygon, edges, film_rect, target, &bounds);
+            !tile.pieces.is_empty()
+        },
+    );
+    if !within {
+        return None;
+    }
+    let (mut out, pieces) = (tile.out, tile.pieces);
+    out.fragments_visited = *visited - before;
+    out.escaped_area = pieces
+        .iter()
+        .map(|(w, _)| crate::window::signed_area(&w.verts).abs())
+        .sum();
+    Some(out)
+}
+
+/// The front-to-back walk of a bundle from `frame`'s eye through the film rectangle `bounds`
+/// (which `meet` may shrink as the bundle fills): every convex polygon it may see — a
+/// fragment, its part on a mirror's reflecting side, a light's silhouette — goes to
+/// `meet(polygon, edge lines, film rectangle, target)` in BSP order, until `meet` returns
+/// `false`. BSP boxes and fragments outside `bounds` are skipped, as are fragments seen
+/// edge-on. `visited` counts the fragments visited; past `budget` the walk stops and returns
+/// `false`.
+fn walk(
+    scene: &PreparedScene,
+    frame: &Frame,
+    view: &CameraView,
+    mirror: Option<MirrorClip>,
+    bounds: &Cell<[f64; 4]>,
+    (visited, budget): (&mut u64, u64),
+    mut meet: impl FnMut(&[DVec3], &[EdgeLine], Option<[f64; 4]>, Target) -> bool,
+) -> bool {
+    let mut within = true;
     let keep_rect = |r: &Option<[f64; 4]>| match r {
         None => true,
         Some(r) => overlaps(r, &bounds.get()),
     };
     let eye = frame.lens.apex;
-    let visit = |item| {
-        match item {
-            Item::Fragment(fi) => {
-                tile.out.fragments_visited += 1;
-                let frag = &scene.bsp.fragments[fi as usize];
-                // The fragment's film rectangle, when it lies wholly in front of the eye.
-                let film_rect = match &view.precomputed {
-                    Some(p) => p.fragment_rects[fi as usize],
-                    None => film_rect(frame, &frag.polygon),
-                };
-                if film_rect.is_some_and(|r| !overlaps(&r, &bounds.get())) {
-                    return true;
-                }
-                // Reaching the eye's plane (a gather's apex among the triangles): seen only
-                // if part of it lies inside the pieces' pyramid.
-                if film_rect.is_none() && frame.outside(&frag.polygon, &bounds.get()) {
-                    return true;
-                }
-                let [a, b, c] = scene.triangles[frag.triangle as usize].v;
-                // Seen edge-on, a triangle covers nothing.
-                if orient3d(eye, a, b, c) == Sign::Zero {
-                    return true;
-                }
-                match mirror
-                    .map(|m| clip_to_mirror(frag, &scene.triangles[frag.triangle as usize].v, &m))
-                {
-                    None => tile.cut(
-                        frame,
-                        &frag.polygon,
-                        &frag.edges,
-                        film_rect,
-                        Target::Triangle(frag.triangle),
-                        &bounds,
-                    ),
-                    Some(None) => {}
-                    Some(Some(part)) => tile.cut(
-                        frame,
-                        &part.verts,
-                        &part.edges,
-                        None,
-                        Target::Triangle(frag.triangle),
-                        &bounds,
-                    ),
-                }
+    let visit = |item| match item {
+        Item::Fragment(fi) => {
+            *visited += 1;
+            if *visited > budget {
+                within = false;
+                return false;
             }
-            Item::Light(li) => {
-                let behind = mirror.is_some_and(|m| {
-                    let [a, b, c] = m.verts;
-                    orient3d(a, b, c, scene.lights[li as usize].centre()) != m.side
-                });
-                if let Some(lv) = view.lights[li as usize].as_ref().filter(|_| !behind) {
-                    tile.cut(
-                        frame,
-                        &lv.polygon,
-                        &lv.edges,
-                        lv.film_rect,
-                        Target::Light(li),
-                        &bounds,
-                    );
-                }
+            let frag = &scene.bsp.fragments[fi as usize];
+            // The fragment's film rectangle, when it lies wholly in front of the eye.
+            let film_rect = match &view.precomputed {
+                Some(p) => p.fragment_rects[fi as usize],
+                None => film_rect(frame, &frag.polygon),
+            };
+            if film_rect.is_some_and(|r| !overlaps(&r, &bounds.get())) {
+                return true;
+            }
+            // Reaching the eye's plane (a gather's apex among the triangles): seen only
+            // if part of it lies inside the pieces' pyramid.
+            if film_rect.is_none() && frame.outside(&frag.polygon, &bounds.get()) {
+                return true;
+            }
+            let [a, b, c] = scene.triangles[frag.triangle as usize].v;
+            // Seen edge-on, a triangle covers nothing.
+            if orient3d(eye, a, b, c) == Sign::Zero {
+                return true;
+            }
+            let target = Target::Triangle(frag.triangle);
+            match mirror
+                .map(|m| clip_to_mirror(frag, &scene.triangles[frag.triangle as usize].v, &m))
+            {
+                None => meet(&frag.polygon, &frag.edges, film_rect, target),
+                Some(Clipped::Whole) => meet(&frag.polygon, &frag.edges, None, target),
+                Some(Clipped::Nothing) => true,
+                Some(Clipped::Part(part)) => meet(&part.verts, &part.edges, None, target),
             }
         }
-        !tile.pieces.is_empty()
+        Item::Light(li) => {
+            let behind = mirror.is_some_and(|m| {
+                let [a, b, c] = m.verts;
+                orient3d(a, b, c, scene.lights[li as usize].centre()) != m.side
+            });
+            match view.lights[li as usize].as_ref().filter(|_| !behind) {
+                Some(lv) => meet(&lv.polygon, &lv.edges, lv.film_rect, Target::Light(li)),
+                None => true,
+            }
+        }
     };
     match &view.precomputed {
         Some(p) => {
@@ -819,10 +870,168 @@ pub fn subdivide_window(
             visit,
         ),
     }
-    let (mut out, pieces) = (tile.out, tile.pieces);
-    out.escaped_area = pieces
+    within
+}
+
+/// A bundle's view sampled instead of subdivided ([`sample_window`]).
+#[derive(Clone, Debug, Default)]
+pub struct Sampled {
+    /// One confined bundle per sub-cell whose centre ray hits something: the sub-cell (cut
+    /// by the window), with what that ray hits first.
+    pub confined: Vec<Confined>,
+    /// The distinct triangles hit.
+    pub triangles: usize,
+    /// Fragments visited in BSP order.
+    pub fragments_visited: u64,
+}
+
+/// The bundle through convex `window` (with `mirror` as for [`subdivide_window`]), seen
+/// through `per_cell × per_cell` sub-cells of each film cell instead of subdivided exactly: each
+/// sub-cell (its part inside the window) goes whole to what the ray through its centroid
+/// hits first, found by the same front-to-back walk and the same planes through the eye and
+/// each polygon's edges as the subdivision's (a ray on a shared edge goes to the first of
+/// the two). A coarser view for bundles whose result is a sum over cells (a gather bundle's
+/// face, [`crate::gather`]): its cost is about the sub-cells plus the fragments walked, not
+/// the pieces of every triangle seen, and its error is the sub-cells' along the silhouettes.
+#[must_use]
+pub fn sample_window(
+    scene: &PreparedScene,
+    frame: &Frame,
+    view: &CameraView,
+    window: &Window,
+    mirror: Option<MirrorClip>,
+    per_cell: u32,
+) -> Sampled {
+    let r = window_bounds(std::slice::from_ref(window));
+    let s = f64::from(per_cell.max(1));
+    let (i0, j0) = ((r[0] * s).floor(), (r[1] * s).floor());
+    let nx = ((r[2] * s).ceil() - i0).max(0.0) as usize;
+    let ny = ((r[3] * s).ceil() - j0).max(0.0) as usize;
+    // Each sub-cell's part of the window and the direction through its centroid.
+    let mut parts: Vec<Option<(Vec<DVec2>, DVec3)>> = Vec::with_capacity(nx * ny);
+    for j in 0..ny {
+        for i in 0..nx {
+            let (u0, v0) = ((i0 + i as f64) / s, (j0 + j as f64) / s);
+            let (u1, v1) = ((i0 + i as f64 + 1.0) / s, (j0 + j as f64 + 1.0) / s);
+            let part =
+                crate::texturing::intersect(&crate::window::rect(u0, v0, u1, v1), &window.verts);
+            parts.push(
+                (part.len() >= 3 && crate::window::signed_area(&part).abs() >= SLIVER_PIXELS).then(
+                    || {
+                        let d = frame.direction(crate::window::centroid(&part));
+                        (part, d)
+                    },
+                ),
+            );
+        }
+    }
+    let mut owner: Vec<Option<Target>> = vec![None; parts.len()];
+    let mut left = parts.iter().filter(|p| p.is_some()).count();
+    let bounds = Cell::new(r);
+    let (mut refresh, eye) = (left - left / 8, frame.lens.apex);
+    let (mut planes, mut units): (Vec<DVec3>, Vec<DVec3>) = (Vec::new(), Vec::new());
+    let mut fragments_visited = 0;
+    walk(
+        scene,
+        frame,
+        view,
+        mirror,
+        &bounds,
+        (&mut fragments_visited, u64::MAX),
+        |polygon, edges, film_rect, target| {
+            if left == 0 {
+                return false;
+            }
+            planes.clear();
+            units.clear();
+            units.extend(polygon.iter().map(|&v| (v - eye).normalize()));
+            for e in edges {
+                // Inwards, as [`Tile::cut`] orients them: towards the farthest vertex (a
+                // sliver within rounding of one of its planes covers nothing).
+                let n = e.plane_normal_through(eye);
+                let far = units
+                    .iter()
+                    .map(|&u| n.dot(u))
+                    .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                    .unwrap_or(0.0)
+                    / n.length();
+                if far.is_nan() || far.abs() <= SLIVER_SINE {
+                    return true;
+                }
+                planes.push(if far > 0.0 { n } else { -n });
+            }
+            // (A fragment's part on a mirror's side comes without its rectangle.)
+            let (ia, ib, ja, jb) = match film_rect.or_else(|| self::film_rect(frame, polygon)) {
+                Some(fr) => {
+                    let clamp = |x: f64, n: usize| (x.max(0.0) as usize).min(n);
+                    (
+                        clamp((fr[0] * s).floor() - i0, nx),
+                        clamp((fr[2] * s).ceil() - i0 + 1.0, nx),
+                        clamp((fr[1] * s).floor() - j0, ny),
+                        clamp((fr[3] * s).ceil() - j0 + 1.0, ny),
+                    )
+                }
+                None => (0, nx, 0, ny),
+            };
+            for j in ja..jb {
+                for i in ia..ib {
+                    let k = j * nx + i;
+                    if owner[k].is_some() {
+                        continue;
+                    }
+                    if let Some((_, d)) = &parts[k] {
+                        if planes.iter().all(|n| n.dot(*d) >= 0.0) {
+                            owner[k] = Some(target);
+                            left -= 1;
+                        }
+                    }
+                }
+            }
+            // The rectangle of the sub-cells left only culls: refresh it now and then.
+            if left > 0 && left <= refresh {
+                refresh = left - left / 8;
+                let mut u = [
+                    f64::INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::NEG_INFINITY,
+                ];
+                for (k, p) in parts.iter().enumerate() {
+                    if let (Some((part, _)), None) = (p, owner[k]) {
+                        for q in part {
+                            u = [u[0].min(q.x), u[1].min(q.y), u[2].max(q.x), u[3].max(q.y)];
+                        }
+                    }
+                }
+                bounds.set(u);
+            }
+            left > 0
+        },
+    );
+    let mut triangles: Vec<u32> = owner
         .iter()
-        .map(|(w, _)| crate::window::signed_area(&w.verts).abs())
-        .sum();
-    out
+        .filter_map(|o| match o {
+            Some(Target::Triangle(t)) => Some(*t),
+            _ => None,
+        })
+        .collect();
+    triangles.sort_unstable();
+    triangles.dedup();
+    let confined = parts
+        .into_iter()
+        .zip(owner)
+        .filter_map(|(p, o)| {
+            let ((verts, _), target) = (p?, o?);
+            let edges = vec![BORDER; verts.len()];
+            Some(Confined {
+                window: Window { verts, edges },
+                target,
+            })
+        })
+        .collect();
+    Sampled {
+        confined,
+        triangles: triangles.len(),
+        fragments_visited,
+    }
 }

@@ -70,7 +70,10 @@ use pga::Sign;
 use scene::{Bsdf, Rgb};
 
 use crate::bundle_graph::{BundleGraph, NodeKind};
-use crate::camera_bundles::{subdivide_window, CameraView, Frame, MirrorClip};
+use crate::camera_bundles::{
+    sample_window, subdivide_window_within, CameraView, Frame, MirrorClip,
+};
+use crate::direct_cache::{DirectCache, DIRECT_NODES_PER_GATHER_NODE};
 use crate::integrator::{LightStats, MirrorViews, Seen, Shader, Sink, SinkPiece};
 use crate::light_bundle::cosine_integral_of;
 use crate::prepared::PreparedScene;
@@ -103,6 +106,19 @@ pub const LATTICE_REFINEMENTS: usize = 3;
 /// there left the glossy floor by the mirror's wall 5% dark at three bounces; a second
 /// refinement, as at level 0, made 3.7× the later gathers for the same image.)
 pub const LATER_LATTICES: usize = 2;
+
+/// Sub-cells per side of a gather cell where a face's view is dense: a face whose walk of
+/// the BSP tree meets more fragments than it has sub-cells (and more than
+/// [`DENSE_FRAGMENTS`]) sees a dense mesh, and is sampled through its sub-cells
+/// ([`crate::camera_bundles::sample_window`]) instead of subdivided exactly, its diffuse
+/// surfaces reading the cached direct light ([`crate::direct_cache`]). At 2, a smooth
+/// 5,120-triangle model in a room at two bounces (128², default) renders in 7–8 s against 67 s
+/// exact, RMSE against Mitsuba 3.6e-3 against 3.4e-3; at 4, 15 s and 2.6e-3.
+pub const SUBCELLS: u32 = 2;
+
+/// Fragments a gather face's walk may always meet and stay exact: scenes of a few hundred
+/// triangles (after flat regions merge) are subdivided exactly everywhere.
+pub const DENSE_FRAGMENTS: u64 = 256;
 
 /// The most lattice steps along a triangle's edge (of the first lattice).
 pub const MAX_LATTICE: u32 = 64;
@@ -142,6 +158,8 @@ pub struct GatherCounters {
     pub shading_points: [AtomicU64; 8],
     /// Points that found no usable lattice node and gathered for themselves, per level.
     pub own_gathers: [AtomicU64; 8],
+    /// Gather faces that saw a dense view, sampled through sub-cells, per level.
+    pub sampled: [AtomicU64; 8],
 }
 
 /// The figures of [`GatherCounters`] as plain numbers.
@@ -155,6 +173,10 @@ pub struct GatherStats {
     pub shading_points: Vec<u64>,
     /// Points that gathered for themselves, per level.
     pub own_gathers: Vec<u64>,
+    /// Gather faces sampled through sub-cells (dense views), per level.
+    pub sampled: Vec<u64>,
+    /// Nodes of the direct-light cache those faces read.
+    pub direct_nodes: u64,
 }
 
 impl GatherCounters {
@@ -173,6 +195,8 @@ impl GatherCounters {
             confined: get(&self.confined),
             shading_points: get(&self.shading_points),
             own_gathers: get(&self.own_gathers),
+            sampled: get(&self.sampled),
+            direct_nodes: 0,
         }
     }
 }
@@ -344,6 +368,8 @@ pub struct Gather<'a> {
     own_shading: Shading<'a>,
     /// Gathers build every mirrored frame when they need it.
     mirror_views: MirrorViews,
+    /// The direct light that sampled gather faces read ([`crate::direct_cache`]).
+    direct: DirectCache<'a>,
     /// The bundle graph, when one is recorded.
     graph: Option<&'a BundleGraph>,
     /// Polled before each gather face: once it returns `true` (a time limit), gathers return
@@ -417,6 +443,14 @@ impl<'a> Gather<'a> {
             })
             .collect();
         let lattices = (0..levels * levels).map(|_| OnceLock::new()).collect();
+        let own = Shading::new(
+            scene,
+            crate::shading::Quality {
+                shading_grid: 1,
+                max_refine: 0,
+                ..shading.quality
+            },
+        );
         Self {
             scene,
             shading,
@@ -427,17 +461,27 @@ impl<'a> Gather<'a> {
             lattices,
             records,
             counters: GatherCounters::default(),
-            own_shading: Shading::new(
+            own_shading: own.clone(),
+            direct: DirectCache::new(
                 scene,
-                crate::shading::Quality {
-                    shading_grid: 1,
-                    max_refine: 0,
-                    ..shading.quality
-                },
+                own,
+                diagonal
+                    / f64::from(
+                        (shading.quality.gather_nodes * DIRECT_NODES_PER_GATHER_NODE).max(1),
+                    ),
             ),
             mirror_views: MirrorViews::none(),
             graph: None,
             stop: &|| false,
+        }
+    }
+
+    /// The counts so far, with the direct-light cache's nodes.
+    #[must_use]
+    pub fn stats(&self) -> GatherStats {
+        GatherStats {
+            direct_nodes: self.direct.nodes.load(Ordering::Relaxed),
+            ..self.counters.snapshot()
         }
     }
 
@@ -837,11 +881,33 @@ impl<'a> Gather<'a> {
             // Subdivided in tiles, as the camera's image is: a fragment meets every
             // unconfined piece left in its window, so a window seeing a dense mesh whole
             // costs about the square of the triangles it sees.
-            let mut result = Vec::new();
-            for sub in tiles(&window, tiles_per_side(self.scene.triangles.len())) {
-                result
-                    .extend(subdivide_window(self.scene, &frame, &view, sub, Some(clip)).confined);
-            }
+            // Exact, unless the walk meets more fragments than the face has sub-cells (and
+            // than DENSE_FRAGMENTS): then the view is sampled, for about the sub-cells' cost.
+            let cells = crate::window::signed_area(&window.verts).abs();
+            let subcells = cells * f64::from(SUBCELLS * SUBCELLS);
+            let budget = (subcells as u64).max(DENSE_FRAGMENTS);
+            let mut visited = 0;
+            let exact: Option<Vec<_>> = tiles(&window, tiles_per_side(self.scene.triangles.len()))
+                .into_iter()
+                .map(|sub| {
+                    subdivide_window_within(
+                        self.scene,
+                        &frame,
+                        &view,
+                        sub,
+                        Some(clip),
+                        &mut visited,
+                        budget,
+                    )
+                    .map(|r| r.confined)
+                })
+                .collect::<Option<Vec<_>>>()
+                .map(|v| v.concat());
+            let dense_view = exact.is_none();
+            let result = exact.unwrap_or_else(|| {
+                bump(&self.counters.sampled, level, 1);
+                sample_window(self.scene, &frame, &view, &window, Some(clip), SUBCELLS).confined
+            });
             bump(&self.counters.confined, level, result.len() as u64);
             faces += 1;
             confined += result.len();
@@ -868,6 +934,7 @@ impl<'a> Gather<'a> {
                 self.stop,
                 bounces,
                 level + 1,
+                dense_view.then_some(&self.direct),
             );
             let mut stats = LightStats::default();
             shader.shade(&result, &|_| DVec3::ZERO, id, &mut sink, &mut stats);
@@ -1080,7 +1147,7 @@ fn size(c: Rgb) -> f64 {
 
 /// The lattice triangle of a lattice of `n` steps holding barycentric coordinates `b`: its
 /// corners `(i, j)`, the first the one its two edges leave from, with their weights.
-fn lattice_triangle(n: u32, b: [f64; 3]) -> [((u32, u32), f64); 3] {
+pub(crate) fn lattice_triangle(n: u32, b: [f64; 3]) -> [((u32, u32), f64); 3] {
     let (s, t) = (b[1] * f64::from(n), b[2] * f64::from(n));
     let i = (s.floor().max(0.0) as u32).min(n - 1);
     let j = (t.floor().max(0.0) as u32).min(n - 1 - i);

@@ -36,10 +36,11 @@ use crate::camera_bundles::{
     subdivide_tile, subdivide_window, CameraView, Confined, Frame, TileResult, SLIVER_PIXELS,
 };
 use crate::coverage::{for_each_cell, split_axis};
+use crate::direct_cache::DirectCache;
 use crate::gather::{Gather, GatherStats, SurfacePoint};
 use crate::light_bundle::SharedEdges;
 use crate::prepared::PreparedScene;
-use crate::shading::{Quality, Shading};
+use crate::shading::{LitClass, PointShade, Quality, Shading};
 use crate::window::{centroid, signed_area};
 
 /// One image the integrator writes.
@@ -176,6 +177,9 @@ pub(crate) struct Shader<'a> {
     /// radiance, mirrors add their own pieces (for the AOVs). A gather's frame sees lights
     /// only in mirrors.
     camera: bool,
+    /// For a gather face that sees a dense mesh: the cached direct light that its diffuse
+    /// surfaces read instead of their own light bundles ([`crate::direct_cache`]).
+    direct: Option<&'a DirectCache<'a>>,
 }
 
 /// What a piece handed to a [`Sink`] sees.
@@ -281,6 +285,7 @@ impl<'a> Shader<'a> {
         stop: &'a (dyn Fn() -> bool + Sync),
         bounces: u32,
         level: u32,
+        direct: Option<&'a DirectCache<'a>>,
     ) -> Self {
         Shader {
             scene,
@@ -298,6 +303,7 @@ impl<'a> Shader<'a> {
             stop,
             exact: 0,
             camera: false,
+            direct,
         }
     }
 
@@ -551,7 +557,15 @@ impl<'a> Shader<'a> {
                 let region: Vec<DVec3> = idx.iter().flat_map(|&i| region_of(&batch[i])).collect();
                 let first = &batch[idx[0]];
                 let one_triangle = idx.iter().all(|&i| batch[i].triangle == first.triangle);
-                let bundles: Vec<AreaBundle> = if one_triangle {
+                // A surface (one material) whose direct light is cached needs none.
+                let cached = self.direct.is_some()
+                    && matches!(
+                        scene.materials[scene.triangles[first.triangle as usize].material].bsdf,
+                        scene::Bsdf::Diffuse { .. }
+                    );
+                let bundles: Vec<AreaBundle> = if cached {
+                    Vec::new()
+                } else if one_triangle {
                     (0..scene.lights.len() as u32)
                         .map(|l| area_bundle(scene, first.triangle, &region, eye, l))
                         .collect()
@@ -1018,19 +1032,38 @@ impl<'a> Shader<'a> {
         };
         let (ns, scale) = mean.map_or((ns, 1.0), |n| (n.normalize(), n.length()));
         let wo = (self.frame.lens.apex - x).normalize();
-        let mut r = self.shading.shade_point_shared(
-            x,
-            Some(s.id),
-            s.ng,
-            ns,
-            wo,
-            &bsdf,
-            bundles,
-            s.shared,
-            piece,
-            s.hidden,
-        );
-        r.radiance *= scale;
+        let cached = match (self.direct, &*bsdf) {
+            (Some(cache), scene::Bsdf::Diffuse { reflectance }) if self.lighting => {
+                Some(*reflectance * cache.white_radiance(s.id, s.ng, x))
+            }
+            _ => None,
+        };
+        let mut r = if let Some(radiance) = cached {
+            PointShade {
+                radiance,
+                fractions: [0.0; 3],
+                class: LitClass::Lit,
+                edges_tested: 0,
+                stable: f64::INFINITY,
+                penumbra: f64::INFINITY,
+            }
+        } else {
+            self.shading.shade_point_shared(
+                x,
+                Some(s.id),
+                s.ng,
+                ns,
+                wo,
+                &bsdf,
+                bundles,
+                s.shared,
+                piece,
+                s.hidden,
+            )
+        };
+        if cached.is_none() {
+            r.radiance *= scale;
+        }
         // Light reflected before: `max_bounces − depth − 1` reflections may precede this one.
         let before = self.max_bounces.saturating_sub(self.depth + 1);
         let indirect = if before >= 1 && self.outputs.contains(&Output::Radiance) {
@@ -2041,6 +2074,7 @@ pub fn render_with(
         stop,
         exact: crate::hard_shadow::exact_lights(scene),
         camera: true,
+        direct: None,
     };
     struct TileOut {
         x0: u32,
@@ -2158,7 +2192,7 @@ pub fn render_with(
         cs.shading_seconds += o.shade_s;
         stats.light.add(&o.light);
     }
-    stats.gather = gather.counters.snapshot();
+    stats.gather = gather.stats();
     stats.camera.cutting_edges_mean = if stats.camera.confined > 0 {
         edges_total as f64 / stats.camera.confined as f64
     } else {

@@ -32,6 +32,7 @@ pub mod bundle_graph;
 pub mod camera_bundles;
 pub mod connectivity;
 pub mod coverage;
+pub mod direct_cache;
 pub mod gather;
 pub mod hard_shadow;
 pub mod integrator;

@@ -342,3 +342,111 @@ fn roughplastic_and_gold_floors_agree_with_the_reference_tracer() {
         assert_agrees(&label, &direct_image(&d), &o, 5e-3, 2.0);
     }
 }
+
+/// The direct light that dense gathers read from lattices ([`bt_core::direct_cache`]): under a
+/// square lamp, the interpolated irradiance on a floor stays within 1% of the polygon formula
+/// (and equals it at the lattice's nodes, which lie at the triangle's corners for a one-step
+/// lattice); behind a straight edge it blurs the penumbra, but its mean over the floor stays
+/// within 1% of the exact one.
+#[test]
+fn the_cached_direct_light_interpolates_the_exact_one() {
+    use bt_core::direct_cache::DirectCache;
+    let h = 1.5;
+    let eye = DVec3::new(0.0, 3.0, 0.1);
+    let d = desc(
+        vec![
+            rect(-4.0, 4.0, -4.0, 4.0, 0.0, false, 0),
+            lamp(-0.5, 0.5, -0.5, 0.5, h, Rgb::ONE, 1),
+        ],
+        vec![diffuse("floor", 1.0, false), diffuse("lamp", 0.0, false)],
+        camera(eye, DVec3::ZERO, 16, 16),
+    );
+    let p = PreparedScene::new(&d);
+    let floor: Vec<u32> = (0..p.triangles.len() as u32)
+        .filter(|&t| p.triangles[t as usize].ng.y > 0.5)
+        .collect();
+    let formula = |x: DVec3| rect_integral(x, -0.5, 0.5, -0.5, 0.5, h) / PI;
+    // Nodes 0.1 apart: a lattice of 114 steps on each floor triangle.
+    let cache = DirectCache::new(&p, Shading::new(&p, Quality::DEFAULT), 0.1);
+    let mut worst: f64 = 0.0;
+    for i in 0..40 {
+        for j in 0..40 {
+            let x = DVec3::new(
+                -3.9 + 0.195 * f64::from(i),
+                0.0,
+                -3.9 + 0.195 * f64::from(j),
+            );
+            let t = *floor
+                .iter()
+                .find(|&&t| {
+                    p.triangles[t as usize]
+                        .barycentric(x)
+                        .iter()
+                        .all(|&b| b >= -1e-12)
+                })
+                .unwrap();
+            let cached = cache.white_radiance(t, DVec3::Y, x).x;
+            worst = worst.max((cached - formula(x)).abs() / formula(x));
+        }
+    }
+    assert!(worst < 0.01, "cached irradiance off by {worst:.2e}");
+    // A one-step lattice: its nodes are the corners, exact there.
+    let coarse = DirectCache::new(&p, Shading::new(&p, Quality::DEFAULT), 100.0);
+    let tri = &p.triangles[floor[0] as usize];
+    for v in tri.v {
+        let x = v + (tri.v.iter().sum::<DVec3>() / 3.0 - v) * 1e-6;
+        let rel = (coarse.white_radiance(floor[0], DVec3::Y, x).x - formula(x)).abs() / formula(x);
+        assert!(rel < 1e-5, "at corner {v}: {rel:e}");
+    }
+
+    // Behind a straight edge (an occluder at height 0.75 over z > 0): the mean over the floor.
+    let d = desc(
+        vec![
+            rect(-4.0, 4.0, -4.0, 4.0, 0.0, false, 0),
+            rect(-4.0, 4.0, 0.0, 4.0, 0.75, false, 2),
+            lamp(-0.5, 0.5, -0.5, 0.5, h, Rgb::ONE, 1),
+        ],
+        vec![
+            diffuse("floor", 1.0, false),
+            diffuse("lamp", 0.0, false),
+            diffuse("occluder", 0.5, true),
+        ],
+        camera(eye, DVec3::new(0.0, 0.0, 0.5), 16, 16),
+    );
+    let p = PreparedScene::new(&d);
+    let floor: Vec<u32> = (0..p.triangles.len() as u32)
+        .filter(|&t| {
+            let tri = &p.triangles[t as usize];
+            tri.ng.y > 0.5 && tri.v.iter().all(|v| v.y.abs() < 1e-12)
+        })
+        .collect();
+    let shading = Shading::new(&p, Quality::DEFAULT);
+    let cache = DirectCache::new(&p, shading.clone(), 0.1);
+    let (mut exact, mut cached) = (0.0, 0.0);
+    for i in 0..60 {
+        for j in 0..60 {
+            let x = DVec3::new(-2.95 + 0.1 * f64::from(i), 0.0, -2.95 + 0.1 * f64::from(j));
+            let t = *floor
+                .iter()
+                .find(|&&t| {
+                    p.triangles[t as usize]
+                        .barycentric(x)
+                        .iter()
+                        .all(|&b| b >= -1e-12)
+                })
+                .unwrap();
+            cached += cache.white_radiance(t, DVec3::Y, x).x;
+            let b = bundles_at(&p, t, x, eye);
+            exact += shading
+                .shade_point(x, DVec3::Y, DVec3::Y, DVec3::Y, &p.materials[0].bsdf, &b)
+                .radiance
+                .x;
+        }
+    }
+    assert!(exact > 0.0);
+    let rel = (cached - exact).abs() / exact;
+    assert!(
+        rel < 1e-3,
+        "mean cached {cached} vs exact {exact}: {rel:.2e}"
+    );
+}

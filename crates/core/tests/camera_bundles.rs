@@ -543,3 +543,136 @@ fn a_light_seen_head_on_covers_its_projected_disk() {
     );
     assert!(stats.confined > 0);
 }
+
+/// Whether film point `p` lies inside convex `poly` (either winding), by more than `margin`
+/// from every edge; `None` when it is within `margin` of one. Edges shorter than `1e-9` are
+/// skipped.
+fn inside_by(poly: &[DVec2], p: DVec2, margin: f64) -> Option<bool> {
+    let area: f64 = (0..poly.len())
+        .map(|i| poly[i].perp_dot(poly[(i + 1) % poly.len()]))
+        .sum();
+    let mut near = false;
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        let e = b - a;
+        // Edges shorter than rounding (pieces keep such spurs) have no direction.
+        if e.length() < 1e-9 {
+            continue;
+        }
+        let d = e.perp_dot(p - a) * area.signum() / e.length();
+        if d < -margin {
+            return Some(false);
+        }
+        near |= d <= margin;
+    }
+    (!near).then_some(true)
+}
+
+/// A gather face's sampled view ([`sample_window`]) gives each sub-cell to what the ray through
+/// its centroid hits first: the exact subdivision's piece holding that centroid has the same
+/// target, on a dense sphere in a room, seen freely and clipped to a floor triangle's front
+/// side (a gather's own surface); and the sub-cells tile the window.
+#[test]
+fn a_sampled_view_gives_each_sub_cell_to_the_exact_first_hit_of_its_centre_ray() {
+    use bt_core::bundle::Target;
+    use bt_core::camera_bundles::{sample_window, subdivide_window, CameraView, Frame, MirrorClip};
+    use bt_core::window::{signed_area, Window};
+    let mut ball = scene::shapes::icosphere("ball", 3);
+    ball.transform(&glam::DMat4::from_scale_rotation_translation(
+        DVec3::splat(0.35),
+        glam::DQuat::IDENTITY,
+        DVec3::new(0.1, -0.6, 0.2),
+    ));
+    let cam = Camera::look_at(
+        DVec3::new(0.0, 0.0, -0.9),
+        DVec3::ZERO,
+        DVec3::Y,
+        60.0,
+        8,
+        8,
+    )
+    .unwrap();
+    let d = desc(vec![room(), ball], vec![material(0.5)], cam);
+    let p = PreparedScene::new(&d);
+    // A triangle of the room's floor (y = −1) under the apex, to clip to.
+    let floor = (0..p.triangles.len() as u32)
+        .find(|&t| {
+            let tri = &p.triangles[t as usize];
+            tri.v.iter().all(|v| (v.y + 1.0).abs() < 1e-9)
+                && tri
+                    .barycentric(DVec3::new(-0.4, -1.0, -0.3))
+                    .iter()
+                    .all(|&b| b >= 0.0)
+        })
+        .expect("a floor triangle under the apex");
+    let tri = &p.triangles[floor as usize];
+    let apex = DVec3::new(-0.4, -1.0, -0.3);
+    let side = pga::predicates::orient3d(tri.v[0], tri.v[1], tri.v[2], apex + DVec3::Y);
+    let clip = MirrorClip {
+        triangle: floor,
+        verts: tri.v,
+        side,
+    };
+    let up = DVec3::Y;
+    let towards = (DVec3::new(0.1, -0.6, 0.2) - DVec3::new(-0.4, -0.99, -0.3)).normalize();
+    let right = towards.cross(up).normalize();
+    for (frame, mirror) in [
+        (
+            Frame::looking(apex, up, DVec3::X, DVec3::Z, 1.0, 1.0, 8, 8),
+            Some(clip),
+        ),
+        (
+            Frame::looking(
+                DVec3::new(-0.4, -0.99, -0.3),
+                towards,
+                right,
+                right.cross(towards),
+                0.6,
+                0.6,
+                8,
+                8,
+            ),
+            None,
+        ),
+    ] {
+        let view = CameraView::lazy(&p, &frame);
+        let window = Window::rect(0.0, 0.0, 8.0, 8.0);
+        let exact = subdivide_window(&p, &frame, &view, window.clone(), mirror);
+        let sampled = sample_window(&p, &frame, &view, &window, mirror, 4);
+        assert!(
+            sampled.triangles > 30,
+            "{} triangles seen",
+            sampled.triangles
+        );
+        let area: f64 = sampled
+            .confined
+            .iter()
+            .map(|c| signed_area(&c.window.verts).abs())
+            .sum();
+        assert!((area - 64.0).abs() < 1e-9, "sub-cells cover {area} of 64");
+        let (mut checked, mut on_edges) = (0, 0);
+        for c in &sampled.confined {
+            let centre = bt_core::window::centroid(&c.window.verts);
+            let holders: Vec<Target> = exact
+                .confined
+                .iter()
+                .filter_map(|e| match inside_by(&e.window.verts, centre, 1e-9) {
+                    Some(true) => Some(Some(e.target)),
+                    Some(false) => None,
+                    None => Some(None),
+                })
+                .map(|t| t.unwrap_or(Target::Light(u32::MAX)))
+                .collect();
+            if holders.contains(&Target::Light(u32::MAX)) {
+                on_edges += 1;
+                continue;
+            }
+            assert_eq!(holders, vec![c.target], "sub-cell at {centre}");
+            checked += 1;
+        }
+        assert!(
+            on_edges * 100 <= checked,
+            "{on_edges} centres on edges, {checked} checked"
+        );
+    }
+}

@@ -418,6 +418,7 @@ fn bundle_stats(
         "gathers_per_level": g.gathers, "confined_per_level": g.confined,
         "shading_points_per_level": g.shading_points,
         "own_gathers": g.own_gathers,
+        "sampled_per_level": g.sampled, "direct_nodes": g.direct_nodes,
     });
 }
 

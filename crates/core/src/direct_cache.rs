@@ -1,0 +1,196 @@
+//! The direct light that gathers see, cached on lattices (thesis §4.2: a gather bundle's
+//! result is a finite sum, and "the accuracy should decrease as the bundle is the result of
+//! multiple bounces").
+//!
+//! A gather face seeing a dense mesh ([`crate::gather`], sampled through sub-cells) shades a
+//! point per sub-cell and surface; each would need its own light bundles through the mesh
+//! (tens of microseconds on a 5,000-triangle model), though the gathers of one surface see the
+//! same surfaces again and again. For those faces, what a diffuse surface reflects of the
+//! lights is read from here instead: the irradiance on every triangle is computed exactly
+//! (the light bundles of [`crate::shading::Shading::shade_point_shared`], exact soft shadows)
+//! at the nodes of a lattice on the triangle, once per render, and interpolated linearly
+//! between them. The lattice has `n` steps per edge for a spacing of the scene's diagonal over
+//! [`DIRECT_NODES_PER_GATHER_NODE`] × the gather nodes (`n = 1` for the triangles of a dense
+//! mesh: their corners). Shadow edges are blurred over a node spacing in what those gathers
+//! see; the sum over a gather's cells blurs them more than that anyway.
+//!
+//! Nodes depend on the scene alone, so the image is the same on any number of threads.
+
+use std::sync::OnceLock;
+
+use glam::DVec3;
+use scene::{Bsdf, Rgb};
+
+use crate::area_bundle::{area_bundle, AreaClass};
+use crate::light_bundle::SharedEdges;
+use crate::prepared::PreparedScene;
+use crate::shading::Shading;
+
+/// Direct-light nodes per gather node along the scene's diagonal.
+pub const DIRECT_NODES_PER_GATHER_NODE: u32 = 4;
+
+/// The most steps along a triangle's edge.
+const MAX_STEPS: u32 = 256;
+
+/// How far nodes on a triangle's edges move towards its centroid, as a fraction of their
+/// distance to it (a point on the line where a wall meets the floor is half in the floor's
+/// shadow of every light on the wall's side).
+const NODE_INSET: f64 = 1e-6;
+
+/// The lattices of one render's direct light, per triangle and side.
+pub struct DirectCache<'a> {
+    scene: &'a PreparedScene,
+    shading: Shading<'a>,
+    spacing: f64,
+    /// Per triangle and side (0: the side its normal points to): the radiance a white
+    /// diffuse surface reflects at each node (the irradiance over π).
+    lattices: Vec<[OnceLock<Lattice>; 2]>,
+    /// Nodes computed (each once).
+    pub nodes: std::sync::atomic::AtomicU64,
+}
+
+struct Lattice {
+    n: u32,
+    values: Vec<Rgb>,
+}
+
+impl Lattice {
+    fn at(&self, i: u32, j: u32) -> Rgb {
+        self.values[index(self.n, i, j)]
+    }
+}
+
+/// The index of node `(i, j)` (`i + j ≤ n`) of a lattice of `n` steps, row by row in `i`.
+fn index(n: u32, i: u32, j: u32) -> usize {
+    let (n, i, j) = (n as usize, i as usize, j as usize);
+    i * (n + 1) - i * i.saturating_sub(1) / 2 + j
+}
+
+impl<'a> DirectCache<'a> {
+    /// The cache of `scene`'s direct light with `shading`'s accuracy, nodes spaced by
+    /// `spacing` (world units).
+    #[must_use]
+    pub fn new(scene: &'a PreparedScene, shading: Shading<'a>, spacing: f64) -> Self {
+        Self {
+            scene,
+            shading,
+            spacing,
+            lattices: (0..scene.triangles.len())
+                .map(|_| Default::default())
+                .collect(),
+            nodes: Default::default(),
+        }
+    }
+
+    /// The radiance a white diffuse surface at `x` on `triangle` reflects, on the side of
+    /// geometric normal `ng` (times the albedo, a diffuse surface's direct light): linear
+    /// interpolation of the lattice's nodes.
+    #[must_use]
+    pub fn white_radiance(&self, triangle: u32, ng: DVec3, x: DVec3) -> Rgb {
+        let tri = &self.scene.triangles[triangle as usize];
+        let side = usize::from(ng.dot(tri.ng) < 0.0);
+        let lattice =
+            self.lattices[triangle as usize][side].get_or_init(|| self.build(triangle, side));
+        let b = tri.barycentric(x);
+        let mut sum = Rgb::ZERO;
+        let mut total = 0.0;
+        for ((i, j), w) in crate::gather::lattice_triangle(lattice.n, b) {
+            let w = w.clamp(0.0, 1.0);
+            if w > 0.0 {
+                sum += lattice.at(i, j) * w;
+                total += w;
+            }
+        }
+        if total > 0.0 {
+            sum / total
+        } else {
+            Rgb::ZERO
+        }
+    }
+
+    /// Every node of the lattice on `triangle`'s `side`.
+    fn build(&self, triangle: u32, side: usize) -> Lattice {
+        let tri = &self.scene.triangles[triangle as usize];
+        let [a, b, c] = tri.v;
+        let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+        let n = ((longest / self.spacing).ceil() as u32).clamp(1, MAX_STEPS);
+        let ng = if side == 0 { tri.ng } else { -tri.ng };
+        let white = Bsdf::Diffuse {
+            reflectance: Rgb::ONE,
+        };
+        // One area bundle per light for the whole triangle, its occluders prepared for
+        // every point of it (as the camera shares them over a block of pixels).
+        let viewer = (a + b + c) / 3.0 + ng * longest;
+        let bundles: Vec<_> = (0..self.scene.lights.len() as u32)
+            .map(|l| area_bundle(self.scene, triangle, &tri.v, viewer, l))
+            .collect();
+        let centre = (a + b + c) / 3.0;
+        let reach = [a, b, c]
+            .iter()
+            .map(|p| (*p - centre).length())
+            .fold(0.0, f64::max)
+            * (1.0 + 1e-9);
+        let shared: Vec<SharedEdges> = bundles
+            .iter()
+            .map(|bundle| {
+                if bundle.class == AreaClass::Penumbra {
+                    SharedEdges::for_light(
+                        &bundle.candidates,
+                        centre,
+                        reach,
+                        &self.scene.lights[bundle.light as usize],
+                    )
+                } else {
+                    SharedEdges::default()
+                }
+            })
+            .collect();
+        let mut values = Vec::with_capacity(index(n, n, 0) + 1);
+        for i in 0..=n {
+            for j in 0..=(n - i) {
+                let (u, v) = (f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
+                let (u, v) = (
+                    u + (1.0 / 3.0 - u) * NODE_INSET,
+                    v + (1.0 / 3.0 - v) * NODE_INSET,
+                );
+                let x = a + (b - a) * u + (c - a) * v;
+                let ns = tri.shading_normal([1.0 - u - v, u, v]);
+                let ns = if side == 0 { ns } else { -ns };
+                let r = self.shading.shade_point_shared(
+                    x,
+                    Some(triangle),
+                    ng,
+                    ns,
+                    ns,
+                    &white,
+                    &bundles,
+                    Some(&shared),
+                    None,
+                    None,
+                );
+                values.push(r.radiance);
+            }
+        }
+        self.nodes
+            .fetch_add(values.len() as u64, std::sync::atomic::Ordering::Relaxed);
+        Lattice { n, values }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::index;
+
+    #[test]
+    fn node_indices_are_dense_and_distinct() {
+        for n in 1..6 {
+            let mut k = 0;
+            for i in 0..=n {
+                for j in 0..=(n - i) {
+                    assert_eq!(index(n, i, j), k);
+                    k += 1;
+                }
+            }
+        }
+    }
+}
