@@ -769,6 +769,7 @@ pub fn subdivide_window_within(
         mirror,
         &bounds,
         (visited, budget),
+        |_| false,
         |polygon, edges, film_rect, target| {
             tile.cut(frame, polygon, edges, film_rect, target, &bounds);
             !tile.pieces.is_empty()
@@ -791,8 +792,9 @@ pub fn subdivide_window_within(
 /// fragment, its part on a mirror's reflecting side, a light's silhouette — goes to
 /// `meet(polygon, edge lines, film rectangle, target)` in BSP order, until `meet` returns
 /// `false`. BSP boxes and fragments outside `bounds` are skipped, as are fragments seen
-/// edge-on. `visited` counts the fragments visited; past `budget` the walk stops and returns
-/// `false`.
+/// edge-on, and BSP boxes whose film rectangle `hidden` says is covered already (by what
+/// came before them, so in front). `visited` counts the fragments visited; past `budget` the
+/// walk stops and returns `false`.
 fn walk(
     scene: &PreparedScene,
     frame: &Frame,
@@ -800,12 +802,13 @@ fn walk(
     mirror: Option<MirrorClip>,
     bounds: &Cell<[f64; 4]>,
     (visited, budget): (&mut u64, u64),
+    hidden: impl Fn(&[f64; 4]) -> bool,
     mut meet: impl FnMut(&[DVec3], &[EdgeLine], Option<[f64; 4]>, Target) -> bool,
 ) -> bool {
     let mut within = true;
     let keep_rect = |r: &Option<[f64; 4]>| match r {
         None => true,
-        Some(r) => overlaps(r, &bounds.get()),
+        Some(r) => overlaps(r, &bounds.get()) && !hidden(r),
     };
     let eye = frame.lens.apex;
     let visit = |item| match item {
@@ -864,7 +867,7 @@ fn walk(
         None => scene.bsp.front_to_back(
             eye,
             |b| match frame.film_bounds(b) {
-                Some(r) => overlaps(&r, &bounds.get()),
+                Some(r) => overlaps(&r, &bounds.get()) && !hidden(&r),
                 None => !frame.box_outside(b, &bounds.get()),
             },
             visit,
@@ -925,7 +928,25 @@ pub fn sample_window(
             );
         }
     }
-    let mut owner: Vec<Option<Target>> = vec![None; parts.len()];
+    let owner: std::cell::RefCell<Vec<Option<Target>>> = vec![None; parts.len()].into();
+    // The sub-cells a film rectangle may reach, as index ranges.
+    let range = |fr: &[f64; 4]| {
+        let clamp = |x: f64, n: usize| (x.max(0.0) as usize).min(n);
+        (
+            clamp((fr[0] * s).floor() - i0, nx),
+            clamp((fr[2] * s).ceil() - i0 + 1.0, nx),
+            clamp((fr[1] * s).floor() - j0, ny),
+            clamp((fr[3] * s).ceil() - j0 + 1.0, ny),
+        )
+    };
+    // Whether every sub-cell a rectangle reaches is taken (or holds no ray): the walk is front
+    // to back, so nothing behind can be seen there.
+    let covered = |fr: &[f64; 4]| {
+        let owner = owner.borrow();
+        let (ia, ib, ja, jb) = range(fr);
+        (ja..jb)
+            .all(|j| (ia..ib).all(|i| owner[j * nx + i].is_some() || parts[j * nx + i].is_none()))
+    };
     let mut left = parts.iter().filter(|p| p.is_some()).count();
     let bounds = Cell::new(r);
     let (mut refresh, eye) = (left - left / 8, frame.lens.apex);
@@ -938,52 +959,50 @@ pub fn sample_window(
         mirror,
         &bounds,
         (&mut fragments_visited, u64::MAX),
+        covered,
         |polygon, edges, film_rect, target| {
             if left == 0 {
                 return false;
             }
-            planes.clear();
-            units.clear();
-            units.extend(polygon.iter().map(|&v| (v - eye).normalize()));
-            for e in edges {
-                // Inwards, as [`Tile::cut`] orients them: towards the farthest vertex (a
-                // sliver within rounding of one of its planes covers nothing).
-                let n = e.plane_normal_through(eye);
-                let far = units
-                    .iter()
-                    .map(|&u| n.dot(u))
-                    .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-                    .unwrap_or(0.0)
-                    / n.length();
-                if far.is_nan() || far.abs() <= SLIVER_SINE {
-                    return true;
-                }
-                planes.push(if far > 0.0 { n } else { -n });
-            }
             // (A fragment's part on a mirror's side comes without its rectangle.)
             let (ia, ib, ja, jb) = match film_rect.or_else(|| self::film_rect(frame, polygon)) {
-                Some(fr) => {
-                    let clamp = |x: f64, n: usize| (x.max(0.0) as usize).min(n);
-                    (
-                        clamp((fr[0] * s).floor() - i0, nx),
-                        clamp((fr[2] * s).ceil() - i0 + 1.0, nx),
-                        clamp((fr[1] * s).floor() - j0, ny),
-                        clamp((fr[3] * s).ceil() - j0 + 1.0, ny),
-                    )
-                }
+                Some(fr) => range(&fr),
                 None => (0, nx, 0, ny),
             };
+            let mut owner = owner.borrow_mut();
+            // The planes through the eye and the polygon's edges, made when a free sub-cell
+            // is first met.
+            planes.clear();
             for j in ja..jb {
                 for i in ia..ib {
                     let k = j * nx + i;
+                    let Some((_, d)) = &parts[k] else { continue };
                     if owner[k].is_some() {
                         continue;
                     }
-                    if let Some((_, d)) = &parts[k] {
-                        if planes.iter().all(|n| n.dot(*d) >= 0.0) {
-                            owner[k] = Some(target);
-                            left -= 1;
+                    if planes.is_empty() {
+                        units.clear();
+                        units.extend(polygon.iter().map(|&v| (v - eye).normalize()));
+                        for e in edges {
+                            // Inwards, as [`Tile::cut`] orients them: towards the farthest
+                            // vertex (a sliver within rounding of one of its planes covers
+                            // nothing).
+                            let n = e.plane_normal_through(eye);
+                            let far = units
+                                .iter()
+                                .map(|&u| n.dot(u))
+                                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                                .unwrap_or(0.0)
+                                / n.length();
+                            if far.is_nan() || far.abs() <= SLIVER_SINE {
+                                return true;
+                            }
+                            planes.push(if far > 0.0 { n } else { -n });
                         }
+                    }
+                    if planes.iter().all(|n| n.dot(*d) >= 0.0) {
+                        owner[k] = Some(target);
+                        left -= 1;
                     }
                 }
             }
@@ -1008,6 +1027,7 @@ pub fn sample_window(
             left > 0
         },
     );
+    let owner = owner.into_inner();
     let mut triangles: Vec<u32> = owner
         .iter()
         .filter_map(|o| match o {

@@ -37,7 +37,18 @@ fn image(d: &SceneDesc, q: &Quality, bounces: u32) -> Film {
 /// mean (the gather grid's documented error), and the light reflected more than once a real
 /// part of the image (so that leaving it out fails).
 fn check(file: &str, bounces: u32, mean_tol: f64, grid: f64) -> common::Agreement {
-    let d = load(file, 48, 48);
+    check_scene(file, &load(file, 48, 48), bounces, mean_tol, grid)
+}
+
+/// [`check`] for a scene already loaded (`file` names it).
+fn check_scene(
+    file: &str,
+    d: &SceneDesc,
+    bounces: u32,
+    mean_tol: f64,
+    grid: f64,
+) -> common::Agreement {
+    let d = d.clone();
     let b = image(&d, &Quality::DEFAULT, bounces);
     let direct = image(&d, &Quality::DEFAULT, 1);
     let o = oracle(&d, 1024, bounces, [11, 12]);
@@ -262,13 +273,10 @@ fn a_smooth_model_in_a_closed_room_agrees_with_the_reference_tracer() {
     check("scenes/smooth_room/scene.xml", 2, 1e-2, 0.02);
 }
 
-/// The records' sites follow the surfaces, not their tessellation: the same model cut into
-/// four times the triangles gets about as many sites, and sites are the same on every build.
-#[test]
-fn record_sites_follow_surfaces_not_triangles() {
-    use bt_core::records::Sites;
-    let coarse = load("scenes/smooth_room/scene.xml", 8, 8);
-    let dir = std::env::temp_dir().join(format!("bt_sites_{}", std::process::id()));
+/// `scenes/smooth_room` with its model cut into four times the triangles (1,280), in a
+/// temporary folder.
+fn fine_smooth_room(tag: &str) -> SceneDesc {
+    let dir = std::env::temp_dir().join(format!("bt_{tag}_{}", std::process::id()));
     std::fs::create_dir_all(dir.join("meshes")).unwrap();
     let xml = std::fs::read_to_string(repo("scenes/smooth_room/scene.xml")).unwrap();
     std::fs::write(
@@ -281,7 +289,50 @@ fn record_sites_follow_surfaces_not_triangles() {
         dir.join("meshes/blob3.obj"),
     )
     .unwrap();
-    let fine = scene::load_scene(&dir.join("scene.xml")).unwrap();
+    scene::load_scene(&dir.join("scene.xml")).unwrap()
+}
+
+/// Gathers that see a dense mesh sample their faces through sub-cells and read the cached
+/// direct light (`gather::SUBCELLS`, `direct_cache`): the 1,280-triangle model in the closed
+/// room, where most gather faces are sampled, agrees with the path tracer as the exact
+/// gathers do.
+#[test]
+fn a_dense_model_in_a_closed_room_agrees_with_the_reference_tracer() {
+    let mut d = fine_smooth_room("dense");
+    d.camera.width = 48;
+    d.camera.height = 48;
+    d.validate().unwrap();
+    let p = PreparedScene::new(&d);
+    let (_, stats) = render_bounces(
+        &p,
+        &d.camera,
+        &[Output::Radiance],
+        &Quality::DEFAULT,
+        2,
+        &|_| {},
+    );
+    let (sampled, faces) = (
+        stats.gather.sampled.iter().sum::<u64>(),
+        stats.gather.gathers.iter().sum::<u64>(),
+    );
+    eprintln!(
+        "{sampled} of {faces} gather faces sampled, {} direct nodes",
+        stats.gather.direct_nodes
+    );
+    assert!(
+        2 * sampled > faces,
+        "{sampled} of {faces} gather faces sampled"
+    );
+    check_scene("smooth_room with blob3", &d, 2, 1e-2, 0.02);
+}
+
+/// The records' sites follow the surfaces, not their tessellation: the same model cut into
+/// four times the triangles gets about as many sites, and sites are the same on every build.
+#[test]
+fn record_sites_follow_surfaces_not_triangles() {
+    use bt_core::records::Sites;
+    let coarse = load("scenes/smooth_room/scene.xml", 8, 8);
+    let fine = fine_smooth_room("sites");
     let count = |d: &SceneDesc| {
         let p = PreparedScene::new(d);
         // The model's triangles: those off the walls (the room spans y in [0, 3]).
