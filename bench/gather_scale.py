@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """Interreflection on smooth meshes (issue 15): a smooth model in a closed room (two bounces),
-tessellated 20·4^LEVEL times, against Mitsuba 3 in one run. Writes the "gather-scaling"
-section of docs/performance.md.
+tessellated 20·4^LEVEL times, against Mitsuba 3 in one run; the pillars subdivided 4^k at two
+bounces (cost against k = 0, the image against k = 0's); nefertiti (a 100k-triangle scan) at two
+bounces against Mitsuba. Writes the "gather-scaling" section of docs/performance.md.
 
-usage: bench/.venv/bin/python bench/gather_scale.py [--runs 1] [--levels 2,4]
+usage: bench/.venv/bin/python bench/gather_scale.py [--runs 1] [--levels 2,4] [--pillars 0,2,4]
+                                                  [--nefertiti 256]
 
 The scene is bench/make_smooth_room.py's Mitsuba XML (both renderers read it). The truth is
 Mitsuba (llvm_ad_rgb, stratified) at --ref-spp × 2 seeds; the bundle RMSE is the bias left
@@ -23,6 +25,7 @@ from benchlib import (MITSUBA_VARIANT, machine, mitsuba_at_equal_rmse, mitsuba_r
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "bench"))
 from light_bench import render, sized_xml, timed  # noqa: E402
+import make_pillars  # noqa: E402
 
 CASES = [(64, "low"), (128, "default")]
 
@@ -33,8 +36,11 @@ def main():
     ap.add_argument("--levels", default="2,4")
     ap.add_argument("--ref-spp", type=int, default=8192)
     ap.add_argument("--mitsuba-spp", type=int, default=64)
+    ap.add_argument("--pillars", default="0,2,4")
+    ap.add_argument("--nefertiti", type=int, default=256, help="image size (0: skip)")
+    ap.add_argument("--nefertiti-ref-spp", type=int, default=4096)
     a = ap.parse_args()
-    rows = []
+    rows, pillars, nef = [], [], None
     with tempfile.TemporaryDirectory() as tmp:
         for level in [int(x) for x in a.levels.split(",")]:
             folder = os.path.join(tmp, f"room{level}")
@@ -60,6 +66,45 @@ def main():
                              "faces": sum(g["gathers_per_level"]), "confined": sum(g["confined_per_level"]),
                              "points": sum(g["shading_points_per_level"])})
                 print(rows[-1], file=sys.stderr)
+        # The pillars subdivided 4^k: flat faces merge back, so gathers see the same surfaces.
+        base = None
+        for k in [int(x) for x in a.pillars.split(",") if x]:
+            d = os.path.join(tmp, f"pillars_{k}")
+            toml, count = make_pillars.write_toml(d, 5, k)
+            out = os.path.join(d, "b.pfm")
+            args = ["--quality", "default", "--width", "256", "--height", "256", "--max-bounces", "2"]
+            t, s = timed(lambda: render(toml, out, args), a.runs)
+            im = read_pfm(out)
+            base = im if base is None else base
+            g = s["gather_bundles"]
+            pillars.append({"k": k, "tris": count, "t": t, "bsp": s["time_s"]["bsp"],
+                            "diff": float(np.sqrt(((im - base) ** 2).mean()) / base.mean()),
+                            "max": float(np.abs(im - base).max()), "faces": sum(g["gathers_per_level"]),
+                            "sampled": sum(g.get("sampled_per_level", []))})
+            print(pillars[-1], file=sys.stderr)
+        if a.nefertiti:
+            scene = os.path.join(ROOT, "scenes", "nefertiti", "scene.xml")
+            xml = sized_xml(scene, a.nefertiti, tmp)
+            with open(xml) as f:
+                text = f.read()
+            with open(xml, "w") as f:
+                f.write(text.replace('<integer name="max_depth" value="2"/>', '<integer name="max_depth" value="3"/>'))
+            refs = [mitsuba_render(xml, a.nefertiti_ref_spp, seed)[1] for seed in (101, 102)]
+            ref = (refs[0] + refs[1]) / 2.0
+            keep = np.ones(ref.shape, bool)
+            v_ref = noise_var(refs[0], refs[1], keep)
+            out = os.path.join(tmp, "nef.pfm")
+            t, s = timed(lambda: render(xml, out, ["--quality", "default"]), a.runs)
+            b = read_pfm(out)
+            bias2 = float(((b - ref) ** 2).mean()) - v_ref / 2.0
+            e = np.sqrt(max(bias2, v_ref / 2.0))
+            eq, need, _ = mitsuba_at_equal_rmse(xml, e, a.mitsuba_spp, 3, keep)
+            g = s["gather_bundles"]
+            nef = {"size": a.nefertiti, "t": t, "rmse": float(np.sqrt(max(bias2, 0.0))),
+                   "floor": float(np.sqrt(v_ref / 2.0)), "mean": float((b.mean() - ref.mean()) / ref.mean()),
+                   "mitsuba_eq": eq, "spp_eq": need, "faces": sum(g["gathers_per_level"]),
+                   "sampled": sum(g.get("sampled_per_level", [])), "tris": s["triangles"]}
+            print(nef, file=sys.stderr)
     L = ["<!-- gather-scaling: written by bench/gather_scale.py; do not edit by hand -->",
          "## Interreflection on smooth meshes (issue 15)", "",
          f"Machine: {machine()}. A smooth model (a lumpy icosphere, `bench/make_smooth_room.py`) "
@@ -75,6 +120,24 @@ def main():
         rtxt = f"{ratio:.1f}×" if ratio >= 1 else f"1/{1 / ratio:.0f}×"
         L.append(f"| {r['tris']:,} | {r['size']}², {r['quality']} | {r['t']:.1f} s | {err} | {r['mean']:+.2%} | "
                  f"{r['faces']:,} / {r['confined']:,} / {r['points']:,} | ≈{r['spp_eq']:,.0f} spp, ≈{r['mitsuba_eq']:.1f} s | {rtxt} |")
+    if pillars:
+        t0 = pillars[0]["t"]
+        L += ["", "**The pillars subdivided 4^k at two bounces** (256², default; `bench/make_pillars.py`, "
+              "every triangle split into 4^k; flat faces merge back, so the image should not change): time "
+              "against k = 0, and the image's RMS and largest difference from k = 0's.", "",
+              "| k | triangles | bundle | of k = 0 | BSP build | gather faces (sampled) | RMS vs k = 0 (of the mean) | max |",
+              "|---|---|---|---|---|---|---|---|"]
+        for r in pillars:
+            L.append(f"| {r['k']} | {r['tris']:,} | {r['t']:.1f} s | {r['t'] / t0:.2f}× | {r['bsp']:.2f} s | "
+                     f"{r['faces']:,} ({r['sampled']:,}) | {r['diff']:.1e} | {r['max']:.1e} |")
+    if nef:
+        ratio = nef["mitsuba_eq"] / nef["t"]
+        rtxt = f"{ratio:.1f}×" if ratio >= 1 else f"1/{1 / ratio:.0f}×"
+        err = f"{nef['rmse']:.2e}" if nef["rmse"] > 0.5 * nef["floor"] else f"< {nef['floor']:.1e} (noise)"
+        L += ["", f"**nefertiti at two bounces** ({nef['tris']:,} triangles, {nef['size']}², default; Mitsuba "
+              f"`max_depth` 3 at {a.nefertiti_ref_spp} spp × 2 seeds as the truth): {nef['t']:.1f} s, RMSE {err}, "
+              f"mean {nef['mean']:+.2%}; {nef['faces']:,} gather faces, {nef['sampled']:,} of them sampled. "
+              f"Mitsuba at equal RMSE ≈{nef['spp_eq']:,.0f} spp, ≈{nef['mitsuba_eq']:.1f} s: {rtxt}."]
     L += ["", "<!-- /gather-scaling -->", ""]
     replace_section(os.path.join(ROOT, "docs", "performance.md"), "gather-scaling", "\n".join(L))
 

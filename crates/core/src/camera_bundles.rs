@@ -769,7 +769,7 @@ pub fn subdivide_window_within(
         mirror,
         &bounds,
         (visited, budget),
-        |_| false,
+        |_, _| false,
         |polygon, edges, film_rect, target| {
             tile.cut(frame, polygon, edges, film_rect, target, &bounds);
             !tile.pieces.is_empty()
@@ -792,8 +792,8 @@ pub fn subdivide_window_within(
 /// fragment, its part on a mirror's reflecting side, a light's silhouette — goes to
 /// `meet(polygon, edge lines, film rectangle, target)` in BSP order, until `meet` returns
 /// `false`. BSP boxes and fragments outside `bounds` are skipped, as are fragments seen
-/// edge-on, and BSP boxes whose film rectangle `hidden` says is covered already (by what
-/// came before them, so in front). `visited` counts the fragments visited; past `budget` the
+/// edge-on, and BSP boxes that `hidden(box, film rectangle)` says no ray left free can reach
+/// (what came before them covers the rest, and lies in front). `visited` counts the fragments visited; past `budget` the
 /// walk stops and returns `false`.
 fn walk(
     scene: &PreparedScene,
@@ -802,13 +802,13 @@ fn walk(
     mirror: Option<MirrorClip>,
     bounds: &Cell<[f64; 4]>,
     (visited, budget): (&mut u64, u64),
-    hidden: impl Fn(&[f64; 4]) -> bool,
+    hidden: impl Fn(&Aabb, Option<&[f64; 4]>) -> bool,
     mut meet: impl FnMut(&[DVec3], &[EdgeLine], Option<[f64; 4]>, Target) -> bool,
 ) -> bool {
     let mut within = true;
     let keep_rect = |r: &Option<[f64; 4]>| match r {
         None => true,
-        Some(r) => overlaps(r, &bounds.get()) && !hidden(r),
+        Some(r) => overlaps(r, &bounds.get()),
     };
     let eye = frame.lens.apex;
     let visit = |item| match item {
@@ -867,8 +867,8 @@ fn walk(
         None => scene.bsp.front_to_back(
             eye,
             |b| match frame.film_bounds(b) {
-                Some(r) => overlaps(&r, &bounds.get()) && !hidden(&r),
-                None => !frame.box_outside(b, &bounds.get()),
+                Some(r) => overlaps(&r, &bounds.get()) && !hidden(b, Some(&r)),
+                None => !frame.box_outside(b, &bounds.get()) && !hidden(b, None),
             },
             visit,
         ),
@@ -939,13 +939,33 @@ pub fn sample_window(
             clamp((fr[3] * s).ceil() - j0 + 1.0, ny),
         )
     };
-    // Whether every sub-cell a rectangle reaches is taken (or holds no ray): the walk is front
-    // to back, so nothing behind can be seen there.
-    let covered = |fr: &[f64; 4]| {
+    // Whether no ray left free (of the sub-cells film rectangle `fr` reaches, all if `None`)
+    // meets box `b`: the walk is front to back, so what the box holds lies behind what took
+    // the others. (A ray-box slab test on the box grown by rounding's worth.)
+    let origin = frame.lens.apex;
+    let inverse: Vec<DVec3> = parts
+        .iter()
+        .map(|p| p.as_ref().map_or(DVec3::ZERO, |(_, d)| d.recip()))
+        .collect();
+    let covered = |b: &Aabb, fr: Option<&[f64; 4]>| {
         let owner = owner.borrow();
-        let (ia, ib, ja, jb) = range(fr);
-        (ja..jb)
-            .all(|j| (ia..ib).all(|i| owner[j * nx + i].is_some() || parts[j * nx + i].is_none()))
+        let (ia, ib, ja, jb) = fr.map_or((0, nx, 0, ny), |r| range(r));
+        let grow = (b.hi - b.lo).max_element() * 1e-9 + 1e-12;
+        let (lo, hi) = (b.lo - origin - grow, b.hi - origin + grow);
+        (ja..jb).all(|j| {
+            (ia..ib).all(|i| {
+                let k = j * nx + i;
+                if owner[k].is_some() || parts[k].is_none() {
+                    return true;
+                }
+                let inv = inverse[k];
+                let (t0, t1) = (lo * inv, hi * inv);
+                let (near, far) = (t0.min(t1), t0.max(t1));
+                // NaN (a zero direction component on a slab's plane) counts as a hit.
+                let (enter, exit) = (near.max_element().max(0.0), far.min_element());
+                !(exit >= enter || exit.is_nan() || enter.is_nan())
+            })
+        })
     };
     let mut left = parts.iter().filter(|p| p.is_some()).count();
     let bounds = Cell::new(r);

@@ -52,6 +52,11 @@
 //! * Lights seen by a gather add nothing (the light bundles count them as direct light),
 //!   except through a mirror, which reflects them as a child bundle does for the camera.
 //!
+//! * Dense views: a face whose walk of the BSP tree meets more fragments than it has
+//!   sub-cells ([`SUBCELLS`] per cell side) and more than [`DENSE_FRAGMENTS`] sees a dense
+//!   mesh; it is sampled through its sub-cells instead of subdivided
+//!   ([`crate::camera_bundles::sample_window`]), and the diffuse surfaces it sees read their
+//!   direct light from lattices ([`crate::direct_cache`]) instead of light bundles of their own.
 //! * The kernel: a gather face's confined bundles are shaded by the camera's kernel
 //!   ([`crate::integrator`]'s `Shader`) with this module's sink (`GatherSink`): the same
 //!   pieces, groups (at most [`crate::integrator::GATHER_POINTS`] per cell and surface), area
@@ -125,6 +130,9 @@ pub const MAX_LATTICE: u32 = 64;
 
 /// Refinements of the record sites: each halves the spacing of the one before.
 pub const SITE_REFINEMENTS: usize = 4;
+
+/// Records a point that no record weighs reads instead ([`Gather::nearest_records`]).
+pub const NEAREST_RECORDS: usize = 3;
 
 /// A point reads the records of a refinement whose usable weights sum to at least this.
 pub const MIN_WEIGHT: f64 = 0.5;
@@ -740,7 +748,47 @@ impl<'a> Gather<'a> {
         // After the finest refinement: the usable records alone, else every record there
         // (a point next to where an object stands on a dense mesh; a gather of its own
         // would cost as much as all its neighbours' records).
-        partial.or(plain)
+        partial.or(plain).or_else(|| self.nearest_records(p, at, &sets[0], parent))
+    }
+
+    /// Where no record weighs anything at any refinement (on a rough scan, a point whose
+    /// normal differs by 30° or more from every site's near it, or that stands off their
+    /// planes: folds, creases), the usable records of the first refinement's
+    /// [`NEAREST_RECORDS`] nearest sites that face its way, weighted by inverse distance,
+    /// rather than a gather of its own (which cost nefertiti's two-bounce render four fifths
+    /// of its gathers: one per such shading point). `None` where there are none.
+    fn nearest_records(
+        &self,
+        p: &SurfacePoint,
+        at: &Lookup,
+        set: &OnceLock<Sites<Record>>,
+        parent: Option<&str>,
+    ) -> Option<Rgb> {
+        let sites = set.get()?;
+        let max_radius = sites.spacing * LOOKUP;
+        let mut near: Vec<(f64, u32)> = sites
+            .near(p.x)
+            .filter(|(_, site)| site.ns.dot(p.ns) > 0.0)
+            .map(|(i, site)| ((p.x - site.x).length(), i))
+            .collect();
+        near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let (mut sum, mut weight) = (Rgb::ZERO, 0.0);
+        for &(d, i) in near.iter().take(NEAREST_RECORDS) {
+            let record = sites.record(i, |site| {
+                let id = self.graph.map(|g| {
+                    let id = format!("gather b{} L{} nearest site {i}", at.bounces, at.level);
+                    g.edge(parent, &id);
+                    id
+                });
+                self.record(site, at, max_radius, id.as_deref())
+            });
+            if record.usable {
+                let w = 1.0 / (d + 0.1 * sites.spacing);
+                sum += value_at(&record.value, p) * w;
+                weight += w;
+            }
+        }
+        (weight > 0.0).then(|| sum / weight)
     }
 
     /// The gather bundle at `p` itself, recorded in the bundle graph below `parent`.
