@@ -21,7 +21,7 @@ use std::sync::OnceLock;
 use glam::DVec3;
 use scene::{Bsdf, Rgb};
 
-use crate::area_bundle::{area_bundle, AreaClass};
+use crate::area_bundle::{area_bundle, area_bundle_of_surface, AreaClass};
 use crate::light_bundle::SharedEdges;
 use crate::prepared::PreparedScene;
 use crate::shading::Shading;
@@ -37,17 +37,30 @@ const MAX_STEPS: u32 = 256;
 /// shadow of every light on the wall's side).
 const NODE_INSET: f64 = 1e-6;
 
+/// Triangles of one step (a dense mesh's) are cached together in blocks: those whose
+/// centroids share a voxel of this many node spacings, with one area bundle per light for
+/// the block (as the camera shares one over a block of pixels).
+pub const BLOCK_SPACINGS: f64 = 4.0;
+
 /// The lattices of one render's direct light, per triangle and side.
 pub struct DirectCache<'a> {
     scene: &'a PreparedScene,
     shading: Shading<'a>,
     spacing: f64,
     /// Per triangle and side (0: the side its normal points to): the radiance a white
-    /// diffuse surface reflects at each node (the irradiance over π).
+    /// diffuse surface reflects at each node (the irradiance over π). For a triangle of one
+    /// step, its block's lattices hold it.
     lattices: Vec<[OnceLock<Lattice>; 2]>,
+    /// Per triangle: its block (of one-step triangles) and its place there, if it has one.
+    block_of: Vec<Option<(u32, u32)>>,
+    /// Per block: its triangles, and per side their lattices.
+    blocks: Vec<Block>,
     /// Nodes computed (each once).
     pub nodes: std::sync::atomic::AtomicU64,
 }
+
+/// A block's triangles, and per side their lattices.
+type Block = (Vec<u32>, [OnceLock<Vec<Lattice>>; 2]);
 
 struct Lattice {
     n: u32,
@@ -71,13 +84,35 @@ impl<'a> DirectCache<'a> {
     /// `spacing` (world units).
     #[must_use]
     pub fn new(scene: &'a PreparedScene, shading: Shading<'a>, spacing: f64) -> Self {
+        let side = spacing * BLOCK_SPACINGS;
+        let mut index: std::collections::BTreeMap<[i64; 3], u32> = Default::default();
+        let mut blocks: Vec<Block> = Vec::new();
+        let block_of = scene
+            .triangles
+            .iter()
+            .enumerate()
+            .map(|(t, tri)| {
+                if steps(tri, spacing) > 1 {
+                    return None;
+                }
+                let c = (tri.v[0] + tri.v[1] + tri.v[2]) / 3.0 / side;
+                let key = [c.x.floor() as i64, c.y.floor() as i64, c.z.floor() as i64];
+                let b = *index.entry(key).or_insert_with(|| {
+                    blocks.push(Default::default());
+                    blocks.len() as u32 - 1
+                });
+                let members = &mut blocks[b as usize].0;
+                members.push(t as u32);
+                Some((b, members.len() as u32 - 1))
+            })
+            .collect();
         Self {
             scene,
             shading,
             spacing,
-            lattices: (0..scene.triangles.len())
-                .map(|_| Default::default())
-                .collect(),
+            lattices: (0..scene.triangles.len()).map(|_| Default::default()).collect(),
+            block_of,
+            blocks,
             nodes: Default::default(),
         }
     }
@@ -89,8 +124,14 @@ impl<'a> DirectCache<'a> {
     pub fn white_radiance(&self, triangle: u32, ng: DVec3, x: DVec3) -> Rgb {
         let tri = &self.scene.triangles[triangle as usize];
         let side = usize::from(ng.dot(tri.ng) < 0.0);
-        let lattice =
-            self.lattices[triangle as usize][side].get_or_init(|| self.build(triangle, side));
+        let lattice = match self.block_of[triangle as usize] {
+            Some((b, k)) => {
+                let (members, sides) = &self.blocks[b as usize];
+                &sides[side].get_or_init(|| self.build(members, side))[k as usize]
+            }
+            None => &self.lattices[triangle as usize][side]
+                .get_or_init(|| self.build(&[triangle], side).remove(0)),
+        };
         let b = tri.barycentric(x);
         let mut sum = Rgb::ZERO;
         let mut total = 0.0;
@@ -108,24 +149,33 @@ impl<'a> DirectCache<'a> {
         }
     }
 
-    /// Every node of the lattice on `triangle`'s `side`.
-    fn build(&self, triangle: u32, side: usize) -> Lattice {
-        let tri = &self.scene.triangles[triangle as usize];
-        let [a, b, c] = tri.v;
-        let longest = (b - a).length().max((c - b).length()).max((a - c).length());
-        let n = ((longest / self.spacing).ceil() as u32).clamp(1, MAX_STEPS);
-        let ng = if side == 0 { tri.ng } else { -tri.ng };
-        let white = Bsdf::Diffuse {
-            reflectance: Rgb::ONE,
-        };
-        // One area bundle per light for the whole triangle, its occluders prepared for
-        // every point of it (as the camera shares them over a block of pixels).
-        let viewer = (a + b + c) / 3.0 + ng * longest;
-        let bundles: Vec<_> = (0..self.scene.lights.len() as u32)
-            .map(|l| area_bundle(self.scene, triangle, &tri.v, viewer, l))
+    /// Every node of the lattices on `triangles`' `side` (0: the side each one's normal
+    /// points to), with one area bundle per light for all of them.
+    fn build(&self, triangles: &[u32], side: usize) -> Vec<Lattice> {
+        let scene = self.scene;
+        let sign = if side == 0 { 1.0 } else { -1.0 };
+        let region: Vec<DVec3> = triangles
+            .iter()
+            .flat_map(|&t| scene.triangles[t as usize].v)
             .collect();
-        let centre = (a + b + c) / 3.0;
-        let reach = [a, b, c]
+        let bundles: Vec<_> = (0..scene.lights.len() as u32)
+            .map(|l| {
+                if let [t] = triangles {
+                    let tri = &scene.triangles[*t as usize];
+                    let viewer = region.iter().sum::<DVec3>() / 3.0 + tri.ng * sign;
+                    area_bundle(scene, *t, &region, viewer, l)
+                } else {
+                    let sources: Vec<(u32, DVec3)> = triangles
+                        .iter()
+                        .map(|&t| (t, scene.triangles[t as usize].ng * sign))
+                        .collect();
+                    area_bundle_of_surface(scene, &sources, &region, l)
+                }
+            })
+            .collect();
+        // Their occluders prepared for every point of the region.
+        let centre = region.iter().sum::<DVec3>() / region.len() as f64;
+        let reach = region
             .iter()
             .map(|p| (*p - centre).length())
             .fold(0.0, f64::max)
@@ -138,43 +188,63 @@ impl<'a> DirectCache<'a> {
                         &bundle.candidates,
                         centre,
                         reach,
-                        &self.scene.lights[bundle.light as usize],
+                        &scene.lights[bundle.light as usize],
                     )
                 } else {
                     SharedEdges::default()
                 }
             })
             .collect();
-        let mut values = Vec::with_capacity(index(n, n, 0) + 1);
-        for i in 0..=n {
-            for j in 0..=(n - i) {
-                let (u, v) = (f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
-                let (u, v) = (
-                    u + (1.0 / 3.0 - u) * NODE_INSET,
-                    v + (1.0 / 3.0 - v) * NODE_INSET,
-                );
-                let x = a + (b - a) * u + (c - a) * v;
-                let ns = tri.shading_normal([1.0 - u - v, u, v]);
-                let ns = if side == 0 { ns } else { -ns };
-                let r = self.shading.shade_point_shared(
-                    x,
-                    Some(triangle),
-                    ng,
-                    ns,
-                    ns,
-                    &white,
-                    &bundles,
-                    Some(&shared),
-                    None,
-                    None,
-                );
-                values.push(r.radiance);
-            }
-        }
+        let white = Bsdf::Diffuse {
+            reflectance: Rgb::ONE,
+        };
+        let lattices: Vec<Lattice> = triangles
+            .iter()
+            .map(|&t| {
+                let tri = &scene.triangles[t as usize];
+                let [a, b, c] = tri.v;
+                let n = steps(tri, self.spacing);
+                let ng = tri.ng * sign;
+                let mut values = Vec::with_capacity(index(n, n, 0) + 1);
+                for i in 0..=n {
+                    for j in 0..=(n - i) {
+                        let (u, v) = (f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
+                        let (u, v) = (
+                            u + (1.0 / 3.0 - u) * NODE_INSET,
+                            v + (1.0 / 3.0 - v) * NODE_INSET,
+                        );
+                        let x = a + (b - a) * u + (c - a) * v;
+                        let ns = tri.shading_normal([1.0 - u - v, u, v]) * sign;
+                        let r = self.shading.shade_point_shared(
+                            x,
+                            Some(t),
+                            ng,
+                            ns,
+                            ns,
+                            &white,
+                            &bundles,
+                            Some(&shared),
+                            None,
+                            None,
+                        );
+                        values.push(r.radiance);
+                    }
+                }
+                Lattice { n, values }
+            })
+            .collect();
+        let count: usize = lattices.iter().map(|l| l.values.len()).sum();
         self.nodes
-            .fetch_add(values.len() as u64, std::sync::atomic::Ordering::Relaxed);
-        Lattice { n, values }
+            .fetch_add(count as u64, std::sync::atomic::Ordering::Relaxed);
+        lattices
     }
+}
+
+/// Steps per edge of a triangle's lattice for node spacing `spacing`.
+fn steps(tri: &scene::flat::Triangle, spacing: f64) -> u32 {
+    let [a, b, c] = tri.v;
+    let longest = (b - a).length().max((c - b).length()).max((a - c).length());
+    ((longest / spacing).ceil() as u32).clamp(1, MAX_STEPS)
 }
 
 #[cfg(test)]
