@@ -795,6 +795,7 @@ pub fn subdivide_window_within(
 /// edge-on, and BSP boxes that `hidden(box, film rectangle)` says no ray left free can reach
 /// (what came before them covers the rest, and lies in front). `visited` counts the fragments visited; past `budget` the
 /// walk stops and returns `false`.
+#[allow(clippy::too_many_arguments)]
 fn walk(
     scene: &PreparedScene,
     frame: &Frame,
@@ -949,7 +950,7 @@ pub fn sample_window(
         .collect();
     let covered = |b: &Aabb, fr: Option<&[f64; 4]>| {
         let owner = owner.borrow();
-        let (ia, ib, ja, jb) = fr.map_or((0, nx, 0, ny), |r| range(r));
+        let (ia, ib, ja, jb) = fr.map_or((0, nx, 0, ny), &range);
         let grow = (b.hi - b.lo).max_element() * 1e-9 + 1e-12;
         let (lo, hi) = (b.lo - origin - grow, b.hi - origin + grow);
         (ja..jb).all(|j| {

@@ -110,7 +110,9 @@ impl<'a> DirectCache<'a> {
             scene,
             shading,
             spacing,
-            lattices: (0..scene.triangles.len()).map(|_| Default::default()).collect(),
+            lattices: (0..scene.triangles.len())
+                .map(|_| Default::default())
+                .collect(),
             block_of,
             blocks,
             nodes: Default::default(),
@@ -129,7 +131,7 @@ impl<'a> DirectCache<'a> {
                 let (members, sides) = &self.blocks[b as usize];
                 &sides[side].get_or_init(|| self.build(members, side))[k as usize]
             }
-            None => &self.lattices[triangle as usize][side]
+            None => self.lattices[triangle as usize][side]
                 .get_or_init(|| self.build(&[triangle], side).remove(0)),
         };
         let b = tri.barycentric(x);

@@ -748,7 +748,9 @@ impl<'a> Gather<'a> {
         // After the finest refinement: the usable records alone, else every record there
         // (a point next to where an object stands on a dense mesh; a gather of its own
         // would cost as much as all its neighbours' records).
-        partial.or(plain).or_else(|| self.nearest_records(p, at, &sets[0], parent))
+        partial
+            .or(plain)
+            .or_else(|| self.nearest_records(p, at, &sets[0], parent))
     }
 
     /// Where no record weighs anything at any refinement (on a rough scan, a point whose
