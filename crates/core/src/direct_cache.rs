@@ -11,8 +11,14 @@
 //! at the nodes of a lattice on the triangle, once per render, and interpolated linearly
 //! between them. The lattice has `n` steps per edge for a spacing of the scene's diagonal over
 //! [`DIRECT_NODES_PER_GATHER_NODE`] × the gather nodes (`n = 1` for the triangles of a dense
-//! mesh: their corners). Shadow edges are blurred over a node spacing in what those gathers
-//! see; the sum over a gather's cells blurs them more than that anyway.
+//! mesh: their corners). A large triangle's lattice is computed whole, with one area bundle per
+//! light for the triangle; a dense mesh's triangles are computed by blocks (those whose
+//! centroids share a voxel of [`BLOCK_SPACINGS`] node spacings), with one area bundle per light
+//! for the block, its occluders prepared once for all its nodes, as the camera shares them over
+//! a block of pixels (on nefertiti's 100k triangles: 49.7 s → 35.1 s for a two-bounce render at
+//! 128², per triangle against per block, the same image). Shadow edges are blurred over a node
+//! spacing in what those gathers see; the sum over a gather's cells blurs them more than that
+//! anyway.
 //!
 //! Nodes depend on the scene alone, so the image is the same on any number of threads.
 
