@@ -877,6 +877,9 @@ fn walk(
     within
 }
 
+/// Parts per side each sub-cell near a light is cut into in a sampled view ([`sample_window`]).
+pub const LIGHT_SUBCELLS: u32 = 2;
+
 /// A bundle's view sampled instead of subdivided ([`sample_window`]).
 #[derive(Clone, Debug, Default)]
 pub struct Sampled {
@@ -906,30 +909,41 @@ pub fn sample_window(
     mirror: Option<MirrorClip>,
     per_cell: u32,
 ) -> Sampled {
+    /// A sub-cell's part of the window: its polygon, the direction through its centroid, and
+    /// what that ray hits first.
+    struct Part {
+        poly: Vec<DVec2>,
+        dir: DVec3,
+        owner: Option<Target>,
+    }
     let r = window_bounds(std::slice::from_ref(window));
     let s = f64::from(per_cell.max(1));
     let (i0, j0) = ((r[0] * s).floor(), (r[1] * s).floor());
     let nx = ((r[2] * s).ceil() - i0).max(0.0) as usize;
     let ny = ((r[3] * s).ceil() - j0).max(0.0) as usize;
-    // Each sub-cell's part of the window and the direction through its centroid.
-    let mut parts: Vec<Option<(Vec<DVec2>, DVec3)>> = Vec::with_capacity(nx * ny);
+    let part = |poly: Vec<DVec2>| {
+        let dir = frame.direction(crate::window::centroid(&poly));
+        Part {
+            poly,
+            dir,
+            owner: None,
+        }
+    };
+    // Each sub-cell's part of the window, row by row.
+    let mut parts: Vec<Option<Part>> = Vec::with_capacity(nx * ny);
     for j in 0..ny {
         for i in 0..nx {
             let (u0, v0) = ((i0 + i as f64) / s, (j0 + j as f64) / s);
             let (u1, v1) = ((i0 + i as f64 + 1.0) / s, (j0 + j as f64 + 1.0) / s);
-            let part =
+            let poly =
                 crate::texturing::intersect(&crate::window::rect(u0, v0, u1, v1), &window.verts);
             parts.push(
-                (part.len() >= 3 && crate::window::signed_area(&part).abs() >= SLIVER_PIXELS).then(
-                    || {
-                        let d = frame.direction(crate::window::centroid(&part));
-                        (part, d)
-                    },
-                ),
+                (poly.len() >= 3 && crate::window::signed_area(&poly).abs() >= SLIVER_PIXELS)
+                    .then(|| part(poly)),
             );
         }
     }
-    let owner: std::cell::RefCell<Vec<Option<Target>>> = vec![None; parts.len()].into();
+    let parts = std::cell::RefCell::new(parts);
     // The sub-cells a film rectangle may reach, as index ranges.
     let range = |fr: &[f64; 4]| {
         let clamp = |x: f64, n: usize| (x.max(0.0) as usize).min(n);
@@ -944,31 +958,28 @@ pub fn sample_window(
     // meets box `b`: the walk is front to back, so what the box holds lies behind what took
     // the others. (A ray-box slab test on the box grown by rounding's worth.)
     let origin = frame.lens.apex;
-    let inverse: Vec<DVec3> = parts
-        .iter()
-        .map(|p| p.as_ref().map_or(DVec3::ZERO, |(_, d)| d.recip()))
-        .collect();
     let covered = |b: &Aabb, fr: Option<&[f64; 4]>| {
-        let owner = owner.borrow();
+        let parts = parts.borrow();
         let (ia, ib, ja, jb) = fr.map_or((0, nx, 0, ny), &range);
         let grow = (b.hi - b.lo).max_element() * 1e-9 + 1e-12;
         let (lo, hi) = (b.lo - origin - grow, b.hi - origin + grow);
         (ja..jb).all(|j| {
             (ia..ib).all(|i| {
-                let k = j * nx + i;
-                if owner[k].is_some() || parts[k].is_none() {
-                    return true;
-                }
-                let inv = inverse[k];
-                let (t0, t1) = (lo * inv, hi * inv);
-                let (near, far) = (t0.min(t1), t0.max(t1));
-                // NaN (a zero direction component on a slab's plane) counts as a hit.
-                let (enter, exit) = (near.max_element().max(0.0), far.min_element());
-                !(exit >= enter || exit.is_nan() || enter.is_nan())
+                parts[j * nx + i].as_ref().is_none_or(|p| {
+                    if p.owner.is_some() {
+                        return true;
+                    }
+                    let inv = p.dir.recip();
+                    let (t0, t1) = (lo * inv, hi * inv);
+                    let (near, far) = (t0.min(t1), t0.max(t1));
+                    // NaN (a zero direction component on a slab's plane) counts as a hit.
+                    let (enter, exit) = (near.max_element().max(0.0), far.min_element());
+                    !(exit >= enter || exit.is_nan() || enter.is_nan())
+                })
             })
         })
     };
-    let mut left = parts.iter().filter(|p| p.is_some()).count();
+    let mut left = parts.borrow().iter().flatten().count();
     let bounds = Cell::new(r);
     let (mut refresh, eye) = (left - left / 8, frame.lens.apex);
     let (mut planes, mut units): (Vec<DVec3>, Vec<DVec3>) = (Vec::new(), Vec::new());
@@ -985,45 +996,93 @@ pub fn sample_window(
             if left == 0 {
                 return false;
             }
+            // The planes through the eye and the polygon's edges, oriented inwards as
+            // [`Tile::cut`] orients them: towards the farthest vertex (a sliver within
+            // rounding of one of its planes covers nothing).
+            planes.clear();
+            units.clear();
+            units.extend(polygon.iter().map(|&v| (v - eye).normalize()));
+            for e in edges {
+                let n = e.plane_normal_through(eye);
+                let far = units
+                    .iter()
+                    .map(|&u| n.dot(u))
+                    .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                    .unwrap_or(0.0)
+                    / n.length();
+                if far.is_nan() || far.abs() <= SLIVER_SINE {
+                    return true;
+                }
+                planes.push(if far > 0.0 { n } else { -n });
+            }
             // (A fragment's part on a mirror's side comes without its rectangle.)
             let (ia, ib, ja, jb) = match film_rect.or_else(|| self::film_rect(frame, polygon)) {
                 Some(fr) => range(&fr),
                 None => (0, nx, 0, ny),
             };
-            let mut owner = owner.borrow_mut();
-            // The planes through the eye and the polygon's edges, made when a free sub-cell
-            // is first met.
-            planes.clear();
+            let mut parts = parts.borrow_mut();
+            // A light's film lines, inwards (towards its centre's image), when its centre lies
+            // in front of the eye.
+            let inward = polygon.iter().sum::<DVec3>() / polygon.len() as f64;
+            let light_lines: Option<Vec<Line2>> = match target {
+                Target::Light(_) => frame.project(inward).map(|c| {
+                    edges
+                        .iter()
+                        .map(|e| {
+                            let l = frame.edge_line(e);
+                            if l.eval(c) >= 0.0 {
+                                l
+                            } else {
+                                l.flipped()
+                            }
+                        })
+                        .collect()
+                }),
+                Target::Triangle(_) => None,
+            };
             for j in ja..jb {
                 for i in ia..ib {
-                    let k = j * nx + i;
-                    let Some((_, d)) = &parts[k] else { continue };
-                    if owner[k].is_some() {
+                    let Some(p) = parts[j * nx + i].as_mut() else {
+                        continue;
+                    };
+                    if p.owner.is_some() {
                         continue;
                     }
-                    if planes.is_empty() {
-                        units.clear();
-                        units.extend(polygon.iter().map(|&v| (v - eye).normalize()));
-                        for e in edges {
-                            // Inwards, as [`Tile::cut`] orients them: towards the farthest
-                            // vertex (a sliver within rounding of one of its planes covers
-                            // nothing).
-                            let n = e.plane_normal_through(eye);
-                            let far = units
-                                .iter()
-                                .map(|&u| n.dot(u))
-                                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-                                .unwrap_or(0.0)
-                                / n.length();
-                            if far.is_nan() || far.abs() <= SLIVER_SINE {
-                                return true;
-                            }
-                            planes.push(if far > 0.0 { n } else { -n });
+                    let Some(lines) = &light_lines else {
+                        // A triangle takes the parts whose centre ray it holds.
+                        if planes.iter().all(|n| n.dot(p.dir) >= 0.0) {
+                            p.owner = Some(target);
+                            left -= 1;
+                        }
+                        continue;
+                    };
+                    // A light takes its own area of the part, not the part: the surfaces
+                    // close around a small light are the brightest it lights (a ceiling
+                    // lamp's halo), and a part whose centre ray met the light would lose
+                    // them whole (the smooth room was 3% dark at low quality). The part
+                    // shrinks about its centre by what the light covers of it and stays
+                    // free for what lies behind.
+                    let mut inside = Window {
+                        verts: p.poly.clone(),
+                        edges: vec![BORDER; p.poly.len()],
+                    };
+                    for l in lines {
+                        inside = split(&inside, l, BORDER).0;
+                        if inside.is_empty() {
+                            break;
                         }
                     }
-                    if planes.iter().all(|n| n.dot(*d) >= 0.0) {
-                        owner[k] = Some(target);
+                    let area = crate::window::signed_area(&p.poly).abs();
+                    let covered = crate::window::signed_area(&inside.verts).abs() / area;
+                    if covered >= 1.0 - 1e-9 {
+                        p.owner = Some(target);
                         left -= 1;
+                    } else if covered > 0.0 {
+                        let c = crate::window::centroid(&p.poly);
+                        let f = (1.0 - covered).sqrt();
+                        for q in &mut p.poly {
+                            *q = c + (*q - c) * f;
+                        }
                     }
                 }
             }
@@ -1036,11 +1095,9 @@ pub fn sample_window(
                     f64::NEG_INFINITY,
                     f64::NEG_INFINITY,
                 ];
-                for (k, p) in parts.iter().enumerate() {
-                    if let (Some((part, _)), None) = (p, owner[k]) {
-                        for q in part {
-                            u = [u[0].min(q.x), u[1].min(q.y), u[2].max(q.x), u[3].max(q.y)];
-                        }
+                for p in parts.iter().flatten().filter(|p| p.owner.is_none()) {
+                    for q in &p.poly {
+                        u = [u[0].min(q.x), u[1].min(q.y), u[2].max(q.x), u[3].max(q.y)];
                     }
                 }
                 bounds.set(u);
@@ -1048,11 +1105,11 @@ pub fn sample_window(
             left > 0
         },
     );
-    let owner = owner.into_inner();
-    let mut triangles: Vec<u32> = owner
+    let parts: Vec<Part> = parts.into_inner().into_iter().flatten().collect();
+    let mut triangles: Vec<u32> = parts
         .iter()
-        .filter_map(|o| match o {
-            Some(Target::Triangle(t)) => Some(*t),
+        .filter_map(|p| match p.owner {
+            Some(Target::Triangle(t)) => Some(t),
             _ => None,
         })
         .collect();
@@ -1060,12 +1117,14 @@ pub fn sample_window(
     triangles.dedup();
     let confined = parts
         .into_iter()
-        .zip(owner)
-        .filter_map(|(p, o)| {
-            let ((verts, _), target) = (p?, o?);
-            let edges = vec![BORDER; verts.len()];
+        .filter_map(|p| {
+            let target = p.owner?;
+            let edges = vec![BORDER; p.poly.len()];
             Some(Confined {
-                window: Window { verts, edges },
+                window: Window {
+                    verts: p.poly,
+                    edges,
+                },
                 target,
             })
         })

@@ -676,3 +676,53 @@ fn a_sampled_view_gives_each_sub_cell_to_the_exact_first_hit_of_its_centre_ray()
         );
     }
 }
+
+/// A light in a sampled view takes its own area of the sub-cells it covers, not the
+/// sub-cells ([`sample_window`]): with a sphere light in front of a room's wall, the sub-cells
+/// left to the room plus the light's exact area (the subdivision's) tile the window, and what
+/// the light does not cover goes to the wall behind it.
+#[test]
+fn a_light_in_a_sampled_view_takes_its_own_area() {
+    use bt_core::bundle::Target;
+    use bt_core::camera_bundles::{sample_window, subdivide_window, CameraView, Frame};
+    use bt_core::window::{signed_area, Window};
+    let cam = Camera::look_at(DVec3::new(0.0, 0.0, -0.9), DVec3::ZERO, DVec3::Y, 60.0, 8, 8)
+        .unwrap();
+    let mut d = desc(vec![room()], vec![material(0.5)], cam);
+    d.lights.push(scene::SphereLight {
+        center: DVec3::new(0.13, 0.07, 0.5),
+        radius: 0.11,
+        radiance: Rgb::splat(10.0),
+    });
+    d.validate().unwrap();
+    let p = PreparedScene::new(&d);
+    let frame = Frame::looking(
+        DVec3::new(0.0, 0.0, -0.9),
+        DVec3::Z,
+        DVec3::X,
+        DVec3::Y,
+        0.5,
+        0.5,
+        8,
+        8,
+    );
+    let view = CameraView::lazy(&p, &frame);
+    let window = Window::rect(0.0, 0.0, 8.0, 8.0);
+    let area_of = |c: &[bt_core::camera_bundles::Confined], light: bool| -> f64 {
+        c.iter()
+            .filter(|c| matches!(c.target, Target::Light(_)) == light)
+            .map(|c| signed_area(&c.window.verts).abs())
+            .sum()
+    };
+    let exact = subdivide_window(&p, &frame, &view, window.clone(), None);
+    let light = area_of(&exact.confined, true);
+    assert!(light > 1.0, "the light covers {light} cells");
+    for per_cell in [1, 2, 4] {
+        let sampled = sample_window(&p, &frame, &view, &window, None, per_cell);
+        let room = area_of(&sampled.confined, false);
+        assert!(
+            (room + light - 64.0).abs() < 1e-6,
+            "{per_cell}: room {room} + light {light} of 64"
+        );
+    }
+}
