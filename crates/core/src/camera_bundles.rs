@@ -897,9 +897,13 @@ pub struct Sampled {
 /// sub-cell (its part inside the window) goes whole to what the ray through its centroid
 /// hits first, found by the same front-to-back walk and the same planes through the eye and
 /// each polygon's edges as the subdivision's (a ray on a shared edge goes to the first of
-/// the two). A coarser view for bundles whose result is a sum over cells (a gather bundle's
-/// face, [`crate::gather`]): its cost is about the sub-cells plus the fragments walked, not
-/// the pieces of every triangle seen, and its error is the sub-cells' along the silhouettes.
+/// the two). A light takes its own area of each sub-cell instead (cut by its silhouette's
+/// lines; the sub-cell shrinks about its centre by that fraction and stays free for what lies
+/// behind), since the surfaces around a small light are the brightest it lights. The walk skips
+/// BSP boxes that no free sub-cell's ray meets. A coarser view for bundles whose result is a
+/// sum over cells (a gather bundle's face, [`crate::gather`]): its cost is about the sub-cells
+/// plus the fragments walked, not the pieces of every triangle seen, and its error is the
+/// sub-cells' along the silhouettes.
 #[must_use]
 pub fn sample_window(
     scene: &PreparedScene,

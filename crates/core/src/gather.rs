@@ -117,8 +117,9 @@ pub const LATER_LATTICES: usize = 2;
 /// [`DENSE_FRAGMENTS`]) sees a dense mesh, and is sampled through its sub-cells
 /// ([`crate::camera_bundles::sample_window`]) instead of subdivided exactly, its diffuse
 /// surfaces reading the cached direct light ([`crate::direct_cache`]). At 2, a smooth
-/// 5,120-triangle model in a room at two bounces (128², default) renders in 7–8 s against 67 s
-/// exact, RMSE against Mitsuba 3.6e-3 against 3.4e-3; at 4, 15 s and 2.6e-3.
+/// 5,120-triangle model in a room at two bounces (128², default) renders in 5–6 s against 67 s
+/// exact, RMSE against Mitsuba 2.6e-3 against 3.4e-3 (before lights took their own area of
+/// the sub-cells: 3.6e-3 at 2, 3.2e-3 at 3 for 1.3× the time, 2.6e-3 at 4 for 2.5×).
 pub const SUBCELLS: u32 = 2;
 
 /// Fragments a gather face's walk may always meet and stay exact: scenes of a few hundred
