@@ -117,7 +117,7 @@ def main():
     for r in rows:
         err = f"{r['rmse']:.2e}" if r["resolved"] else f"< {r['floor']:.1e} (noise)"
         ratio = r["mitsuba_eq"] / r["t"]
-        rtxt = f"{ratio:.1f}×" if ratio >= 1 else f"1/{1 / ratio:.0f}×"
+        rtxt = f"{ratio:.1f}×" if ratio >= 0.5 else f"1/{1 / ratio:.0f}×"
         L.append(f"| {r['tris']:,} | {r['size']}², {r['quality']} | {r['t']:.1f} s | {err} | {r['mean']:+.2%} | "
                  f"{r['faces']:,} / {r['confined']:,} / {r['points']:,} | ≈{r['spp_eq']:,.0f} spp, ≈{r['mitsuba_eq']:.1f} s | {rtxt} |")
     if pillars:
@@ -132,7 +132,7 @@ def main():
                      f"{r['faces']:,} ({r['sampled']:,}) | {r['diff']:.1e} | {r['max']:.1e} |")
     if nef:
         ratio = nef["mitsuba_eq"] / nef["t"]
-        rtxt = f"{ratio:.1f}×" if ratio >= 1 else f"1/{1 / ratio:.0f}×"
+        rtxt = f"{ratio:.1f}×" if ratio >= 0.5 else f"1/{1 / ratio:.0f}×"
         err = f"{nef['rmse']:.2e}" if nef["rmse"] > 0.5 * nef["floor"] else f"< {nef['floor']:.1e} (noise)"
         L += ["", f"**nefertiti at two bounces** ({nef['tris']:,} triangles, {nef['size']}², default; Mitsuba "
               f"`max_depth` 3 at {a.nefertiti_ref_spp} spp × 2 seeds as the truth): {nef['t']:.1f} s, RMSE {err}, "

@@ -27,7 +27,7 @@ use std::sync::OnceLock;
 use glam::DVec3;
 use scene::{Bsdf, Rgb};
 
-use crate::area_bundle::{area_bundle, area_bundle_of_surface, AreaClass};
+use crate::area_bundle::{area_bundle, area_bundle_of_surface};
 use crate::light_bundle::SharedEdges;
 use crate::prepared::PreparedScene;
 use crate::shading::Shading;
@@ -182,27 +182,7 @@ impl<'a> DirectCache<'a> {
             })
             .collect();
         // Their occluders prepared for every point of the region.
-        let centre = region.iter().sum::<DVec3>() / region.len() as f64;
-        let reach = region
-            .iter()
-            .map(|p| (*p - centre).length())
-            .fold(0.0, f64::max)
-            * (1.0 + 1e-9);
-        let shared: Vec<SharedEdges> = bundles
-            .iter()
-            .map(|bundle| {
-                if bundle.class == AreaClass::Penumbra {
-                    SharedEdges::for_light(
-                        &bundle.candidates,
-                        centre,
-                        reach,
-                        &scene.lights[bundle.light as usize],
-                    )
-                } else {
-                    SharedEdges::default()
-                }
-            })
-            .collect();
+        let shared = SharedEdges::for_region(scene, &bundles, &region);
         let white = Bsdf::Diffuse {
             reflectance: Rgb::ONE,
         };

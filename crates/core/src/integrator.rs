@@ -581,27 +581,7 @@ impl<'a> Shader<'a> {
                 for b in &bundles {
                     stats.count(b);
                 }
-                let centre = region.iter().copied().sum::<DVec3>() / region.len() as f64;
-                let reach = region
-                    .iter()
-                    .map(|p| (*p - centre).length())
-                    .fold(0.0, f64::max)
-                    * (1.0 + 1e-9);
-                let shared = bundles
-                    .iter()
-                    .map(|b| {
-                        if b.class == AreaClass::Penumbra {
-                            SharedEdges::for_light(
-                                &b.candidates,
-                                centre,
-                                reach,
-                                &scene.lights[b.light as usize],
-                            )
-                        } else {
-                            SharedEdges::default()
-                        }
-                    })
-                    .collect();
+                let shared = SharedEdges::for_region(scene, &bundles, &region);
                 (key, Block { bundles, shared })
             })
             .collect();

@@ -283,6 +283,38 @@ impl SharedEdges {
         })
     }
 
+    /// The occluders of `bundles` (the area bundles of `region`, one per light) prepared for
+    /// every point of `region`: [`SharedEdges::for_light`] for each penumbra bundle, nothing
+    /// for the others.
+    #[must_use]
+    pub fn for_region(
+        scene: &crate::prepared::PreparedScene,
+        bundles: &[crate::area_bundle::AreaBundle],
+        region: &[DVec3],
+    ) -> Vec<Self> {
+        let centre = region.iter().copied().sum::<DVec3>() / region.len() as f64;
+        let reach = region
+            .iter()
+            .map(|p| (*p - centre).length())
+            .fold(0.0, f64::max)
+            * (1.0 + 1e-9);
+        bundles
+            .iter()
+            .map(|b| {
+                if b.class == crate::area_bundle::AreaClass::Penumbra {
+                    Self::for_light(
+                        &b.candidates,
+                        centre,
+                        reach,
+                        &scene.lights[b.light as usize],
+                    )
+                } else {
+                    Self::default()
+                }
+            })
+            .collect()
+    }
+
     /// [`SharedEdges::new`] for any light.
     #[must_use]
     pub fn for_light(candidates: &[Candidate], centre: DVec3, reach: f64, light: &Light) -> Self {

@@ -343,6 +343,19 @@ fn roughplastic_and_gold_floors_agree_with_the_reference_tracer() {
     }
 }
 
+/// The triangle of `among` holding point `x`.
+fn holding(p: &PreparedScene, among: &[u32], x: DVec3) -> u32 {
+    *among
+        .iter()
+        .find(|&&t| {
+            p.triangles[t as usize]
+                .barycentric(x)
+                .iter()
+                .all(|&b| b >= -1e-12)
+        })
+        .unwrap()
+}
+
 /// The direct light that dense gathers read from lattices ([`bt_core::direct_cache`]): under a
 /// square lamp, the interpolated irradiance on a floor stays within 1% of the polygon formula
 /// (and equals it at the lattice's nodes, which lie at the triangle's corners for a one-step
@@ -376,15 +389,7 @@ fn the_cached_direct_light_interpolates_the_exact_one() {
                 0.0,
                 -3.9 + 0.195 * f64::from(j),
             );
-            let t = *floor
-                .iter()
-                .find(|&&t| {
-                    p.triangles[t as usize]
-                        .barycentric(x)
-                        .iter()
-                        .all(|&b| b >= -1e-12)
-                })
-                .unwrap();
+            let t = holding(&p, &floor, x);
             let cached = cache.white_radiance(t, DVec3::Y, x).x;
             worst = worst.max((cached - formula(x)).abs() / formula(x));
         }
@@ -426,15 +431,7 @@ fn the_cached_direct_light_interpolates_the_exact_one() {
     for i in 0..60 {
         for j in 0..60 {
             let x = DVec3::new(-2.95 + 0.1 * f64::from(i), 0.0, -2.95 + 0.1 * f64::from(j));
-            let t = *floor
-                .iter()
-                .find(|&&t| {
-                    p.triangles[t as usize]
-                        .barycentric(x)
-                        .iter()
-                        .all(|&b| b >= -1e-12)
-                })
-                .unwrap();
+            let t = holding(&p, &floor, x);
             cached += cache.white_radiance(t, DVec3::Y, x).x;
             let b = bundles_at(&p, t, x, eye);
             exact += shading

@@ -686,8 +686,15 @@ fn a_light_in_a_sampled_view_takes_its_own_area() {
     use bt_core::bundle::Target;
     use bt_core::camera_bundles::{sample_window, subdivide_window, CameraView, Frame};
     use bt_core::window::{signed_area, Window};
-    let cam = Camera::look_at(DVec3::new(0.0, 0.0, -0.9), DVec3::ZERO, DVec3::Y, 60.0, 8, 8)
-        .unwrap();
+    let cam = Camera::look_at(
+        DVec3::new(0.0, 0.0, -0.9),
+        DVec3::ZERO,
+        DVec3::Y,
+        60.0,
+        8,
+        8,
+    )
+    .unwrap();
     let mut d = desc(vec![room()], vec![material(0.5)], cam);
     d.lights.push(scene::SphereLight {
         center: DVec3::new(0.13, 0.07, 0.5),
