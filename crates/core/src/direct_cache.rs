@@ -53,6 +53,15 @@ pub struct DirectCache<'a> {
     scene: &'a PreparedScene,
     shading: Shading<'a>,
     spacing: f64,
+    /// The lattices, made when first read (a render whose gathers never see a dense mesh
+    /// allocates nothing).
+    store: OnceLock<Store>,
+    /// Nodes computed (each once).
+    pub nodes: std::sync::atomic::AtomicU64,
+}
+
+/// The lattices of a [`DirectCache`].
+struct Store {
     /// Per triangle and side (0: the side its normal points to): the radiance a white
     /// diffuse surface reflects at each node (the irradiance over π). For a triangle of one
     /// step, its block's lattices hold it.
@@ -61,8 +70,6 @@ pub struct DirectCache<'a> {
     block_of: Vec<Option<(u32, u32)>>,
     /// Per block: its triangles, and per side their lattices.
     blocks: Vec<Block>,
-    /// Nodes computed (each once).
-    pub nodes: std::sync::atomic::AtomicU64,
 }
 
 /// A block's triangles, and per side their lattices.
@@ -90,39 +97,49 @@ impl<'a> DirectCache<'a> {
     /// `spacing` (world units).
     #[must_use]
     pub fn new(scene: &'a PreparedScene, shading: Shading<'a>, spacing: f64) -> Self {
-        let side = spacing * BLOCK_SPACINGS;
-        let mut index: std::collections::BTreeMap<[i64; 3], u32> = Default::default();
-        let mut blocks: Vec<Block> = Vec::new();
-        let block_of = scene
-            .triangles
-            .iter()
-            .enumerate()
-            .map(|(t, tri)| {
-                if steps(tri, spacing) > 1 {
-                    return None;
-                }
-                let c = (tri.v[0] + tri.v[1] + tri.v[2]) / 3.0 / side;
-                let key = [c.x.floor() as i64, c.y.floor() as i64, c.z.floor() as i64];
-                let b = *index.entry(key).or_insert_with(|| {
-                    blocks.push(Default::default());
-                    blocks.len() as u32 - 1
-                });
-                let members = &mut blocks[b as usize].0;
-                members.push(t as u32);
-                Some((b, members.len() as u32 - 1))
-            })
-            .collect();
         Self {
             scene,
             shading,
             spacing,
-            lattices: (0..scene.triangles.len())
-                .map(|_| Default::default())
-                .collect(),
-            block_of,
-            blocks,
+            store: OnceLock::new(),
             nodes: Default::default(),
         }
+    }
+
+    /// The empty lattices, and the blocks of the one-step triangles.
+    fn store(&self) -> &Store {
+        self.store.get_or_init(|| {
+            let (scene, spacing) = (self.scene, self.spacing);
+            let side = spacing * BLOCK_SPACINGS;
+            let mut index: std::collections::BTreeMap<[i64; 3], u32> = Default::default();
+            let mut blocks: Vec<Block> = Vec::new();
+            let block_of = scene
+                .triangles
+                .iter()
+                .enumerate()
+                .map(|(t, tri)| {
+                    if steps(tri, spacing) > 1 {
+                        return None;
+                    }
+                    let c = (tri.v[0] + tri.v[1] + tri.v[2]) / 3.0 / side;
+                    let key = [c.x.floor() as i64, c.y.floor() as i64, c.z.floor() as i64];
+                    let b = *index.entry(key).or_insert_with(|| {
+                        blocks.push(Default::default());
+                        blocks.len() as u32 - 1
+                    });
+                    let members = &mut blocks[b as usize].0;
+                    members.push(t as u32);
+                    Some((b, members.len() as u32 - 1))
+                })
+                .collect();
+            Store {
+                lattices: (0..scene.triangles.len())
+                    .map(|_| Default::default())
+                    .collect(),
+                block_of,
+                blocks,
+            }
+        })
     }
 
     /// The radiance a white diffuse surface at `x` on `triangle` reflects, on the side of
@@ -132,12 +149,13 @@ impl<'a> DirectCache<'a> {
     pub fn white_radiance(&self, triangle: u32, ng: DVec3, x: DVec3) -> Rgb {
         let tri = &self.scene.triangles[triangle as usize];
         let side = usize::from(ng.dot(tri.ng) < 0.0);
-        let lattice = match self.block_of[triangle as usize] {
+        let store = self.store();
+        let lattice = match store.block_of[triangle as usize] {
             Some((b, k)) => {
-                let (members, sides) = &self.blocks[b as usize];
+                let (members, sides) = &store.blocks[b as usize];
                 &sides[side].get_or_init(|| self.build(members, side))[k as usize]
             }
-            None => self.lattices[triangle as usize][side]
+            None => store.lattices[triangle as usize][side]
                 .get_or_init(|| self.build(&[triangle], side).remove(0)),
         };
         let b = tri.barycentric(x);

@@ -929,11 +929,10 @@ impl<'a> Gather<'a> {
             }
             bump(&self.counters.gathers, level, 1);
             let view = CameraView::lazy(self.scene, &frame);
-            // Subdivided in tiles, as the camera's image is: a fragment meets every
-            // unconfined piece left in its window, so a window seeing a dense mesh whole
-            // costs about the square of the triangles it sees.
-            // Exact, unless the walk meets more fragments than the face has sub-cells (and
-            // than DENSE_FRAGMENTS): then the view is sampled, for about the sub-cells' cost.
+            // Subdivided exactly, in tiles as the camera's image is (a fragment meets every
+            // unconfined piece left in its window), unless the walk meets more fragments than
+            // the face has sub-cells (and than DENSE_FRAGMENTS): then the face sees a dense
+            // mesh and is sampled, for about its sub-cells' cost.
             let cells = crate::window::signed_area(&window.verts).abs();
             let subcells = cells * f64::from(SUBCELLS * SUBCELLS);
             let budget = (subcells as u64).max(DENSE_FRAGMENTS);
