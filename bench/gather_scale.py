@@ -30,6 +30,28 @@ import make_pillars  # noqa: E402
 CASES = [(64, "low"), (128, "default")]
 
 
+def against_mitsuba(xml, args, ref_spp, a, tmp):
+    """The bundle render of `xml` with `args` (median time of a.runs) against Mitsuba: the truth
+    is Mitsuba at `ref_spp` × 2 seeds, the RMSE the bias left after its noise, and Mitsuba's
+    time at that RMSE extrapolated from its noise at a.mitsuba_spp."""
+    refs = [mitsuba_render(xml, ref_spp, seed)[1] for seed in (101, 102)]
+    ref = (refs[0] + refs[1]) / 2.0
+    keep = np.ones(ref.shape, bool)
+    v_ref = noise_var(refs[0], refs[1], keep)
+    out = os.path.join(tmp, "b.pfm")
+    t, s = timed(lambda: render(xml, out, args), a.runs)
+    b = read_pfm(out)
+    bias2 = float(((b - ref) ** 2).mean()) - v_ref / 2.0
+    e = np.sqrt(max(bias2, v_ref / 2.0))
+    eq, need, _ = mitsuba_at_equal_rmse(xml, e, a.mitsuba_spp, 3, keep)
+    g = s["gather_bundles"]
+    return {"t": t, "rmse": float(np.sqrt(max(bias2, 0.0))), "resolved": bias2 > 0.25 * v_ref / 2.0,
+            "floor": float(np.sqrt(v_ref / 2.0)), "mean": float((b.mean() - ref.mean()) / ref.mean()),
+            "mitsuba_eq": eq, "spp_eq": need, "faces": sum(g["gathers_per_level"]),
+            "confined": sum(g["confined_per_level"]), "points": sum(g["shading_points_per_level"]),
+            "sampled": sum(g.get("sampled_per_level", [])), "tris": s["triangles"]}
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=1)
@@ -47,24 +69,8 @@ def main():
             os.system(f"{sys.executable} {ROOT}/bench/make_smooth_room.py {folder} {level} > /dev/null")
             for size, quality in CASES:
                 xml = sized_xml(os.path.join(folder, "scene.xml"), size, folder)
-                refs = [mitsuba_render(xml, a.ref_spp, seed)[1] for seed in (101, 102)]
-                ref = (refs[0] + refs[1]) / 2.0
-                keep = np.ones(ref.shape, bool)
-                v_ref = noise_var(refs[0], refs[1], keep)
-                out = os.path.join(tmp, "b.pfm")
-                t, s = timed(lambda: render(xml, out, ["--quality", quality]), a.runs)
-                b = read_pfm(out)
-                bias2 = float(((b - ref) ** 2).mean()) - v_ref / 2.0
-                e = np.sqrt(max(bias2, v_ref / 2.0))
-                eq, need, _ = mitsuba_at_equal_rmse(xml, e, a.mitsuba_spp, 3, keep)
-                g = s["gather_bundles"]
-                rows.append({"tris": 20 * 4 ** level, "size": size, "quality": quality, "t": t,
-                             "rmse": float(np.sqrt(max(bias2, 0.0))),
-                             "resolved": bias2 > 0.25 * v_ref / 2.0, "floor": float(np.sqrt(v_ref / 2.0)),
-                             "mean": float((b.mean() - ref.mean()) / ref.mean()),
-                             "mitsuba_eq": eq, "spp_eq": need,
-                             "faces": sum(g["gathers_per_level"]), "confined": sum(g["confined_per_level"]),
-                             "points": sum(g["shading_points_per_level"])})
+                r = against_mitsuba(xml, ["--quality", quality], a.ref_spp, a, tmp)
+                rows.append({**r, "tris": 20 * 4 ** level, "size": size, "quality": quality})
                 print(rows[-1], file=sys.stderr)
         # The pillars subdivided 4^k: flat faces merge back, so gathers see the same surfaces.
         base = None
@@ -89,21 +95,8 @@ def main():
                 text = f.read()
             with open(xml, "w") as f:
                 f.write(text.replace('<integer name="max_depth" value="2"/>', '<integer name="max_depth" value="3"/>'))
-            refs = [mitsuba_render(xml, a.nefertiti_ref_spp, seed)[1] for seed in (101, 102)]
-            ref = (refs[0] + refs[1]) / 2.0
-            keep = np.ones(ref.shape, bool)
-            v_ref = noise_var(refs[0], refs[1], keep)
-            out = os.path.join(tmp, "nef.pfm")
-            t, s = timed(lambda: render(xml, out, ["--quality", "default"]), a.runs)
-            b = read_pfm(out)
-            bias2 = float(((b - ref) ** 2).mean()) - v_ref / 2.0
-            e = np.sqrt(max(bias2, v_ref / 2.0))
-            eq, need, _ = mitsuba_at_equal_rmse(xml, e, a.mitsuba_spp, 3, keep)
-            g = s["gather_bundles"]
-            nef = {"size": a.nefertiti, "t": t, "rmse": float(np.sqrt(max(bias2, 0.0))),
-                   "floor": float(np.sqrt(v_ref / 2.0)), "mean": float((b.mean() - ref.mean()) / ref.mean()),
-                   "mitsuba_eq": eq, "spp_eq": need, "faces": sum(g["gathers_per_level"]),
-                   "sampled": sum(g.get("sampled_per_level", [])), "tris": s["triangles"]}
+            nef = {"size": a.nefertiti,
+                   **against_mitsuba(xml, ["--quality", "default"], a.nefertiti_ref_spp, a, tmp)}
             print(nef, file=sys.stderr)
     L = ["<!-- gather-scaling: written by bench/gather_scale.py; do not edit by hand -->",
          "## Interreflection on smooth meshes (issue 15)", "",

@@ -544,6 +544,19 @@ fn a_light_seen_head_on_covers_its_projected_disk() {
     assert!(stats.confined > 0);
 }
 
+/// An 8 × 8 camera in the room (the sampled-view tests use frames of their own).
+fn small_camera() -> Camera {
+    Camera::look_at(
+        DVec3::new(0.0, 0.0, -0.9),
+        DVec3::ZERO,
+        DVec3::Y,
+        60.0,
+        8,
+        8,
+    )
+    .unwrap()
+}
+
 /// Whether film point `p` lies inside convex `poly` (either winding), by more than `margin`
 /// from every edge; `None` when it is within `margin` of one. Edges shorter than `1e-9` are
 /// skipped.
@@ -583,15 +596,7 @@ fn a_sampled_view_gives_each_sub_cell_to_the_exact_first_hit_of_its_centre_ray()
         glam::DQuat::IDENTITY,
         DVec3::new(0.1, -0.6, 0.2),
     ));
-    let cam = Camera::look_at(
-        DVec3::new(0.0, 0.0, -0.9),
-        DVec3::ZERO,
-        DVec3::Y,
-        60.0,
-        8,
-        8,
-    )
-    .unwrap();
+    let cam = small_camera();
     let d = desc(vec![room(), ball], vec![material(0.5)], cam);
     let p = PreparedScene::new(&d);
     // A triangle of the room's floor (y = −1) under the apex, to clip to.
@@ -686,15 +691,7 @@ fn a_light_in_a_sampled_view_takes_its_own_area() {
     use bt_core::bundle::Target;
     use bt_core::camera_bundles::{sample_window, subdivide_window, CameraView, Frame};
     use bt_core::window::{signed_area, Window};
-    let cam = Camera::look_at(
-        DVec3::new(0.0, 0.0, -0.9),
-        DVec3::ZERO,
-        DVec3::Y,
-        60.0,
-        8,
-        8,
-    )
-    .unwrap();
+    let cam = small_camera();
     let mut d = desc(vec![room()], vec![material(0.5)], cam);
     d.lights.push(scene::SphereLight {
         center: DVec3::new(0.13, 0.07, 0.5),
