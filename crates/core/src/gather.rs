@@ -122,8 +122,9 @@ pub const LATER_LATTICES: usize = 2;
 /// the sub-cells: 3.6e-3 at 2, 3.2e-3 at 3 for 1.3× the time, 2.6e-3 at 4 for 2.5×).
 pub const SUBCELLS: u32 = 2;
 
-/// Fragments a gather face's walk may always meet and stay exact: scenes of a few hundred
-/// triangles (after flat regions merge) are subdivided exactly everywhere.
+/// Fragments a gather face's walk may always meet and stay exact: scenes of a few dozen
+/// triangles after flat regions merge (the Cornell box, the glossy scene) are subdivided
+/// exactly everywhere.
 pub const DENSE_FRAGMENTS: u64 = 256;
 
 /// The most lattice steps along a triangle's edge (of the first lattice).
