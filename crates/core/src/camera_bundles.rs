@@ -504,29 +504,12 @@ impl Tile {
         let eye = frame.lens.apex;
         self.lines.clear();
         for e in edges {
-            // The inside of the polygon's pyramid is the side of the plane `Λ ∨ eye` that
-            // holds the polygon: the side of its vertex farthest from that plane, measured as
-            // the sine of the angle seen from the eye. (Not the direction of the edge, which
-            // is noise for an edge that splitting made tiny.)
-            let n = e.plane_normal_through(eye);
-            let nl = n.length();
-            let far = polygon
-                .iter()
-                .map(|&v| {
-                    let d = v - eye;
-                    n.dot(d) / (nl * d.length())
-                })
-                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-                .unwrap_or(0.0);
-            // A sliver whose every vertex lies within rounding of this plane subtends no
-            // measurable angle (below 1e-10 rad, a billionth of a pixel at any sane field of
-            // view): it covers nothing, and its side is noise, so it is skipped.
-            if far.is_nan() || far.abs() <= SLIVER_SINE {
+            let Some((_, positive)) = inward(e, polygon, eye) else {
                 return;
-            }
+            };
             let l = frame.edge_line(e);
             self.lines
-                .push((if far > 0.0 { l } else { l.flipped() }, u32::MAX));
+                .push((if positive { l } else { l.flipped() }, u32::MAX));
         }
         let mut added = Vec::new();
         // Downwards, so that `swap_remove` only moves pieces already looked at.
@@ -604,6 +587,27 @@ enum Clipped {
     Nothing,
     /// This part.
     Part(crate::polygon::Polygon),
+}
+
+/// The plane through `eye` and edge `e` of convex `polygon` (its normal
+/// `e.plane_normal_through(eye)`), and whether the polygon lies on its positive side: the side
+/// of its vertex farthest from that plane, measured as the sine of the angle seen from the eye
+/// (not the direction of the edge, which is noise for an edge that splitting made tiny).
+/// `None` for a sliver whose every vertex lies within rounding of the plane: it subtends no
+/// measurable angle (below 1e-10 rad, a billionth of a pixel at any sane field of view), covers
+/// nothing, and its side is noise.
+fn inward(e: &EdgeLine, polygon: &[DVec3], eye: DVec3) -> Option<(DVec3, bool)> {
+    let n = e.plane_normal_through(eye);
+    let nl = n.length();
+    let far = polygon
+        .iter()
+        .map(|&v| {
+            let d = v - eye;
+            n.dot(d) / (nl * d.length())
+        })
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .unwrap_or(0.0);
+    (!far.is_nan() && far.abs() > SLIVER_SINE).then_some((n, far > 0.0))
 }
 
 /// The part of fragment `frag` (of the triangle with corners `tri`) on the reflecting side of
@@ -888,8 +892,6 @@ pub struct Sampled {
     pub confined: Vec<Confined>,
     /// The distinct triangles hit.
     pub triangles: usize,
-    /// Fragments visited in BSP order.
-    pub fragments_visited: u64,
 }
 
 /// The bundle through convex `window` (with `mirror` as for [`subdivide_window`]), seen
@@ -962,7 +964,7 @@ pub fn sample_window(
     // meets box `b`: the walk is front to back, so what the box holds lies behind what took
     // the others. (A ray-box slab test on the box grown by rounding's worth.)
     let origin = frame.lens.apex;
-    let covered = |b: &Aabb, fr: Option<&[f64; 4]>| {
+    let hidden = |b: &Aabb, fr: Option<&[f64; 4]>| {
         let parts = parts.borrow();
         let (ia, ib, ja, jb) = fr.map_or((0, nx, 0, ny), &range);
         let grow = (b.hi - b.lo).max_element() * 1e-9 + 1e-12;
@@ -986,38 +988,34 @@ pub fn sample_window(
     let mut left = parts.borrow().iter().flatten().count();
     let bounds = Cell::new(r);
     let (mut refresh, eye) = (left - left / 8, frame.lens.apex);
-    let (mut planes, mut units): (Vec<DVec3>, Vec<DVec3>) = (Vec::new(), Vec::new());
-    let mut fragments_visited = 0;
+    let (mut planes, mut lines): (Vec<DVec3>, Vec<Line2>) = (Vec::new(), Vec::new());
+    let mut visited = 0;
     walk(
         scene,
         frame,
         view,
         mirror,
         &bounds,
-        (&mut fragments_visited, u64::MAX),
-        covered,
+        (&mut visited, u64::MAX),
+        hidden,
         |polygon, edges, film_rect, target| {
             if left == 0 {
                 return false;
             }
-            // The planes through the eye and the polygon's edges, oriented inwards as
-            // [`Tile::cut`] orients them: towards the farthest vertex (a sliver within
-            // rounding of one of its planes covers nothing).
+            let light = matches!(target, Target::Light(_));
+            // The planes through the eye and the polygon's edges, inwards ([`inward`]); for a
+            // light also their film lines, inwards.
             planes.clear();
-            units.clear();
-            units.extend(polygon.iter().map(|&v| (v - eye).normalize()));
+            lines.clear();
             for e in edges {
-                let n = e.plane_normal_through(eye);
-                let far = units
-                    .iter()
-                    .map(|&u| n.dot(u))
-                    .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-                    .unwrap_or(0.0)
-                    / n.length();
-                if far.is_nan() || far.abs() <= SLIVER_SINE {
+                let Some((n, positive)) = inward(e, polygon, eye) else {
                     return true;
+                };
+                planes.push(if positive { n } else { -n });
+                if light {
+                    let l = frame.edge_line(e);
+                    lines.push(if positive { l } else { l.flipped() });
                 }
-                planes.push(if far > 0.0 { n } else { -n });
             }
             // (A fragment's part on a mirror's side comes without its rectangle.)
             let (ia, ib, ja, jb) = match film_rect.or_else(|| self::film_rect(frame, polygon)) {
@@ -1025,25 +1023,6 @@ pub fn sample_window(
                 None => (0, nx, 0, ny),
             };
             let mut parts = parts.borrow_mut();
-            // A light's film lines, inwards (towards its centre's image), when its centre lies
-            // in front of the eye.
-            let inward = polygon.iter().sum::<DVec3>() / polygon.len() as f64;
-            let light_lines: Option<Vec<Line2>> = match target {
-                Target::Light(_) => frame.project(inward).map(|c| {
-                    edges
-                        .iter()
-                        .map(|e| {
-                            let l = frame.edge_line(e);
-                            if l.eval(c) >= 0.0 {
-                                l
-                            } else {
-                                l.flipped()
-                            }
-                        })
-                        .collect()
-                }),
-                Target::Triangle(_) => None,
-            };
             for j in ja..jb {
                 for i in ia..ib {
                     let Some(p) = parts[j * nx + i].as_mut() else {
@@ -1052,14 +1031,14 @@ pub fn sample_window(
                     if p.owner.is_some() {
                         continue;
                     }
-                    let Some(lines) = &light_lines else {
+                    if !light {
                         // A triangle takes the parts whose centre ray it holds.
                         if planes.iter().all(|n| n.dot(p.dir) >= 0.0) {
                             p.owner = Some(target);
                             left -= 1;
                         }
                         continue;
-                    };
+                    }
                     // A light takes its own area of the part, not the part: the surfaces
                     // close around a small light are the brightest it lights (a ceiling
                     // lamp's halo), and a part whose centre ray met the light would lose
@@ -1070,20 +1049,20 @@ pub fn sample_window(
                         verts: p.poly.clone(),
                         edges: vec![BORDER; p.poly.len()],
                     };
-                    for l in lines {
+                    for l in &lines {
                         inside = split(&inside, l, BORDER).0;
                         if inside.is_empty() {
                             break;
                         }
                     }
                     let area = crate::window::signed_area(&p.poly).abs();
-                    let covered = crate::window::signed_area(&inside.verts).abs() / area;
-                    if covered >= 1.0 - 1e-9 {
+                    let lit = crate::window::signed_area(&inside.verts).abs() / area;
+                    if lit >= 1.0 - 1e-9 {
                         p.owner = Some(target);
                         left -= 1;
-                    } else if covered > 0.0 {
+                    } else if lit > 0.0 {
                         let c = crate::window::centroid(&p.poly);
-                        let f = (1.0 - covered).sqrt();
+                        let f = (1.0 - lit).sqrt();
                         for q in &mut p.poly {
                             *q = c + (*q - c) * f;
                         }
@@ -1136,6 +1115,5 @@ pub fn sample_window(
     Sampled {
         confined,
         triangles: triangles.len(),
-        fragments_visited,
     }
 }

@@ -118,7 +118,7 @@ impl<'a> DirectCache<'a> {
                 .iter()
                 .enumerate()
                 .map(|(t, tri)| {
-                    if steps(tri, spacing) > 1 {
+                    if crate::gather::edge_steps(tri, spacing, MAX_STEPS) > 1 {
                         return None;
                     }
                     let c = (tri.v[0] + tri.v[1] + tri.v[2]) / 3.0 / side;
@@ -158,21 +158,8 @@ impl<'a> DirectCache<'a> {
             None => store.lattices[triangle as usize][side]
                 .get_or_init(|| self.build(&[triangle], side).remove(0)),
         };
-        let b = tri.barycentric(x);
-        let mut sum = Rgb::ZERO;
-        let mut total = 0.0;
-        for ((i, j), w) in crate::gather::lattice_triangle(lattice.n, b) {
-            let w = w.clamp(0.0, 1.0);
-            if w > 0.0 {
-                sum += lattice.at(i, j) * w;
-                total += w;
-            }
-        }
-        if total > 0.0 {
-            sum / total
-        } else {
-            Rgb::ZERO
-        }
+        let corners = crate::gather::lattice_triangle(lattice.n, tri.barycentric(x));
+        crate::gather::interpolate(&corners, |i, j| (lattice.at(i, j), true)).2
     }
 
     /// Every node of the lattices on `triangles`' `side` (0: the side each one's normal
@@ -209,7 +196,7 @@ impl<'a> DirectCache<'a> {
             .map(|&t| {
                 let tri = &scene.triangles[t as usize];
                 let [a, b, c] = tri.v;
-                let n = steps(tri, self.spacing);
+                let n = crate::gather::edge_steps(tri, self.spacing, MAX_STEPS);
                 let ng = tri.ng * sign;
                 let mut values = Vec::with_capacity(index(n, n, 0) + 1);
                 for i in 0..=n {
@@ -244,13 +231,6 @@ impl<'a> DirectCache<'a> {
             .fetch_add(count as u64, std::sync::atomic::Ordering::Relaxed);
         lattices
     }
-}
-
-/// Steps per edge of a triangle's lattice for node spacing `spacing`.
-fn steps(tri: &scene::flat::Triangle, spacing: f64) -> u32 {
-    let [a, b, c] = tri.v;
-    let longest = (b - a).length().max((c - b).length()).max((a - c).length());
-    ((longest / spacing).ceil() as u32).clamp(1, MAX_STEPS)
 }
 
 #[cfg(test)]

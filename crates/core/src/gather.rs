@@ -295,10 +295,15 @@ struct Lookup {
 /// The steps per edge of a triangle's first lattice at spacing `step`: 1 for a triangle no
 /// longer than the step (it reads the shared records instead).
 fn lattice_steps(tri: &scene::flat::Triangle, step: f64) -> u32 {
+    edge_steps(tri, step, MAX_LATTICE)
+}
+
+/// Steps along the longest edge of `tri` for a spacing of `step`, from 1 to `max`.
+pub(crate) fn edge_steps(tri: &scene::flat::Triangle, step: f64, max: u32) -> u32 {
     let longest = (0..3)
         .map(|k| (tri.v[(k + 1) % 3] - tri.v[k]).length())
         .fold(0.0, f64::max);
-    ((longest / step).ceil() as u32).clamp(1, MAX_LATTICE)
+    ((longest / step).ceil() as u32).clamp(1, max)
 }
 
 /// A node's or record's value for the point `p`.
@@ -1217,7 +1222,7 @@ pub(crate) fn lattice_triangle(n: u32, b: [f64; 3]) -> [((u32, u32), f64); 3] {
 /// Linear interpolation over the lattice triangle `corners` ([`lattice_triangle`]) whose
 /// node values `value` gives (with whether each is usable): the weighted sum and the weight
 /// of the usable nodes, and the interpolation over all nodes.
-fn interpolate(
+pub(crate) fn interpolate(
     corners: &[((u32, u32), f64); 3],
     mut value: impl FnMut(u32, u32) -> (Rgb, bool),
 ) -> (Rgb, f64, Rgb) {
