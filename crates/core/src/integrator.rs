@@ -1134,7 +1134,8 @@ impl<'a> Shader<'a> {
     }
 
     /// How the light received over film polygon `poly`, whose centroid's value is `v0`, may
-    /// vary within it.
+    /// vary within it. Where the view crosses the shading normals' horizon inside it
+    /// ([`Shader::view_horizon_crosses`]), the reflected light jumps there: an edge.
     fn variation(
         &self,
         s: &Surface,
@@ -1146,6 +1147,9 @@ impl<'a> Shader<'a> {
             return Variation::Smooth;
         };
         let size = diameter(&region);
+        if self.view_horizon_crosses(s, poly) {
+            return Variation::Edge;
+        }
         if bundles.iter().any(|b| b.class == AreaClass::Penumbra) {
             if v0.stable > 0.0 && size >= v0.stable {
                 // Wholly lit (or hidden) at the centroid, but an occluder may begin to hide
@@ -1175,6 +1179,46 @@ impl<'a> Shader<'a> {
         } else {
             Variation::Smooth
         }
+    }
+
+    /// Whether the shading normals over the surface seen through `poly` face the eye at some
+    /// of its points and away from it at others (tested at the corners of each of its pieces):
+    /// a BSDF is zero where the direction to the viewer lies below the shading normal's
+    /// horizon, so at a smooth mesh's silhouette the integrand jumps inside the piece, and a
+    /// group's mean normal at one point cannot stand for it.
+    fn view_horizon_crosses(&self, s: &Surface, poly: &[DVec2]) -> bool {
+        let eye = self.frame.lens.apex;
+        let (mut front, mut back) = (false, false);
+        let mut visit = |tri: &scene::flat::Triangle, ng: DVec3, part: &[DVec2]| {
+            if tri.n.is_none() {
+                front = true;
+                return;
+            }
+            for &p in part {
+                let Some(x) = self.frame.on_plane(tri, p) else {
+                    continue;
+                };
+                let n = tri.shading_normal(tri.barycentric(x));
+                let n = if ng == tri.ng { n } else { -n };
+                if n.dot(eye - x) > 0.0 {
+                    front = true;
+                } else {
+                    back = true;
+                }
+            }
+        };
+        match s.group {
+            Some(g) => {
+                for gp in g {
+                    let part = crate::texturing::intersect(gp.part, poly);
+                    if part.len() >= 3 {
+                        visit(&self.scene.triangles[gp.triangle as usize], gp.ng, &part);
+                    }
+                }
+            }
+            None => visit(s.tri, s.ng, poly),
+        }
+        front && back
     }
 
     /// The lit outputs at corner `(column, row)` of the shading grid on surface `s`'s
@@ -1564,7 +1608,8 @@ enum Variation {
     /// Smoothly but not slowly (inside a penumbra, or near a light): refine until the
     /// estimates agree.
     Curved,
-    /// An occluder may start or stop hiding a light inside the piece: refine.
+    /// An occluder may start or stop hiding a light inside the piece, or the view passes
+    /// below the shading normals' horizon there: refine.
     Edge,
 }
 

@@ -106,7 +106,10 @@ fn a_scanned_bust_agrees_with_mitsuba_pixel_by_pixel() {
 /// pixel that was mostly another surface (refining took a pixel from 0.257 to 0.189; the
 /// tracer: 0.258); a group's centroid normal was 12% off its pieces' mean cosine (0.256
 /// against 0.283); five agreeing points missed a contact shadow narrower than the pixel (0.268
-/// against 0.251).
+/// against 0.251); a piece whose shading normals face the eye at some of its corners and away
+/// at others (the BSDF is zero past the view's horizon) was shaded at one point — the
+/// largest difference in the cheek's window 0.0108, now 0.0014; the crown's silhouette 0.0075,
+/// now 0.0062 (the others: 0.0002 and 0.0029).
 #[test]
 fn pixel_groups_converge_to_the_pixel_integral() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/nefertiti");
@@ -118,11 +121,12 @@ fn pixel_groups_converge_to_the_pixel_integral() {
         ("crown", (118, 42, 12, 12)),
         ("cheek", (100, 120, 8, 8)),
         ("contact shadow", (106, 218, 16, 6)),
+        ("silhouette", (82, 40, 10, 40)),
     ] {
         let (ours, truth) = (render(&Quality::DEFAULT, window), render(&TRUTH, window));
         let (worst, _) = compare(&ours, &truth);
         eprintln!("{name}: largest difference {worst:.4} from 16 × 16 points per pixel");
-        assert!(worst < 0.015, "{name}: a pixel off by {worst}");
+        assert!(worst < 0.008, "{name}: a pixel off by {worst}");
     }
 }
 
