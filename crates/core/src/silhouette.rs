@@ -66,19 +66,41 @@ pub fn uncancelled(faces: &[Face]) -> Vec<Edge> {
 pub type Run = (u64, u64, i32, DVec2, DVec2);
 
 /// [`uncancelled`] over `faces` and the edges `runs` summed before (over occluders whose
-/// edges are known for a whole area bundle, [`crate::light_bundle::SharedEdges`]).
+/// edges are known for a whole area bundle, [`crate::light_bundle::SharedEdges`]), each id
+/// pair once and in order of their ids, as [`sum_runs`] leaves them: only the faces' edges
+/// are sorted, and the two ordered lists are merged.
 #[must_use]
-pub fn uncancelled_with(faces: &[Face], mut runs: Vec<Run>) -> Vec<Edge> {
-    runs.reserve(faces.len() * 3);
+pub fn uncancelled_with(faces: &[Face], runs: Vec<Run>) -> Vec<Edge> {
+    let mut own = Vec::with_capacity(faces.len() * 3);
     for f in faces {
         // A projected triangle counter-clockwise covers with winding +1 inside.
-        push_runs(f.ids, f.p, f.o.signum(), &mut runs);
+        push_runs(f.ids, f.p, f.o.signum(), &mut own);
     }
-    sum_runs(runs)
-        .into_iter()
-        .filter(|r| r.3 != r.4)
-        .map(|(_, _, c, p, q)| Edge { p, q, c })
-        .collect()
+    let own = sum_runs(own);
+    debug_assert!(runs.windows(2).all(|w| (w[0].0, w[0].1) < (w[1].0, w[1].1)));
+    let mut out = Vec::with_capacity(runs.len() + own.len());
+    let mut push = |(_, _, c, p, q): Run| {
+        if c != 0 && p != q {
+            out.push(Edge { p, q, c });
+        }
+    };
+    let (mut a, mut b) = (runs.into_iter().peekable(), own.into_iter().peekable());
+    loop {
+        match (a.peek(), b.peek()) {
+            (Some(x), Some(y)) => match (x.0, x.1).cmp(&(y.0, y.1)) {
+                std::cmp::Ordering::Less => push(a.next().expect("peeked")),
+                std::cmp::Ordering::Greater => push(b.next().expect("peeked")),
+                std::cmp::Ordering::Equal => {
+                    let (x, y) = (a.next().expect("peeked"), b.next().expect("peeked"));
+                    push((x.0, x.1, x.2 + y.2, x.3, x.4));
+                }
+            },
+            (Some(_), None) => push(a.next().expect("peeked")),
+            (None, Some(_)) => push(b.next().expect("peeked")),
+            (None, None) => break,
+        }
+    }
+    out
 }
 
 /// Adds the three edges of a face with corner ids `ids` and points `p`, oriented `o` (±1;
