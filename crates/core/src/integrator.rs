@@ -658,11 +658,11 @@ impl<'a> Shader<'a> {
                     continue;
                 }
                 let block = &blocks[&block_of(first)];
-                let Some(means) = self.coarse_cell(first, (r0, c0), block, &mut corners, stats)
-                else {
-                    continue;
-                };
+                let means = self.coarse_cell(first, (r0, c0), block, &mut corners, stats);
                 for (&i, lit) in idx.iter().zip(means) {
+                    let Some(lit) = lit else {
+                        continue;
+                    };
                     done[i] = true;
                     stats.pieces += 1;
                     stats.groups += 1;
@@ -1252,20 +1252,53 @@ impl<'a> Shader<'a> {
 
     /// The means of the lit outputs over the [`COARSE`] × [`COARSE`] whole cells from cell
     /// `(r0, c0)` (row, column), all on `first`'s triangle, seen from one side and hidden from
-    /// the same lights, in one `block`, row by row — or `None`, and they are shaded cell by
-    /// cell. The outputs are read at the 3 × 3 lattice of the coarse cell's corners, edge
-    /// midpoints and centre (shared with the coarse cells around it and with the cells'
-    /// corners, `corners`), and each cell's mean is the integral over it of their biquadratic
-    /// interpolant (exact for quadratics). Refused where a lattice point lies in a penumbra
-    /// narrower than twice the coarse cell, where one lies lit near a penumbra's start and
-    /// none in a penumbra wider than that, or where a second difference along a row or a
-    /// column of the lattice exceeds the tolerance refinement accepts ([`Lit::close_to`] of
-    /// the midpoint and its neighbours' mean at half of it): there the light is not close to
-    /// quadratic over the coarse cell (docs/design.md, "Coarse cells").
+    /// the same lights, in one `block`, row by row: each from [`Shader::quadratic_cell`] over
+    /// the whole coarse cell, or where that is refused, over the quarter of it that holds the
+    /// cell (a lattice of half the spacing, whose nodes are the cells' own corners); `None`
+    /// for the cells of a quarter refused too, which are shaded cell by cell.
     fn coarse_cell(
         &self,
         first: &Piece,
         (r0, c0): (u32, u32),
+        block: &Block,
+        corners: &mut Corners,
+        stats: &mut LightStats,
+    ) -> Vec<Option<Lit>> {
+        if let Some(means) = self.quadratic_cell(first, (r0, c0), COARSE, block, corners, stats) {
+            return means.into_iter().map(Some).collect();
+        }
+        let half = COARSE / 2;
+        let mut out = vec![None; (COARSE * COARSE) as usize];
+        for (qr, qc) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            let (r, c) = (r0 + qr * half, c0 + qc * half);
+            let Some(means) = self.quadratic_cell(first, (r, c), half, block, corners, stats)
+            else {
+                continue;
+            };
+            for (k, lit) in means.into_iter().enumerate() {
+                let (dr, dc) = (k as u32 / half, k as u32 % half);
+                out[((qr * half + dr) * COARSE + qc * half + dc) as usize] = Some(lit);
+            }
+        }
+        out
+    }
+
+    /// The means of the lit outputs over the `side` × `side` whole cells (`side` even) from
+    /// cell `(r0, c0)`, as [`Shader::coarse_cell`] asks, row by row — or `None`. The outputs
+    /// are read at the 3 × 3 lattice of the block's corners, edge midpoints and centre
+    /// (shared with the blocks around it and with the cells' corners, `corners`), and each
+    /// cell's mean is the integral over it of their biquadratic interpolant (exact for
+    /// quadratics). Refused where a lattice point lies in a penumbra narrower than twice the
+    /// block, where one lies lit near a penumbra's start and none in a penumbra wider than
+    /// that, or where a second difference along a row or a column of the lattice exceeds the
+    /// tolerance refinement accepts ([`Lit::close_to`] of the midpoint and its neighbours'
+    /// mean at half of it): there the light is not close to quadratic over the block
+    /// (docs/design.md, "Coarse cells").
+    fn quadratic_cell(
+        &self,
+        first: &Piece,
+        (r0, c0): (u32, u32),
+        cells: u32,
         block: &Block,
         corners: &mut Corners,
         stats: &mut LightStats,
@@ -1274,7 +1307,7 @@ impl<'a> Shader<'a> {
         let tri = &scene.triangles[first.triangle as usize];
         let n = f64::from(self.shading.quality.shading_grid);
         let (x0, y0) = (f64::from(c0) / n, f64::from(r0) / n);
-        let side = f64::from(COARSE) / n;
+        let side = f64::from(cells) / n;
         let bound = vec![
             DVec2::new(x0, y0),
             DVec2::new(x0 + side, y0),
@@ -1285,7 +1318,7 @@ impl<'a> Shader<'a> {
         let bundles = restrict_all(scene, &block.bundles, || self.frame.region_on(tri, &bound));
         stats.area_seconds += t0.elapsed().as_secs_f64();
         let surface = self.surface_of(first, None, &block.shared);
-        let half = COARSE / 2;
+        let half = cells / 2;
         let (mut lit_edge, mut wide) = (false, false);
         let mut f = [[Lit::default(); 3]; 3];
         for (l, row) in f.iter_mut().enumerate() {
@@ -1312,7 +1345,7 @@ impl<'a> Shader<'a> {
             return None;
         }
         // The means of the quadratic Lagrange basis on the nodes 0, ½, 1 over each of the
-        // cells' intervals [j/COARSE, (j+1)/COARSE].
+        // cells' intervals [j/cells, (j+1)/cells].
         let antiderivatives = |u: f64| {
             [
                 (2.0 / 3.0) * u * u * u - 1.5 * u * u + u,
@@ -1320,8 +1353,8 @@ impl<'a> Shader<'a> {
                 (2.0 / 3.0) * u * u * u - 0.5 * u * u,
             ]
         };
-        let steps = f64::from(COARSE);
-        let weights: Vec<[f64; 3]> = (0..COARSE)
+        let steps = f64::from(cells);
+        let weights: Vec<[f64; 3]> = (0..cells)
             .map(|j| {
                 let (a, b) = (
                     antiderivatives(f64::from(j) / steps),
@@ -1332,11 +1365,11 @@ impl<'a> Shader<'a> {
             .collect();
         stats.coarse_cells += 1;
         Some(
-            (0..COARSE * COARSE)
+            (0..cells * cells)
                 .map(|cell| {
                     let (wr, wc) = (
-                        &weights[(cell / COARSE) as usize],
-                        &weights[(cell % COARSE) as usize],
+                        &weights[(cell / cells) as usize],
+                        &weights[(cell % cells) as usize],
                     );
                     let mut sum = Lit::default();
                     for (l, row) in f.iter().enumerate() {
