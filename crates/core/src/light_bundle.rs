@@ -625,7 +625,8 @@ fn trace_inner<'a>(
         out.edges_tested += lines.len() as u64;
         // How far the apex may move before this occluder's projection moves by one unit: its
         // directions turn by at most 1/(distance to its plane) per unit, the frame by 1/dist.
-        let per_unit = stretch * (1.0 / distance_to_triangle(frame.apex, tri) + 1.0 / dist);
+        // Computed where it is read: a margin cannot lower a stable margin that is zero.
+        let per_unit = || stretch * (1.0 / distance_to_triangle(frame.apex, tri) + 1.0 / dist);
         // Against the circumcircle first (floating point, with a margin for rounding): an
         // occluder wholly outside one of its lines misses the light; one whose lines all hold
         // the whole circle hides all of it. The clearances give the stable margin.
@@ -638,13 +639,16 @@ fn trace_inner<'a>(
             inside = inside.min((l.c - reach - margin) / norm);
         }
         if outside > 0.0 {
-            let margin = outside / per_unit;
-            if counts(margin, tri, Some(candidate.normal)) {
-                out.stable = out.stable.min(margin);
+            if out.stable > 0.0 {
+                let margin = outside / per_unit();
+                if margin < out.stable && counts(margin, tri, Some(candidate.normal)) {
+                    out.stable = margin;
+                }
             }
             continue;
         }
         out.cut = true;
+        let per_unit = per_unit();
         if inside > 0.0 {
             out.visible.clear();
             out.stable = inside / per_unit;
@@ -711,8 +715,8 @@ fn trace_inner<'a>(
                 } else if out.stable > 0.0 {
                     let per_unit = per_unit();
                     let margin = clearance / per_unit;
-                    if counts(margin, &[p, q], None) {
-                        out.stable = out.stable.min(margin);
+                    if margin < out.stable && counts(margin, &[p, q], None) {
+                        out.stable = margin;
                     }
                 }
                 runs.push((lo, hi, c, a, b));
@@ -817,8 +821,8 @@ fn trace_point<'a>(
         }
         if outside > 0.0 {
             let margin = outside / per_unit;
-            if counts(margin, tri, Some(candidate.normal)) {
-                out.stable = out.stable.min(margin);
+            if margin < out.stable && counts(margin, tri, Some(candidate.normal)) {
+                out.stable = margin;
             }
             continue;
         }
