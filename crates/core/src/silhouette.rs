@@ -211,9 +211,26 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
     let size = (hi - lo).length();
     let mut out = Vec::new();
     let mut active: Vec<(f64, usize)> = Vec::new();
-    let segs: Vec<Seg> = edges.iter().map(Seg::of).collect();
-    // The edges by their left end; those spanning the current slab's middle, as it moves
-    // right.
+    // An edge wholly below the window's lowest corner only adds its weight to the depth of
+    // the slabs it spans: its two ends become steps of a running sum, not an edge read in
+    // every slab (on a scan's shadow, most of the outline seen around the light).
+    let mut steps: Vec<(f64, i32)> = Vec::new();
+    let mut segs: Vec<Seg> = Vec::with_capacity(edges.len());
+    for e in edges {
+        let s = Seg::of(e);
+        if e.p.y.max(e.q.y) < lo.y {
+            if s.r.x > s.l.x {
+                steps.push((s.l.x, s.w));
+                steps.push((s.r.x, -s.w));
+            }
+        } else {
+            segs.push(s);
+        }
+    }
+    steps.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (mut step, mut below) = (0, 0);
+    // The other edges by their left end; those spanning the current slab's middle, as it
+    // moves right.
     let mut order: Vec<usize> = (0..segs.len()).collect();
     order.sort_by(|&a, &b| segs[a].l.x.total_cmp(&segs[b].l.x));
     let mut next = 0;
@@ -247,7 +264,12 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
         };
         let (b1, t1) = chains.span(x1);
         (last_x, last_span) = (x1, (b1, t1));
-        let mut d = 0;
+        // Half-open as [`Seg::at`]: an edge below counts where its left end ≤ x < its right.
+        while step < steps.len() && steps[step].0 <= xm {
+            below += steps[step].1;
+            step += 1;
+        }
+        let mut d = below;
         active.clear();
         for &k in &spanning {
             let e = &segs[k];
