@@ -134,7 +134,10 @@ fn pixel_groups_converge_to_the_pixel_integral() {
 /// their centres and their shared corners (`Shader::corner_rule`), and must agree with 16 × 16
 /// exact shading points per pixel. Measured: largest difference 5.6e-7 (the centre alone, the
 /// midpoint rule: 3.0e-5, so the bound fails without the corners), 521 shading points for the
-/// 240 whole pixels the crop's tiles shade by the rule (about 2.2 a pixel).
+/// 240 whole pixels the crop's tiles shade by the rule (about 2.2 a pixel). Since session 15 a
+/// refused 4 × 4 coarse cell tries its 2 × 2 quarters first, which take most of these tiles
+/// (12 pixels by the corner rule, 58 coarse cells, 293 shading points; largest difference
+/// 3.3e-6): both rules are held to the same bound here.
 #[test]
 fn the_corner_rule_integrates_a_wide_penumbra() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/nefertiti");
@@ -145,11 +148,13 @@ fn the_corner_rule_integrates_a_wide_penumbra() {
     let ((ours, stats), (truth, _)) = (render(&Quality::DEFAULT), render(&TRUTH));
     let (worst, (dark, bright)) = compare(&ours, &truth);
     let cells = stats.light.corner_cells;
+    // Each coarse cell covers at least 2 × 2 pixels.
+    let lattice = 4 * stats.light.coarse_cells;
     let pixels = area.2 * area.3;
     eprintln!(
         "wall penumbra: largest difference {worst:.1e} from 16 × 16 points per pixel; {cells} \
-         pixels by the corner rule ({pixels} in the window), {} shading points; truth \
-         {dark:.4}..{bright:.4}",
+         pixels by the corner rule and at least {lattice} by coarse cells ({pixels} in the \
+         window), {} shading points; truth {dark:.4}..{bright:.4}",
         stats.light.shading_points
     );
     // The window spans the umbra's edge and the penumbra (the light varies across it).
@@ -157,9 +162,10 @@ fn the_corner_rule_integrates_a_wide_penumbra() {
         dark < 0.02 && bright > 0.05,
         "the window is not in a penumbra"
     );
+    assert!(cells > 0, "the corner rule took no pixel");
     assert!(
-        cells >= u64::from(pixels / 2),
-        "the corner rule took {cells} pixels"
+        cells + lattice >= u64::from(pixels / 2),
+        "the corner rule took {cells} pixels, coarse cells {lattice}"
     );
     assert!(worst < 5e-6, "a pixel off by {worst}");
 }
