@@ -1283,7 +1283,7 @@ impl<'a> Shader<'a> {
         out
     }
 
-    /// The means of the lit outputs over the `side` × `side` whole cells (`side` even) from
+    /// The means of the lit outputs over the `cells` × `cells` whole cells (`cells` even) from
     /// cell `(r0, c0)`, as [`Shader::coarse_cell`] asks, row by row — or `None`. The outputs
     /// are read at the 3 × 3 lattice of the block's corners, edge midpoints and centre
     /// (shared with the blocks around it and with the cells' corners, `corners`), and each
