@@ -881,9 +881,6 @@ fn walk(
     within
 }
 
-/// Parts per side each sub-cell near a light is cut into in a sampled view ([`sample_window`]).
-pub const LIGHT_SUBCELLS: u32 = 2;
-
 /// A bundle's view sampled instead of subdivided ([`sample_window`]).
 #[derive(Clone, Debug, Default)]
 pub struct Sampled {

@@ -1135,8 +1135,25 @@ impl<'a> Shader<'a> {
 
     /// How the light received over film polygon `poly`, whose centroid's value is `v0`, may
     /// vary within it. Where the view crosses the shading normals' horizon inside it
-    /// ([`Shader::view_horizon_crosses`]), the reflected light jumps there: an edge.
+    /// ([`Shader::view_horizon_crosses`], tested only where the light alone is no edge), the
+    /// reflected light jumps there: an edge.
     fn variation(
+        &self,
+        s: &Surface,
+        bundles: &[AreaBundle],
+        poly: &[DVec2],
+        v0: &Lit,
+    ) -> Variation {
+        match self.light_variation(s, bundles, poly, v0) {
+            Variation::Edge => Variation::Edge,
+            _ if self.view_horizon_crosses(s, poly) => Variation::Edge,
+            v => v,
+        }
+    }
+
+    /// How the light arriving over film polygon `poly` (its value `v0` at the centroid) may
+    /// vary within it.
+    fn light_variation(
         &self,
         s: &Surface,
         bundles: &[AreaBundle],
@@ -1147,9 +1164,6 @@ impl<'a> Shader<'a> {
             return Variation::Smooth;
         };
         let size = diameter(&region);
-        if self.view_horizon_crosses(s, poly) {
-            return Variation::Edge;
-        }
         if bundles.iter().any(|b| b.class == AreaClass::Penumbra) {
             if v0.stable > 0.0 && size >= v0.stable {
                 // Wholly lit (or hidden) at the centroid, but an occluder may begin to hide
