@@ -54,19 +54,71 @@ pub struct Candidate {
     /// Its corners' welded vertex ids ([`crate::connectivity::Connectivity::corners`]), so
     /// that light bundles cancel the edges it shares; `[u32::MAX; 3]`: shares none.
     pub corners: [u32; 3],
+    /// A bound on how far `normal` may turn from the exact normal of the plane through `v`
+    /// (radians, from rounding; [`normal_error`]): where `normal · (x − v[0])` is clear of
+    /// what that allows, its sign is the exact side of `x` without the exact predicate.
+    pub tilt: f32,
 }
 
 impl Candidate {
     /// A candidate that is never skipped.
     #[must_use]
     pub fn new(v: [DVec3; 3]) -> Self {
+        let normal = (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero();
         Self {
             v,
-            normal: (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero(),
+            normal,
             cull_back: false,
             id: u32::MAX,
             corners: [u32::MAX; 3],
+            tilt: normal_error(&v, normal),
         }
+    }
+
+    /// The exact side of `x` against its plane: [`Sign::Positive`] in front (where its
+    /// counter-clockwise normal points), by the floating-point distance where that is clear
+    /// of the rounding [`Candidate::tilt`] bounds, else by the exact predicate.
+    #[inline]
+    #[must_use]
+    pub fn side(&self, x: DVec3) -> Sign {
+        let a = self.v[0];
+        let d = self.normal.dot(x - a);
+        // |x − a| ≤ |x|₁ + |a|₁; the distance's own rounding is below 1e-15 of that.
+        let reach = x.abs().element_sum() + a.abs().element_sum();
+        let tol = (2.0 * f64::from(self.tilt) + 1e-13) * reach;
+        if d > tol {
+            Sign::Positive
+        } else if d < -tol {
+            Sign::Negative
+        } else {
+            orient3d(a, self.v[1], self.v[2], x)
+        }
+    }
+}
+
+/// A bound on the angle between `normal` (a unit normal of triangle `v`'s front, computed in
+/// floating point from any of its plane's points) and the exact normal of its plane: the
+/// triangle's own cross product's components are rounded by a few ulps of `|b − a| |c − a|`,
+/// which turns it by that over its length, normalising adds a few ulps more, and `normal`
+/// lies that far (measured, with a margin) from it. Infinite (never trusted) for a degenerate
+/// triangle or a `normal` not of unit length.
+#[must_use]
+pub fn normal_error(v: &[DVec3; 3], normal: DVec3) -> f32 {
+    let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
+    let n = e1.cross(e2);
+    let cross = n.length();
+    if cross.is_nan() || cross <= 0.0 || (normal.length() - 1.0).abs() > 1e-12 {
+        return f32::INFINITY;
+    }
+    let own = 8.0 * f64::EPSILON * e1.length() * e2.length() / cross + 8.0 * f64::EPSILON;
+    let apart = (normal - n / cross).length() * (1.0 + 1e-6) + 4.0 * f64::EPSILON;
+    let turn = own + apart;
+    // Rounded up to f32.
+    let t = turn as f32;
+    if f64::from(t) < turn {
+        t * (1.0 + f32::EPSILON)
+    } else {
+        t
     }
 }
 
@@ -521,6 +573,10 @@ fn collect(
             cull_back: scene.closed[i as usize],
             id: i,
             corners: scene.connectivity.corners[i as usize],
+            tilt: normal_error(
+                &scene.triangles[i as usize].v,
+                scene.triangles[i as usize].ng,
+            ),
         })
         .collect();
     // Nearest first, so that a light bundle meets the occluders that hide most (and can end
@@ -537,5 +593,74 @@ fn collect(
         },
         candidates,
         normal: first.normal,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn point() -> impl Strategy<Value = DVec3> {
+        (-10.0..10.0f64, -10.0..10.0f64, -10.0..10.0f64).prop_map(|(x, y, z)| DVec3::new(x, y, z))
+    }
+
+    proptest! {
+        /// The filtered side agrees with the exact predicate, for well-shaped triangles and
+        /// slivers, for points far from the plane, near it and on it (rounded), and with a
+        /// normal computed from other points of the plane or turned the wrong way.
+        #[test]
+        fn the_filtered_side_is_the_exact_side(
+            a in point(), b in point(), c in point(), x in point(),
+            sliver in 0u32..4, near in 0u32..3, t in 0.0..1.0f64, s in 0.0..1.0f64,
+            off in -1.0..1.0f64, flip in 0u32..4,
+        ) {
+            // A sliver: c moved onto the line through a and b, but for 10^-(3k).
+            let c = if sliver == 0 { c } else {
+                let on = a + (b - a) * t;
+                on + (c - on) * 10f64.powi(-3 * sliver as i32)
+            };
+            // A point on the plane (rounded) or a hair off it.
+            let x = match near {
+                0 => x,
+                _ => {
+                    let p = a + (b - a) * t + (c - a) * s;
+                    let n = (b - a).cross(c - a).normalize_or_zero();
+                    p + n * off * if near == 1 { 0.0 } else { 1e-12 }
+                }
+            };
+            let mut cand = Candidate::new([a, b, c]);
+            match flip {
+                // The plane's normal from other points of it (as merged flat regions give).
+                1 => {
+                    let (p, q, r) = (a + (b - a) * 0.3, b + (c - b) * 0.6, c + (a - c) * 0.2);
+                    let n = (q - p).cross(r - p).normalize_or_zero();
+                    cand.normal = n;
+                    cand.tilt = normal_error(&cand.v, n);
+                }
+                // Turned the wrong way: never trusted.
+                2 => {
+                    cand.normal = -cand.normal;
+                    cand.tilt = normal_error(&cand.v, cand.normal);
+                }
+                _ => {}
+            }
+            prop_assert_eq!(cand.side(x), orient3d(a, b, c, x));
+        }
+    }
+
+    #[test]
+    fn a_sliver_is_decided_exactly() {
+        // c lies 1e-15 off the line through a and b: the computed normal may point anywhere.
+        let (a, b) = (DVec3::new(0.1, 0.2, 0.3), DVec3::new(7.3, -2.9, 1.7));
+        let c = a + (b - a) * 0.37 + DVec3::new(0.0, 0.0, 1e-15);
+        let cand = Candidate::new([a, b, c]);
+        for x in [
+            DVec3::new(1.0, 1.0, 1.0),
+            DVec3::new(-3.0, 2.0, -1.0),
+            a + (b - a) * 2.0,
+        ] {
+            assert_eq!(cand.side(x), orient3d(a, b, c, x));
+        }
     }
 }

@@ -27,7 +27,6 @@
 //! the polygon; [`solid_angle`] is the spherical polygon's area.
 
 use glam::{DVec2, DVec3};
-use pga::predicates::orient3d;
 use pga::Sign;
 
 use crate::area_bundle::{Candidate, Hull};
@@ -469,8 +468,21 @@ pub fn trace_shared_view(
         }
         let l = q.length();
         if l > c.radius * (1.0 + 1e-9) {
-            let off_axis = (q.dot(frame.w) / l).clamp(-1.0, 1.0).acos();
-            let clearance = off_axis - (c.radius / l).asin() - cone;
+            let cos_off = (q.dot(frame.w) / l).clamp(-1.0, 1.0);
+            let sin_r = c.radius / l;
+            // Most clusters lie far outside the cone, and their margins above the piece's size
+            // and the margin so far change nothing: a lower bound on the clearance without
+            // inverse sines decides them (asin s ≤ s/√(1 − s²)); the exact margin only where
+            // it may count.
+            let low = acos_below(cos_off) - sin_r / (1.0 - sin_r * sin_r).sqrt() - cone;
+            if low > 1e-9 {
+                let margin = low / (2.0 * (1.0 / (l - c.radius) + 1.0 / dist)) * (1.0 - 1e-9);
+                if margin >= need && margin >= stable {
+                    continue;
+                }
+            }
+            let off_axis = cos_off.acos();
+            let clearance = off_axis - sin_r.asin() - cone;
             if clearance > 1e-9 {
                 let margin = clearance / (2.0 * (1.0 / (l - c.radius) + 1.0 / dist));
                 if margin >= need {
@@ -497,6 +509,16 @@ pub fn trace_shared_view(
         stable,
         hull.as_ref(),
     )
+}
+
+/// A lower bound on `acos x` for `x` in [−1, 1], within 2e-4 of it: Abramowitz and Stegun's
+/// 4.4.45 (`√(1 − x)` times a cubic, within 5e-5 on [0, 1]; `π − acos(−x)` below 0), less
+/// a margin.
+fn acos_below(x: f64) -> f64 {
+    let a = x.abs();
+    let r = (1.0 - a).max(0.0).sqrt()
+        * (1.570_728_8 + a * (-0.212_114_4 + a * (0.074_261 + a * -0.018_729_3)));
+    (if x < 0.0 { std::f64::consts::PI - r } else { r }) - 1e-4
 }
 
 /// The hull of a piece and the light, built the first time an occluder's small margin asks
@@ -907,7 +929,7 @@ fn pyramid(
     {
         return None;
     }
-    match occluder_lines(frame, depth, tri, candidate.cull_back, lines) {
+    match occluder_lines(frame, depth, candidate, lines) {
         Occluder::Away => None,
         Occluder::EdgeOn => {
             *stable = 0.0;
@@ -943,17 +965,16 @@ enum Occluder {
 fn occluder_lines(
     frame: &LightFrame,
     depth: f64,
-    tri: &[DVec3; 3],
-    cull_back: bool,
+    candidate: &Candidate,
     lines: &mut Vec<Line2>,
 ) -> Occluder {
     lines.clear();
-    let x = frame.apex;
-    // orient3d(x, a, b, c) = −orient3d(a, b, c, x): positive when x lies behind the face.
-    let back = match orient3d(x, tri[0], tri[1], tri[2]) {
+    let (tri, x) = (&candidate.v, frame.apex);
+    // The apex behind the face: its exact side is negative.
+    let back = match candidate.side(x) {
         Sign::Zero => return Occluder::EdgeOn,
-        Sign::Positive if cull_back => return Occluder::Away,
-        s => s == Sign::Positive,
+        Sign::Negative if candidate.cull_back => return Occluder::Away,
+        s => s == Sign::Negative,
     };
     let z: [f64; 3] = tri.map(|p| (p - x).dot(frame.w) - depth);
     if z.iter().all(|&d| d >= 0.0) {
@@ -1113,6 +1134,15 @@ pub fn solid_angle(frame: &LightFrame, poly: &[DVec2]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn acos_below_bounds_acos_from_below_closely() {
+        for k in 0..=20_000 {
+            let x = -1.0 + f64::from(k) * 1e-4;
+            let (low, exact) = (acos_below(x.min(1.0)), x.min(1.0).acos());
+            assert!(low <= exact && exact - low < 2e-4, "{x}: {low} {exact}");
+        }
+    }
 
     #[test]
     fn area_preserving_polygon_has_the_circle_area() {
