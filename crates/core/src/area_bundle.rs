@@ -228,6 +228,32 @@ impl<'a> Hull<'a> {
             edges.sort_by(|p, q| q.0.total_cmp(&p.0));
             edges.truncate(MAX_RING_AXES);
         }
+        // A sphere's tangent planes through the outline's edges bound the hull tightly near
+        // the region, where the planes through the edges and the centre (grown by the
+        // radius) leave a band as wide as the light (on a scan, that band held half of an
+        // area bundle's candidates). Each is the unit `n ⊥ b − a` with `n · (c − a) = −r`
+        // that has the region's centroid on its inner side.
+        if radius > 0.0 && light.len() == 1 {
+            for i in 0..ring.len() {
+                let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+                let Some(e) = (b - a).try_normalize() else {
+                    continue;
+                };
+                let d = (centre - a) - e * (centre - a).dot(e);
+                let l = d.length();
+                if l <= radius * (1.0 + 1e-9) {
+                    continue;
+                }
+                let (u, alpha) = (d / l, -radius / l);
+                let v = e.cross(u);
+                let beta = (1.0 - alpha * alpha).max(0.0).sqrt();
+                for n in [u * alpha + v * beta, u * alpha - v * beta] {
+                    if n.dot(qc - a) < 0.0 {
+                        axes.push(n);
+                    }
+                }
+            }
+        }
         axes.extend(edges.into_iter().map(|(_, n)| n));
         axes.extend([normal, DVec3::X, DVec3::Y, DVec3::Z]);
         let scale = region.iter().map(|q| q.abs().max_element()).fold(

@@ -1026,6 +1026,7 @@ impl<'a> Shader<'a> {
                 edges_tested: 0,
                 stable: f64::INFINITY,
                 penumbra: f64::INFINITY,
+                horizon: false,
             }
         } else {
             self.shading.shade_point_shared(
@@ -1084,6 +1085,7 @@ impl<'a> Shader<'a> {
             class: lit_colour(r.class),
             stable: r.stable,
             penumbra: r.penumbra,
+            horizon: r.horizon,
         }
     }
 
@@ -1179,6 +1181,11 @@ impl<'a> Shader<'a> {
                     Variation::Curved
                 };
             }
+        }
+        if v0.horizon {
+            // The surface's own horizon (or its shading normal's) cuts the light: the part of
+            // it above the horizon varies across the piece faster than the distance says.
+            return Variation::Curved;
         }
         let near = bundles
             .iter()
@@ -1966,6 +1973,8 @@ struct Lit {
     /// A lower bound on the penumbra's width around the point
     /// ([`crate::shading::PointShade::penumbra`]).
     penumbra: f64,
+    /// A horizon cuts a light ([`crate::shading::PointShade::horizon`]).
+    horizon: bool,
 }
 
 impl std::ops::Add for Lit {
@@ -1978,6 +1987,7 @@ impl std::ops::Add for Lit {
             class: self.class + o.class,
             stable: self.stable.min(o.stable),
             penumbra: self.penumbra.min(o.penumbra),
+            horizon: self.horizon || o.horizon,
         }
     }
 }
@@ -1992,6 +2002,7 @@ impl std::ops::Mul<f64> for Lit {
             class: self.class * k,
             stable: self.stable,
             penumbra: self.penumbra,
+            horizon: self.horizon,
         }
     }
 }

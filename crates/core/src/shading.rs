@@ -195,6 +195,9 @@ pub struct PointShade {
     /// A lower bound on the width of the penumbra around the point
     /// ([`crate::light_bundle::VisibleLight::penumbra`], the least over lights).
     pub penumbra: f64,
+    /// Whether a horizon (the surface's plane, or the shading normal's) cuts some light's
+    /// silhouette: the light then varies across a surface faster than its distance says.
+    pub horizon: bool,
 }
 
 /// What shading needs for a render: the scene, the quality, and the light polygon.
@@ -267,6 +270,7 @@ impl<'a> Shading<'a> {
             edges_tested: 0,
             stable: f64::INFINITY,
             penumbra: f64::INFINITY,
+            horizon: false,
         };
         let horizons_both = [ng, ns];
         let horizons: &[DVec3] = if ns == ng {
@@ -315,6 +319,11 @@ impl<'a> Shading<'a> {
             let Some(window) = vis.unoccluded.first() else {
                 continue;
             };
+            if !view.is_point() {
+                let whole = crate::window::signed_area(&view.window).abs();
+                out.horizon |=
+                    crate::window::signed_area(&window.verts).abs() < whole * (1.0 - 1e-9);
+            }
             if view.is_point() {
                 // A light without extent: `I cos θ / d²` (or `E cos θ`) where it is seen.
                 let lit = !vis.visible.is_empty();
