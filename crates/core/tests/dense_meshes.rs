@@ -108,8 +108,14 @@ fn a_scanned_bust_agrees_with_mitsuba_pixel_by_pixel() {
 /// against 0.283); five agreeing points missed a contact shadow narrower than the pixel (0.268
 /// against 0.251); a piece whose shading normals face the eye at some of its corners and away
 /// at others (the BSDF is zero past the view's horizon) was shaded at one point — the
-/// largest difference in the cheek's window 0.0108, now 0.0014; the crown's silhouette 0.0075,
-/// now 0.0062 (the others: 0.0002 and 0.0029).
+/// largest difference in the cheek's window 0.0108, then 0.0014; the crown's silhouette 0.0075,
+/// then 0.0062 (the others: 0.0002 and 0.0029). Session 16 tightened the area bundles' hulls
+/// (fewer stable margins from occluders that can hide nothing refine pieces by accident) and
+/// refines a piece whose horizon cuts the light as curved: on the chest's terminator, with
+/// the light straddling the shading normal's horizon, a pixel's value halves between its
+/// corners; the largest difference in that window is 0.0001 with the rule and 0.0025 without
+/// (its own bound, 0.0008, fails without). Now: crown 0.0003, cheek 0.0020, contact shadow
+/// 0.0029, silhouette 0.0062.
 #[test]
 fn pixel_groups_converge_to_the_pixel_integral() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/nefertiti");
@@ -117,16 +123,17 @@ fn pixel_groups_converge_to_the_pixel_integral() {
     assert_eq!((d.camera.width, d.camera.height), (256, 256));
     let p = PreparedScene::new(&d);
     let render = |q: &Quality, w| render_window(&p, &d, q, w).0;
-    for (name, window) in [
-        ("crown", (118, 42, 12, 12)),
-        ("cheek", (100, 120, 8, 8)),
-        ("contact shadow", (106, 218, 16, 6)),
-        ("silhouette", (82, 40, 10, 40)),
+    for (name, window, bound) in [
+        ("crown", (118, 42, 12, 12), 0.008),
+        ("cheek", (100, 120, 8, 8), 0.008),
+        ("contact shadow", (106, 218, 16, 6), 0.008),
+        ("silhouette", (82, 40, 10, 40), 0.008),
+        ("terminator", (126, 172, 12, 10), 0.0008),
     ] {
         let (ours, truth) = (render(&Quality::DEFAULT, window), render(&TRUTH, window));
         let (worst, _) = compare(&ours, &truth);
         eprintln!("{name}: largest difference {worst:.4} from 16 × 16 points per pixel");
-        assert!(worst < 0.008, "{name}: a pixel off by {worst}");
+        assert!(worst < bound, "{name}: a pixel off by {worst}");
     }
 }
 
