@@ -202,8 +202,9 @@ impl<'a> Hull<'a> {
             axes: Vec::with_capacity(6 + region.len()),
             margin: 0.0,
         };
-        // The tight axes first, so that a miss is found soon: towards the light, the
-        // region's outline, then its normal and the coordinate axes.
+        // The tight axes first, so that a miss is found soon: towards the light, a sphere's
+        // tangent planes along the region's outline, the outline's planes through the
+        // light's centre, then its normal and the coordinate axes.
         let mut axes = Vec::with_capacity(6 + region.len());
         if let Some(w) = (centre - qc).try_normalize() {
             axes.push(w);
