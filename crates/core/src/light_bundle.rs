@@ -474,9 +474,10 @@ pub fn trace_shared_view(
             // and the margin so far change nothing: a lower bound on the clearance without
             // inverse sines decides them (asin s ≤ s/√(1 − s²)); the exact margin only where
             // it may count.
+            let rate = 2.0 * (1.0 / (l - c.radius) + 1.0 / dist);
             let low = acos_below(cos_off) - sin_r / (1.0 - sin_r * sin_r).sqrt() - cone;
             if low > 1e-9 {
-                let margin = low / (2.0 * (1.0 / (l - c.radius) + 1.0 / dist)) * (1.0 - 1e-9);
+                let margin = low / rate * (1.0 - 1e-9);
                 if margin >= need && margin >= stable {
                     continue;
                 }
@@ -484,7 +485,7 @@ pub fn trace_shared_view(
             let off_axis = cos_off.acos();
             let clearance = off_axis - sin_r.asin() - cone;
             if clearance > 1e-9 {
-                let margin = clearance / (2.0 * (1.0 / (l - c.radius) + 1.0 / dist));
+                let margin = clearance / rate;
                 if margin >= need {
                     stable = stable.min(margin);
                     continue;
