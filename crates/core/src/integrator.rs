@@ -602,7 +602,8 @@ impl<'a> Shader<'a> {
         // The values at the cells' corners, shared by the cells around them
         // ([`Shader::corner_rule`]).
         let mut corners = Corners::new();
-        let cell_area = (1.0 / f64::from(self.shading.quality.shading_grid)).powi(2);
+        let cell_side = 1.0 / f64::from(self.shading.quality.shading_grid);
+        let cell_area = cell_side * cell_side;
         // Whole cells on one untextured triangle, by cell: the piece.
         let whole = |p: &Piece| {
             p.cut == 0
@@ -754,7 +755,10 @@ impl<'a> Shader<'a> {
                     })
                     .flatten()
                     .unwrap_or_else(|| {
-                        self.refine(&surface, &region, v0, &bundles, 0, stats) * (1.0 / region.area)
+                        let max = self.shading.quality.max_refine;
+                        let skipped = region.levels_skipped(cell_side, max);
+                        self.refine(&surface, &region, v0, &bundles, (0, skipped), stats)
+                            * (1.0 / region.area)
                     });
                 for p in &pieces {
                     self.add_lit(sink, p, &lit);
@@ -1466,21 +1470,35 @@ impl<'a> Shader<'a> {
     /// is quartered along its bounding box's midlines where its light may vary
     /// ([`Variation`]). The quarters' sum is taken where none of them may hold a shadow's
     /// edge and, if the light is curved, where they agree with `v0` (to
-    /// [`REFINE_TOLERANCE`]); otherwise each quarter is refined in turn.
+    /// [`REFINE_TOLERANCE`]); otherwise each quarter is refined in turn. `depth`: the
+    /// region's level; `skipped`: the levels of light refinement its size skips
+    /// ([`Region::levels_skipped`]) — from level `max_refine − skipped` on, only the view's
+    /// horizon refines it.
     fn refine(
         &self,
         s: &Surface,
         region: &Region,
         v0: Lit,
         bundles: &[AreaBundle],
-        depth: u32,
+        (depth, skipped): (u32, u32),
         stats: &mut LightStats,
     ) -> Lit {
         let area = region.area;
-        if depth >= self.shading.quality.max_refine {
+        let max = self.shading.quality.max_refine;
+        if depth >= max {
             return v0 * area;
         }
-        let variation = self.variation(s, bundles, &region.bound, &v0);
+        let light = depth + skipped < max;
+        let vary = |b: &[AreaBundle], poly: &[DVec2], v: &Lit| {
+            if light {
+                self.variation(s, b, poly, v)
+            } else if self.view_horizon_crosses(s, poly) {
+                Variation::Edge
+            } else {
+                Variation::Smooth
+            }
+        };
+        let variation = vary(bundles, &region.bound, &v0);
         if variation == Variation::Smooth {
             return v0 * area;
         }
@@ -1498,12 +1516,12 @@ impl<'a> Shader<'a> {
             && (sum * (1.0 / area)).close_to(&v0)
             && parts
                 .iter()
-                .all(|(q, v, b)| self.variation(s, b, &q.bound, v) != Variation::Edge);
+                .all(|(q, v, b)| vary(b, &q.bound, v) != Variation::Edge);
         if settled {
             return sum;
         }
         parts.iter().fold(Lit::default(), |acc, (q, v, b)| {
-            acc + self.refine(s, q, *v, b, depth + 1, stats)
+            acc + self.refine(s, q, *v, b, (depth + 1, skipped), stats)
         })
     }
 }
@@ -1589,6 +1607,28 @@ impl Region {
             area,
             centroid,
         }
+    }
+
+    /// The levels of light refinement a region skips (at most `max − 1`): how often a
+    /// quarter of a shading cell's side (`cell`) halves and stays at least the longer side of
+    /// the region's bounding box. A whole cell skips none; a group of a few of a dense mesh's
+    /// tiny triangles, a quarter of the cell across or less, is refined for the light one
+    /// level finer than a whole cell's finest pieces and no further. Refining every small
+    /// group of a pixel as deep as a whole pixel made up to 1,450 shading points in one
+    /// pixel of the nefertiti scan (docs/design.md, "Refinement follows the cell").
+    fn levels_skipped(&self, cell: f64, max: u32) -> u32 {
+        let (mut lo, mut hi) = (self.bound[0], self.bound[0]);
+        for &p in &self.bound {
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        let side = (hi - lo).max_element();
+        let (mut skipped, mut quarter) = (0, 0.25 * cell);
+        while skipped + 1 < max && side <= quarter {
+            skipped += 1;
+            quarter *= 0.5;
+        }
+        skipped
     }
 
     /// The region cut along the midlines of its bounding box: the quarters with area (at
