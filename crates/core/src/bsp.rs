@@ -90,6 +90,12 @@ impl SplitPlane {
     #[must_use]
     pub fn side(&self, p: DVec3) -> Sign {
         match *self {
+            // A corner of the plane's own triangle lies on it: on a mesh, every fragment of
+            // a neighbour has one or two, and `orient3d` proves a zero only by its slowest,
+            // exact path.
+            SplitPlane::Triangle {
+                verts: [a, b, c], ..
+            } if p == a || p == b || p == c => Sign::Zero,
             SplitPlane::Triangle {
                 verts: [a, b, c], ..
             } => orient3d(a, b, c, p),
