@@ -169,11 +169,12 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
     // border and with each other, inside the window.
     let mut xs: Vec<f64> = window.iter().map(|p| p.x).collect();
     let mut inside: Vec<(DVec2, DVec2)> = Vec::new();
+    let disks = Disks::new(window);
     for e in edges {
         if e.p.y.max(e.q.y) < lo.y {
             continue;
         }
-        if let Some((a, b)) = clip(window, e.p, e.q) {
+        if let Some((a, b)) = disks.clip(window, e.p, e.q) {
             xs.push(a.x);
             xs.push(b.x);
             inside.push((a, b));
@@ -239,6 +240,9 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
     // bottom to top, and those of the current slab.
     let mut open: Vec<Open> = Vec::new();
     let mut grown: Vec<Open> = Vec::new();
+    // Each edge's height at the right side of the last slab it bounded: the left side of
+    // the next one (the same value `line_at` gives there).
+    let mut right: Vec<(f64, f64)> = vec![(f64::NAN, 0.0); segs.len()];
     let (mut last_x, mut last_span) = (f64::NAN, (0.0, 0.0));
     for s in xs.windows(2) {
         let (x0, x1) = (s[0], s[1]);
@@ -298,8 +302,14 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
         };
         for &(_, k) in &active {
             let e = &segs[k];
-            let y0 = e.line_at(x0).min(t0).max(b0).max(prev.0);
-            let y1 = e.line_at(x1).min(t1).max(b1).max(prev.1);
+            let at0 = match right[k] {
+                (x, y) if x == x0 => y,
+                _ => e.line_at(x0),
+            };
+            let at1 = e.line_at(x1);
+            right[k] = (x1, at1);
+            let y0 = at0.min(t0).max(b0).max(prev.0);
+            let y1 = at1.min(t1).max(b1).max(prev.1);
             if d == 0 {
                 emit(prev, (y0, y1, k));
             }
@@ -617,6 +627,58 @@ fn span(window: &[DVec2], x: f64) -> (f64, f64) {
         hi = hi.max(y);
     }
     (lo, hi)
+}
+
+/// A convex window's inscribed and circumscribed disks about its corners' mean, which decide
+/// most segments without clipping them against every side.
+struct Disks {
+    centre: DVec2,
+    inner: f64,
+    outer: f64,
+}
+
+impl Disks {
+    fn new(window: &[DVec2]) -> Self {
+        let centre = window.iter().copied().sum::<DVec2>() / window.len() as f64;
+        let (mut inner, mut outer) = (f64::INFINITY, 0.0f64);
+        for i in 0..window.len() {
+            let (a, b) = (window[i], window[(i + 1) % window.len()]);
+            let len = (b - a).length();
+            if len > 0.0 {
+                inner = inner.min((b - a).perp_dot(centre - a) / len);
+            }
+            outer = outer.max((a - centre).length());
+        }
+        // Margins for rounding: the disks decide only what lies clearly inside or outside.
+        let margin = 1e-9 * outer;
+        Self {
+            centre,
+            inner: inner - margin,
+            outer: outer + margin,
+        }
+    }
+
+    /// [`clip`], the same result: a segment whose ends lie in the inscribed disk is wholly
+    /// inside (`clip` keeps it from 0 to 1), one that misses the circumscribed disk is
+    /// outside.
+    fn clip(&self, window: &[DVec2], p: DVec2, q: DVec2) -> Option<(DVec2, DVec2)> {
+        let (a, b) = (p - self.centre, q - self.centre);
+        let r2 = self.inner * self.inner;
+        if self.inner > 0.0 && a.length_squared() < r2 && b.length_squared() < r2 {
+            let d = q - p;
+            return Some((p + d * 0.0, p + d * 1.0));
+        }
+        let ab = b - a;
+        let t = if ab.length_squared() > 0.0 {
+            (-a.dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        if (a + ab * t).length() > self.outer {
+            return None;
+        }
+        clip(window, p, q)
+    }
 }
 
 /// The part of segment `p → q` inside the convex counter-clockwise polygon `window`.
