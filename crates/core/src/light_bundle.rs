@@ -653,14 +653,33 @@ fn trace_inner<'a>(
         // Against the circumcircle first (floating point, with a margin for rounding): an
         // occluder wholly outside one of its lines misses the light; one whose lines all hold
         // the whole circle hides all of it. The clearances give the stable margin.
-        let (mut outside, mut inside) = (f64::NEG_INFINITY, f64::INFINITY);
+        // The signs decide most occluders; the clearances (divided by each line's norm) are
+        // computed only where they are read, from the same expressions.
+        let clearances = |lines: &[Line2]| {
+            let (mut outside, mut inside) = (f64::NEG_INFINITY, f64::INFINITY);
+            for l in lines {
+                let norm = (l.a * l.a + l.b * l.b).sqrt();
+                let reach = bound * norm;
+                let margin = 1e-9 * (l.c.abs() + reach);
+                outside = outside.max((-l.c - reach - margin) / norm);
+                inside = inside.min((l.c - reach - margin) / norm);
+            }
+            (outside, inside)
+        };
+        let (mut any_out, mut all_in, mut degenerate) = (false, true, false);
         for l in &lines {
             let norm = (l.a * l.a + l.b * l.b).sqrt();
             let reach = bound * norm;
             let margin = 1e-9 * (l.c.abs() + reach);
-            outside = outside.max((-l.c - reach - margin) / norm);
-            inside = inside.min((l.c - reach - margin) / norm);
+            any_out |= -l.c - reach - margin > 0.0;
+            all_in &= l.c - reach - margin > 0.0;
+            degenerate |= norm == 0.0 || !norm.is_finite();
         }
+        let (outside, inside) = if any_out || all_in || degenerate {
+            clearances(&lines)
+        } else {
+            (f64::NEG_INFINITY, f64::NEG_INFINITY)
+        };
         if outside > 0.0 {
             if out.stable > 0.0 {
                 let margin = outside / per_unit();
