@@ -652,31 +652,26 @@ fn trace_inner<'a>(
         let per_unit = || stretch * (1.0 / distance_to_triangle(frame.apex, tri) + 1.0 / dist);
         // Against the circumcircle first (floating point, with a margin for rounding): an
         // occluder wholly outside one of its lines misses the light; one whose lines all hold
-        // the whole circle hides all of it. The clearances give the stable margin.
-        // The signs decide most occluders; the clearances (divided by each line's norm) are
-        // computed only where they are read, from the same expressions.
-        let clearances = |lines: &[Line2]| {
-            let (mut outside, mut inside) = (f64::NEG_INFINITY, f64::INFINITY);
-            for l in lines {
-                let norm = (l.a * l.a + l.b * l.b).sqrt();
-                let reach = bound * norm;
-                let margin = 1e-9 * (l.c.abs() + reach);
-                outside = outside.max((-l.c - reach - margin) / norm);
-                inside = inside.min((l.c - reach - margin) / norm);
-            }
-            (outside, inside)
-        };
-        let (mut any_out, mut all_in, mut degenerate) = (false, true, false);
-        for l in &lines {
+        // the whole circle hides all of it. The clearances give the stable margin; their
+        // signs decide most occluders, so they are divided by each line's norm only where
+        // they are read. A pyramid has at most four lines.
+        debug_assert!(lines.len() <= 4);
+        let mut num = [(0.0, 0.0, 0.0); 4];
+        for (n, l) in num.iter_mut().zip(&lines) {
             let norm = (l.a * l.a + l.b * l.b).sqrt();
             let reach = bound * norm;
             let margin = 1e-9 * (l.c.abs() + reach);
-            any_out |= -l.c - reach - margin > 0.0;
-            all_in &= l.c - reach - margin > 0.0;
-            degenerate |= norm == 0.0 || !norm.is_finite();
+            *n = (-l.c - reach - margin, l.c - reach - margin, norm);
         }
-        let (outside, inside) = if any_out || all_in || degenerate {
-            clearances(&lines)
+        let num = &num[..lines.len().min(4)];
+        let (outside, inside) = if num.iter().any(|n| n.0 > 0.0)
+            || num.iter().all(|n| n.1 > 0.0)
+            || num.iter().any(|n| !(n.2 > 0.0 && n.2.is_finite()))
+        {
+            num.iter().fold(
+                (f64::NEG_INFINITY, f64::INFINITY),
+                |(o, i), &(a, b, norm)| (o.max(a / norm), i.min(b / norm)),
+            )
         } else {
             (f64::NEG_INFINITY, f64::NEG_INFINITY)
         };
