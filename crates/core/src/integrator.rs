@@ -1609,6 +1609,15 @@ impl Region {
         }
     }
 
+    /// The corners of the bounding box of `bound`.
+    fn bounding_box(&self) -> (DVec2, DVec2) {
+        self.bound[1..]
+            .iter()
+            .fold((self.bound[0], self.bound[0]), |(lo, hi), &p| {
+                (lo.min(p), hi.max(p))
+            })
+    }
+
     /// The levels of light refinement a region skips (at most `max − 1`): how often a
     /// quarter of a shading cell's side (`cell`) halves and stays at least the longer side of
     /// the region's bounding box. A whole cell skips none; a group of a few of a dense mesh's
@@ -1617,11 +1626,7 @@ impl Region {
     /// group of a pixel as deep as a whole pixel made up to 1,450 shading points in one
     /// pixel of the nefertiti scan (docs/design.md, "Refinement follows the cell").
     fn levels_skipped(&self, cell: f64, max: u32) -> u32 {
-        let (mut lo, mut hi) = (self.bound[0], self.bound[0]);
-        for &p in &self.bound {
-            lo = lo.min(p);
-            hi = hi.max(p);
-        }
+        let (lo, hi) = self.bounding_box();
         let side = (hi - lo).max_element();
         let (mut skipped, mut quarter) = (0, 0.25 * cell);
         while skipped + 1 < max && side <= quarter {
@@ -1634,11 +1639,7 @@ impl Region {
     /// The region cut along the midlines of its bounding box: the quarters with area (at
     /// least [`SLIVER_PIXELS`]).
     fn quarters(&self) -> Vec<Region> {
-        let (mut lo, mut hi) = (self.bound[0], self.bound[0]);
-        for &p in &self.bound {
-            lo = lo.min(p);
-            hi = hi.max(p);
-        }
+        let (lo, hi) = self.bounding_box();
         let mid = (lo + hi) * 0.5;
         let cut = |poly: &[DVec2]| -> [Vec<DVec2>; 4] {
             let (left, right) = split_axis(poly, 0, mid.x);

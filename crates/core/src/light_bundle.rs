@@ -654,8 +654,7 @@ fn trace_inner<'a>(
         // occluder wholly outside one of its lines misses the light; one whose lines all hold
         // the whole circle hides all of it. The clearances give the stable margin; their
         // signs decide most occluders, so they are divided by each line's norm only where
-        // they are read. A pyramid has at most four lines.
-        debug_assert!(lines.len() <= 4);
+        // they are read. A pyramid has at most four lines (a triangle clipped by one plane).
         let mut num = [(0.0, 0.0, 0.0); 4];
         for (n, l) in num.iter_mut().zip(&lines) {
             let norm = (l.a * l.a + l.b * l.b).sqrt();
@@ -663,18 +662,18 @@ fn trace_inner<'a>(
             let margin = 1e-9 * (l.c.abs() + reach);
             *n = (-l.c - reach - margin, l.c - reach - margin, norm);
         }
-        let num = &num[..lines.len().min(4)];
-        let (outside, inside) = if num.iter().any(|n| n.0 > 0.0)
-            || num.iter().all(|n| n.1 > 0.0)
-            || num.iter().any(|n| !(n.2 > 0.0 && n.2.is_finite()))
-        {
-            num.iter().fold(
-                (f64::NEG_INFINITY, f64::INFINITY),
-                |(o, i), &(a, b, norm)| (o.max(a / norm), i.min(b / norm)),
-            )
-        } else {
-            (f64::NEG_INFINITY, f64::NEG_INFINITY)
-        };
+        let num = &num[..lines.len()];
+        // A line of zero or no finite norm: its quotient alone says what it does.
+        let degenerate = num.iter().any(|n| !(n.2 > 0.0 && n.2.is_finite()));
+        let (outside, inside) =
+            if num.iter().any(|n| n.0 > 0.0) || num.iter().all(|n| n.1 > 0.0) || degenerate {
+                num.iter().fold(
+                    (f64::NEG_INFINITY, f64::INFINITY),
+                    |(o, i), &(a, b, norm)| (o.max(a / norm), i.min(b / norm)),
+                )
+            } else {
+                (f64::NEG_INFINITY, f64::NEG_INFINITY)
+            };
         if outside > 0.0 {
             if out.stable > 0.0 {
                 let margin = outside / per_unit();
@@ -734,13 +733,7 @@ fn trace_inner<'a>(
             for &(lo, hi, c, p, q) in &sh.edges {
                 let (a, b) = (project(p), project(q));
                 // The clearance of the segment from the circumcircle: the stable margin.
-                let ab = b - a;
-                let t = if ab.length_squared() > 0.0 {
-                    (-a.dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let clearance = (a + ab * t).length() - bound;
+                let clearance = crate::silhouette::distance_from_origin(a, b) - bound;
                 // The nearest point of the edge to the apex (not its nearer end: an edge
                 // may pass much closer than either end).
                 let per_unit =

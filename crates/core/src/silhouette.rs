@@ -174,7 +174,7 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
         if e.p.y.max(e.q.y) < lo.y {
             continue;
         }
-        if let Some((a, b)) = disks.clip(window, e.p, e.q) {
+        if let Some((a, b)) = disks.clip(e.p, e.q) {
             xs.push(a.x);
             xs.push(b.x);
             inside.push((a, b));
@@ -631,14 +631,15 @@ fn span(window: &[DVec2], x: f64) -> (f64, f64) {
 
 /// A convex window's inscribed and circumscribed disks about its corners' mean, which decide
 /// most segments without clipping them against every side.
-struct Disks {
+struct Disks<'w> {
+    window: &'w [DVec2],
     centre: DVec2,
     inner: f64,
     outer: f64,
 }
 
-impl Disks {
-    fn new(window: &[DVec2]) -> Self {
+impl<'w> Disks<'w> {
+    fn new(window: &'w [DVec2]) -> Self {
         let centre = window.iter().copied().sum::<DVec2>() / window.len() as f64;
         let (mut inner, mut outer) = (f64::INFINITY, 0.0f64);
         for i in 0..window.len() {
@@ -652,6 +653,7 @@ impl Disks {
         // Margins for rounding: the disks decide only what lies clearly inside or outside.
         let margin = 1e-9 * outer;
         Self {
+            window,
             centre,
             inner: inner - margin,
             outer: outer + margin,
@@ -661,24 +663,30 @@ impl Disks {
     /// [`clip`], the same result: a segment whose ends lie in the inscribed disk is wholly
     /// inside (`clip` keeps it from 0 to 1), one that misses the circumscribed disk is
     /// outside.
-    fn clip(&self, window: &[DVec2], p: DVec2, q: DVec2) -> Option<(DVec2, DVec2)> {
+    fn clip(&self, p: DVec2, q: DVec2) -> Option<(DVec2, DVec2)> {
         let (a, b) = (p - self.centre, q - self.centre);
         let r2 = self.inner * self.inner;
         if self.inner > 0.0 && a.length_squared() < r2 && b.length_squared() < r2 {
             let d = q - p;
             return Some((p + d * 0.0, p + d * 1.0));
         }
-        let ab = b - a;
-        let t = if ab.length_squared() > 0.0 {
-            (-a.dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        if (a + ab * t).length() > self.outer {
+        if distance_from_origin(a, b) > self.outer {
             return None;
         }
-        clip(window, p, q)
+        clip(self.window, p, q)
     }
+}
+
+/// The distance of the segment `a → b` from the origin.
+#[must_use]
+pub fn distance_from_origin(a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 {
+        (-a.dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * t).length()
 }
 
 /// The part of segment `p → q` inside the convex counter-clockwise polygon `window`.
