@@ -136,6 +136,14 @@ pub struct AreaBundle {
 }
 
 impl AreaBundle {
+    /// Whether a point takes this bundle's occluders from its region's prepared list
+    /// ([`crate::light_bundle::SharedEdges`]) rather than from the bundle itself: a penumbra
+    /// bundle of more candidates than [`RESTRICT_MAX`], which is not restricted to parts.
+    #[must_use]
+    pub fn uses_shared(&self) -> bool {
+        self.class == AreaClass::Penumbra && self.candidates.len() > RESTRICT_MAX
+    }
+
     /// The area bundle from `part`, a convex part of this bundle's region, to the same light:
     /// the candidates that meet the hull of `part` and the light (a subset of these).
     #[must_use]

@@ -1465,6 +1465,19 @@ impl<'a> Shader<'a> {
         Some(*v0 * (2.0 / 3.0) + mean * (1.0 / 3.0))
     }
 
+    /// The occluders of `s`'s prepared lists ([`SharedEdges`]) that may matter to the points
+    /// of `region`, for each light ([`SharedEdges::narrowed_all`]).
+    fn narrowed(
+        &self,
+        s: &Surface,
+        region: &Region,
+        bundles: &[AreaBundle],
+    ) -> Option<Vec<SharedEdges>> {
+        SharedEdges::narrowed_all(s.shared?, bundles, &self.scene.lights, s.ng, || {
+            self.piece_points(s, &region.bound).map(|(_, p)| p)
+        })
+    }
+
     /// The integral (area-weighted sum) of the lit outputs over `region`, whose centroid's
     /// value is `v0`: adaptive quadrature, up to the quality's `max_refine` levels. A region
     /// is quartered along its bounding box's midlines where its light may vary
@@ -1502,6 +1515,21 @@ impl<'a> Shader<'a> {
         if variation == Variation::Smooth {
             return v0 * area;
         }
+        // The occluders that may matter to the region's points, once for all of them.
+        let narrowed = (depth == 0)
+            .then(|| self.narrowed(s, region, bundles))
+            .flatten();
+        let local;
+        let s = match &narrowed {
+            Some(shared) => {
+                local = Surface {
+                    shared: Some(&shared[..]),
+                    ..*s
+                };
+                &local
+            }
+            None => s,
+        };
         let mut parts = Vec::with_capacity(4);
         for q in region.quarters() {
             let b = self.restrict(s, bundles, &q.bound);

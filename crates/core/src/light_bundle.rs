@@ -173,8 +173,9 @@ pub fn trace_view<'a>(
 #[derive(Clone, Debug, Default)]
 pub struct SharedEdges {
     /// Uncancelled edges of the stable occluders: vertex ids (lower, higher), coefficient
-    /// along lower → higher, and the two ends.
-    edges: Vec<(u64, u64, i32, DVec3, DVec3)>,
+    /// along lower → higher, and the two ends (shared with the parts it is narrowed to,
+    /// [`SharedEdges::narrowed`]).
+    edges: std::sync::Arc<Vec<StableEdge>>,
     /// The occluders each light bundle tests itself, in spatial order (a Morton curve over
     /// their centroids), so that [`SharedEdges::clusters`] are compact.
     pub varying: Vec<Candidate>,
@@ -186,6 +187,10 @@ pub struct SharedEdges {
     /// away from the whole region), for the statistics.
     pub stable: usize,
 }
+
+/// An uncancelled edge of a region's stable occluders ([`SharedEdges`]): its vertex ids
+/// (lower, higher), its coefficient along lower → higher, and its two ends.
+type StableEdge = (u64, u64, i32, DVec3, DVec3);
 
 /// A run of occluders with a bounding sphere ([`SharedEdges::clusters`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -199,6 +204,10 @@ pub struct Cluster {
     /// Its radius (enlarged by a relative 1e-9, for rounding).
     pub radius: f64,
 }
+
+/// Lists of more varying occluders than this are narrowed to a part that several points
+/// share ([`SharedEdges::narrowed_all`]).
+pub const NARROW_MIN: usize = 64;
 
 /// Occluders per [`Cluster`].
 pub const CLUSTER: usize = 16;
@@ -227,7 +236,14 @@ fn clustered(mut varying: Vec<Candidate>) -> (Vec<Candidate>, Vec<Cluster>) {
         spread(q.x as u64) | spread(q.y as u64) << 1 | spread(q.z as u64) << 2
     };
     varying.sort_by_cached_key(code);
-    let clusters = varying
+    let clusters = clusters_of(&varying);
+    (varying, clusters)
+}
+
+/// The [`Cluster`]s of `varying` (in spatial order): runs of [`CLUSTER`] occluders and the
+/// spheres around them.
+fn clusters_of(varying: &[Candidate]) -> Vec<Cluster> {
+    varying
         .chunks(CLUSTER)
         .enumerate()
         .map(|(k, run)| {
@@ -249,8 +265,7 @@ fn clustered(mut varying: Vec<Candidate>) -> (Vec<Candidate>, Vec<Cluster>) {
                 radius: radius * (1.0 + 1e-9) + 1e-12 * centre.abs().max_element(),
             }
         })
-        .collect();
-    (varying, clusters)
+        .collect()
 }
 
 impl SharedEdges {
@@ -345,6 +360,72 @@ impl SharedEdges {
         })
     }
 
+    /// These occluders for the points of a part of the region: the stable edges all (an edge
+    /// is not a face: its loop's other edges may lie elsewhere), the varying occluders only
+    /// where they meet the convex hull of the part and the light. One that misses it projects
+    /// outside the light's window from every point of the part, and adds nothing inside it —
+    /// each face's outline adds its own depth, so leaving a face out changes no depth in the
+    /// window — nor can it begin to hide the light anywhere on the part. A refined piece's
+    /// points walk this shorter list: on nefertiti's scan a lit point of the bust tested 243
+    /// occluders of its block's clusters (165 of them below its horizon), now 40.
+    ///
+    /// `part`: points whose convex hull holds it; `light`: the light's points and the radius
+    /// they are grown by ([`Light::hull`]); `normal`: the part's normal (one more separating
+    /// axis, any is sound).
+    #[must_use]
+    pub fn narrowed(&self, part: &[DVec3], light: (&[DVec3], f64), normal: DVec3) -> Self {
+        let hull = crate::area_bundle::Hull::new(part, light.0, light.1, normal);
+        let mut varying = Vec::new();
+        for c in &self.clusters {
+            let r = DVec3::splat(c.radius);
+            if hull.misses_bounds(c.centre - r, c.centre + r) {
+                continue;
+            }
+            varying.extend(
+                self.varying[c.start as usize..c.end as usize]
+                    .iter()
+                    .filter(|o| !hull.misses_polygon(&o.v, Some(o.normal))),
+            );
+        }
+        SharedEdges {
+            edges: self.edges.clone(),
+            clusters: clusters_of(&varying),
+            varying,
+            stable: self.stable,
+        }
+    }
+
+    /// The lists `shared` (one per light, prepared for the area bundles `bundles`) narrowed to
+    /// the hull of a part's points `part` and each light whose penumbra bundle takes its
+    /// occluders from its list ([`crate::area_bundle::AreaBundle::uses_shared`]) and has more
+    /// than [`NARROW_MIN`]
+    /// varying ones ([`SharedEdges::narrowed`]; `normal`: the part's). `None` where no list
+    /// is worth narrowing, or `part` gives no points.
+    #[must_use]
+    pub fn narrowed_all(
+        shared: &[SharedEdges],
+        bundles: &[crate::area_bundle::AreaBundle],
+        lights: &[Light],
+        normal: DVec3,
+        part: impl FnOnce() -> Option<Vec<DVec3>>,
+    ) -> Option<Vec<SharedEdges>> {
+        let wide = |b: &crate::area_bundle::AreaBundle| {
+            b.uses_shared() && shared[b.light as usize].varying.len() > NARROW_MIN
+        };
+        if !bundles.iter().any(wide) {
+            return None;
+        }
+        let points = part()?;
+        Some(
+            (0..shared.len())
+                .map(|l| match bundles.iter().find(|b| b.light as usize == l) {
+                    Some(b) if wide(b) => shared[l].narrowed(&points, lights[l].hull(), normal),
+                    _ => shared[l].clone(),
+                })
+                .collect(),
+        )
+    }
+
     fn all_varying(candidates: &[Candidate]) -> Self {
         let mut out = SharedEdges::default();
         (out.varying, out.clusters) = clustered(candidates.to_vec());
@@ -362,7 +443,7 @@ impl SharedEdges {
     ) -> Self {
         let mut out = SharedEdges::default();
         let scale = centre.abs().max_element() + reach;
-        let mut runs: Vec<(u64, u64, i32, DVec3, DVec3)> = Vec::new();
+        let mut runs: Vec<StableEdge> = Vec::new();
         for (k, c) in candidates.iter().enumerate() {
             let side = c.normal.dot(centre - c.v[0]);
             let clear = side.abs() > reach + 1e-9 * (scale + c.v[0].abs().max_element());
@@ -386,7 +467,7 @@ impl SharedEdges {
             // Seen from behind, a counter-clockwise face projects counter-clockwise.
             push_runs(ids, c.v, if back { 1 } else { -1 }, &mut runs);
         }
-        out.edges = sum_runs(runs);
+        out.edges = std::sync::Arc::new(sum_runs(runs));
         let varying = std::mem::take(&mut out.varying);
         (out.varying, out.clusters) = clustered(varying);
         out
@@ -730,7 +811,7 @@ fn trace_inner<'a>(
                 DVec2::new(r.dot(frame.u) / z, r.dot(frame.v) / z)
             };
             runs.reserve(sh.edges.len());
-            for &(lo, hi, c, p, q) in &sh.edges {
+            for &(lo, hi, c, p, q) in sh.edges.iter() {
                 let (a, b) = (project(p), project(q));
                 // The clearance of the segment from the circumcircle: the stable margin.
                 let clearance = crate::silhouette::distance_from_origin(a, b) - bound;

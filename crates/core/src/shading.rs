@@ -301,10 +301,7 @@ impl<'a> Shading<'a> {
                 }
                 // A bundle with few candidates was restricted to the point's part: its own
                 // list is shorter than the region's prepared one.
-                Some(sh)
-                    if b.class == AreaClass::Penumbra
-                        && b.candidates.len() > crate::area_bundle::RESTRICT_MAX =>
-                {
+                Some(sh) if b.uses_shared() => {
                     trace_shared_view(&view, horizons, &sh[b.light as usize], own, piece)
                 }
                 _ => trace_view(

@@ -260,7 +260,7 @@ fn edges_prepared_for_a_region_hide_what_each_point_finds() {
         ("ball as a soup", candidates(&ball, false, false), 0.9),
         ("height field", candidates(&terrain, true, false), 1.2),
     ] {
-        let mut penumbra = 0;
+        let (mut penumbra, mut fewer) = (0, 0);
         for _ in 0..8 {
             let centre = DVec3::new(rng.next() * 2.0 - 1.0, -1.5, rng.next() * 2.0 - 1.0);
             let reach = 0.05;
@@ -303,9 +303,21 @@ fn edges_prepared_for_a_region_hide_what_each_point_finds() {
                         penumbra += 1;
                     }
                 }
+                // Narrowed to a square holding the point: the same light there, from fewer
+                // occluders.
+                let square =
+                    [-1.0, 1.0].map(|u| [-1.0, 1.0].map(|v| x + DVec3::new(u, 0.0, v) * 0.03));
+                let square = square.as_flattened();
+                let narrowed = shared.narrowed(square, (&[light], radius), DVec3::Y);
+                assert!(narrowed.varying.len() <= shared.varying.len());
+                fewer += shared.varying.len() - narrowed.varying.len();
+                let c =
+                    trace_shared(&frame, dist, radius, &unit, &h, &narrowed, None, None).unwrap();
+                same_light(&a, &c, &frame, &format!("{label} at {x}: narrowed"));
             }
         }
         assert!(penumbra >= 4, "{label}: only {penumbra} points in penumbra");
+        assert!(fewer > 0, "{label}: narrowing left out no occluder");
     }
 }
 
@@ -367,8 +379,25 @@ fn the_stable_margin_holds_with_clusters_skipped() {
             };
             let at = |x: DVec3| trace_at(x, None);
             let x = centre;
-            let (cut, margin) = trace_at(x, Some(piece));
-            if !cut && margin >= piece.size {
+            // Narrowed to the piece, its occluders give a margin that holds over it too.
+            let narrowed = shared.narrowed(&square, (&[light], radius), DVec3::Y);
+            let to = light - x;
+            let frame = LightFrame::new(x, to / to.length());
+            let v = bt_core::light_bundle::trace_shared(
+                &frame,
+                to.length(),
+                radius,
+                &unit,
+                &[DVec3::Y],
+                &narrowed,
+                None,
+                Some(piece),
+            )
+            .unwrap();
+            for (cut, margin) in [trace_at(x, Some(piece)), (v.cut, v.stable)] {
+                if cut || margin < piece.size {
+                    continue;
+                }
                 pieces += 1;
                 for _ in 0..10 {
                     let (u, v) = (rng.next() * 2.0 - 1.0, rng.next() * 2.0 - 1.0);

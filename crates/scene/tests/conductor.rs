@@ -10,7 +10,10 @@ type Case = ([f64; 3], [f64; 3], [f64; 3]);
 /// The BSDF of a rectangle with a `roughconductor` of `material` and `alpha` (a smooth
 /// `conductor` for `alpha` 0), and the loader's warnings.
 fn bsdf_and_warnings(material: &str, alpha: f64) -> (Bsdf, Vec<String>) {
-    let dir = std::env::temp_dir().join(format!("bt-conductor-{}-{material}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!(
+        "bt-conductor-{}-{material}-{alpha}",
+        std::process::id()
+    ));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("s.xml");
     std::fs::write(
