@@ -211,7 +211,6 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
     let chains = Chains::new(window);
     let size = (hi - lo).length();
     let mut out = Vec::new();
-    let mut active: Vec<(f64, usize)> = Vec::new();
     // An edge wholly below the window's lowest corner only adds its weight to the depth of
     // the slabs it spans: its two ends become steps of a running sum, not an edge read in
     // every slab (on a scan's shadow, most of the outline seen around the light).
@@ -232,41 +231,51 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
     let (mut step, mut below) = (0, 0);
     // The other edges by their left end; those spanning the current slab's middle, as it
     // moves right.
-    let mut order: Vec<usize> = (0..segs.len()).collect();
-    order.sort_by(|&a, &b| segs[a].l.x.total_cmp(&segs[b].l.x));
+    segs.sort_by(|a, b| a.l.x.total_cmp(&b.l.x));
     let mut next = 0;
-    let mut spanning: Vec<usize> = Vec::new();
+    // With their heights at the middle of the last slab they were read in, in order of
+    // those heights: from one slab to the next the order changes only where an edge begins,
+    // ends or crosses another, so an insertion sort restores it in about one pass.
+    let mut spanning: Vec<Spanning> = Vec::new();
     // The visible parts of the slabs so far that may grow into the next slab ([`Open`]),
     // bottom to top, and those of the current slab.
     let mut open: Vec<Open> = Vec::new();
     let mut grown: Vec<Open> = Vec::new();
-    // Each edge's height at the right side of the last slab it bounded: the left side of
-    // the next one (the same value `line_at` gives there).
-    let mut right: Vec<(f64, f64)> = vec![(f64::NAN, 0.0); segs.len()];
     let (mut last_x, mut last_span) = (f64::NAN, (0.0, 0.0));
+    let mut cursor = [0, 0];
     for s in xs.windows(2) {
         let (x0, x1) = (s[0], s[1]);
         if x1 <= x0 {
             continue;
         }
         let xm = 0.5 * (x0 + x1);
-        while next < order.len() && segs[order[next]].l.x <= xm {
-            spanning.push(order[next]);
+        while next < segs.len() && segs[next].l.x <= xm {
+            spanning.push(Spanning {
+                y: f64::NEG_INFINITY,
+                seg: segs[next],
+                id: next,
+                right: (f64::NAN, 0.0),
+            });
             next += 1;
         }
-        spanning.retain(|&k| segs[k].r.x > xm);
-        let (lo, hi) = chains.span(xm);
+        spanning.retain(|e| e.seg.r.x > xm);
+        chains.advance(&mut cursor, x0);
+        let (lo, hi) = chains.span_from(cursor, xm);
         if hi <= lo {
             continue;
         }
+        for e in &mut spanning {
+            e.y = e.seg.line_at(xm);
+        }
+        insertion_sort(&mut spanning);
         // The window's extent at the slab's left side: its right side's in the slab before.
         let (b0, t0) = if x0 == last_x {
             last_span
         } else {
             close_all(&mut open, sliver, &mut out);
-            chains.span(x0)
+            chains.span_from(cursor, x0)
         };
-        let (b1, t1) = chains.span(x1);
+        let (b1, t1) = chains.span_from(cursor, x1);
         (last_x, last_span) = (x1, (b1, t1));
         // Half-open as [`Seg::at`]: an edge below counts where its left end ≤ x < its right.
         while step < steps.len() && steps[step].0 <= xm {
@@ -274,17 +283,13 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
             step += 1;
         }
         let mut d = below;
-        active.clear();
-        for &k in &spanning {
-            let e = &segs[k];
-            let Some(y) = e.at(xm) else { continue };
-            if y < lo {
-                d += e.w;
-            } else if y <= hi {
-                active.push((y, k));
-            }
+        // The edges below the window's extent add their weights; those within it bound the
+        // trapezoids, in order; those above it change nothing.
+        let first = spanning.partition_point(|e| e.y < lo);
+        for e in &spanning[..first] {
+            d += e.seg.w;
         }
-        active.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let end = first + spanning[first..].partition_point(|e| e.y <= hi);
         // The curves bounding the trapezoids, at both ends of the slab, clamped into the
         // window and kept in order, with what they are (an edge, or the window's border).
         let mut prev = (b0, b1, BOTTOM);
@@ -300,21 +305,22 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
                 &mut out,
             );
         };
-        for &(_, k) in &active {
-            let e = &segs[k];
-            let at0 = match right[k] {
+        for e in &mut spanning[first..end] {
+            // Its height at the slab's left side is the one it had at the right side of the
+            // last slab it bounded, where that was the slab before.
+            let at0 = match e.right {
                 (x, y) if x == x0 => y,
-                _ => e.line_at(x0),
+                _ => e.seg.line_at(x0),
             };
-            let at1 = e.line_at(x1);
-            right[k] = (x1, at1);
+            let at1 = e.seg.line_at(x1);
+            e.right = (x1, at1);
             let y0 = at0.min(t0).max(b0).max(prev.0);
             let y1 = at1.min(t1).max(b1).max(prev.1);
             if d == 0 {
-                emit(prev, (y0, y1, k));
+                emit(prev, (y0, y1, e.id));
             }
-            d += e.w;
-            prev = (y0, y1, k);
+            d += e.seg.w;
+            prev = (y0, y1, e.id);
         }
         if d == 0 {
             emit(prev, (t0.max(prev.0), t1.max(prev.1), TOP));
@@ -324,6 +330,33 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
     }
     close_all(&mut open, sliver, &mut out);
     out
+}
+
+/// An edge spanning the sweep's current slab: its height at the slab's middle, the edge, its
+/// index (which curve it is, for [`grow`]), and its height at the right side of the last slab
+/// it bounded (x, y), which is the left side of the next one.
+#[derive(Clone, Copy)]
+struct Spanning {
+    y: f64,
+    seg: Seg,
+    id: usize,
+    right: (f64, f64),
+}
+
+/// Sorts `v` by height (stable): an insertion sort, linear on a nearly sorted list.
+fn insertion_sort(v: &mut [Spanning]) {
+    for i in 1..v.len() {
+        if v[i - 1].y.total_cmp(&v[i].y).is_le() {
+            continue;
+        }
+        let x = v[i];
+        let mut j = i;
+        while j > 0 && v[j - 1].y.total_cmp(&x.y).is_gt() {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+    }
 }
 
 /// An edge as the sweep reads it: its left and right ends, its slope, and the depth's
@@ -352,22 +385,25 @@ impl Seg {
         }
     }
 
-    /// Its height at `x`, where it spans `x` (half-open, as [`at`]).
-    fn at(&self, x: f64) -> Option<f64> {
-        (self.l.x <= x && x < self.r.x).then(|| self.line_at(x))
-    }
-
     /// The height of its line at `x`, from its nearer end (as [`line_at`]).
     fn line_at(&self, x: f64) -> f64 {
         if self.r.x <= self.l.x {
             return self.l.y.min(self.r.y);
         }
-        if x - self.l.x <= self.r.x - x {
-            self.l.y + self.slope * (x - self.l.x)
-        } else {
-            self.r.y - self.slope * (self.r.x - x)
-        }
+        // Both, then one chosen: which end is nearer is a coin toss the branch predictor
+        // loses about half the time.
+        let (dl, dr) = (x - self.l.x, self.r.x - x);
+        let from_left = self.l.y + self.slope * dl;
+        let from_right = self.r.y - self.slope * dr;
+        select(dl <= dr, from_left, from_right)
     }
+}
+
+/// `a` if `c`, else `b`, without a branch.
+#[inline(always)]
+fn select(c: bool, a: f64, b: f64) -> f64 {
+    let mask = u64::from(c).wrapping_neg();
+    f64::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
 }
 
 /// What bounds a visible part from below or above where no edge does: the window's lower or
@@ -584,10 +620,33 @@ impl Chains {
 
     /// The window's extent in y along the vertical line at `x`: what [`span`] gives, from the
     /// chains' edges that hold `x` only.
+    #[cfg(test)]
     fn span(&self, x: f64) -> (f64, f64) {
+        let mut cursor = [0, 0];
+        self.advance(&mut cursor, x);
+        self.span_from(cursor, x)
+    }
+
+    /// Moves `cursor` (for each chain, a count of its corners left of some x at most `x`) on
+    /// to the count of those left of `x`: a sweep's queries move right, so the chains are
+    /// walked once in all.
+    fn advance(&self, cursor: &mut [usize; 2], x: f64) {
+        for (k, chain) in cursor.iter_mut().zip([&self.lower, &self.upper]) {
+            while *k < chain.len() && chain[*k].x < x {
+                *k += 1;
+            }
+        }
+    }
+
+    /// [`Chains::span`] at `x`, from a `cursor` ([`Chains::advance`]) for some x at most `x`.
+    fn span_from(&self, cursor: [usize; 2], x: f64) -> (f64, f64) {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for chain in [&self.lower, &self.upper] {
-            let mut k = chain.partition_point(|v| v.x < x).saturating_sub(1);
+        for (chain, from) in [&self.lower, &self.upper].into_iter().zip(cursor) {
+            let mut from = from;
+            while from < chain.len() && chain[from].x < x {
+                from += 1;
+            }
+            let mut k = from.saturating_sub(1);
             while k + 1 < chain.len() && chain[k].x <= x {
                 let (l, r) = (chain[k], chain[k + 1]);
                 if x <= r.x {
