@@ -295,10 +295,34 @@ const PARALLEL_DEPTH: usize = 24;
 /// A subtree built apart ([`Bsp::subtree`]): its nodes, its root first, and its fragments,
 /// indexed from 0.
 struct Subtree {
+    /// Its nodes, numbered from 0 (its root); for a subtree split in parallel, its root only,
+    /// whose children are `sides`.
     nodes: Vec<Node>,
     fragments: Vec<Fragment>,
+    /// The front and back sides of a subtree split in parallel, numbered after the root (the
+    /// front's first) when the tree is laid out once at the end ([`Subtree::place`]): merged
+    /// at every level instead, the nodes were copied once per level, 90 ms at the root alone
+    /// on one thread for nefertiti's 288k nodes.
+    sides: [Option<Box<Subtree>>; 2],
     depth: usize,
     axis_splits: usize,
+}
+
+impl Subtree {
+    /// Appends the subtree to `nodes` and `fragments` (its root first, then its front side's
+    /// nodes, then its back side's), and returns its root's index.
+    fn place(self, nodes: &mut Vec<Node>, fragments: &mut Vec<Fragment>) -> u32 {
+        let (n0, f0) = (nodes.len() as u32, fragments.len() as u32);
+        nodes.extend(self.nodes.into_iter().map(|n| n.shifted(n0, f0)));
+        fragments.extend(self.fragments);
+        let ids = self.sides.map(|s| s.map(|s| s.place(nodes, fragments)));
+        if let Node::Split { front, back, .. } = &mut nodes[n0 as usize] {
+            if ids[0].is_some() || ids[1].is_some() {
+                (*front, *back) = (ids[0], ids[1]);
+            }
+        }
+        n0
+    }
 }
 
 struct Work {
@@ -336,11 +360,9 @@ impl Bsp {
         let light_ids: Vec<u32> = (0..lights.len() as u32).collect();
         if !(frags.is_empty() && light_ids.is_empty()) {
             let t = Self::subtree(frags, light_ids, 1, triangles, lights);
-            bsp.nodes = t.nodes;
-            bsp.fragments = t.fragments;
             bsp.stats.depth = t.depth;
             bsp.stats.axis_splits = t.axis_splits;
-            bsp.root = Some(0);
+            bsp.root = Some(t.place(&mut bsp.nodes, &mut bsp.fragments));
         }
         // Bounds bottom-up: children always have larger indices than their parents.
         for i in (0..bsp.nodes.len()).rev() {
@@ -400,6 +422,7 @@ impl Bsp {
             return Subtree {
                 nodes: b.nodes,
                 fragments: b.fragments,
+                sides: [None, None],
                 depth: b.stats.depth,
                 axis_splits: b.stats.axis_splits,
             };
@@ -415,33 +438,25 @@ impl Bsp {
             || side(parts.front, parts.lights_front),
             || side(parts.back, parts.lights_back),
         );
-        let mut t = Subtree {
-            nodes: Vec::new(),
-            fragments: parts.on,
-            depth,
-            axis_splits: axis,
-        };
-        let on = (0..t.fragments.len() as u32).collect();
-        let mut ids = [None, None];
-        let mut rest = Vec::new();
-        for (k, side) in [front, back].into_iter().enumerate() {
-            let Some(s) = side else { continue };
-            let (n0, f0) = (1 + rest.len() as u32, t.fragments.len() as u32);
-            ids[k] = Some(n0);
-            rest.extend(s.nodes.into_iter().map(|n| n.shifted(n0, f0)));
-            t.fragments.extend(s.fragments);
-            t.depth = t.depth.max(s.depth);
-            t.axis_splits += s.axis_splits;
+        let (mut depth_max, mut axis_splits) = (depth, axis);
+        for s in [&front, &back].into_iter().flatten() {
+            depth_max = depth_max.max(s.depth);
+            axis_splits += s.axis_splits;
         }
-        t.nodes.push(Node::Split {
-            plane,
-            on,
-            front: ids[0],
-            back: ids[1],
-            bounds: Aabb::EMPTY,
-        });
-        t.nodes.extend(rest);
-        t
+        Subtree {
+            nodes: vec![Node::Split {
+                plane,
+                on: (0..parts.on.len() as u32).collect(),
+                // Set where the sides are placed.
+                front: None,
+                back: None,
+                bounds: Aabb::EMPTY,
+            }],
+            fragments: parts.on,
+            sides: [front.map(Box::new), back.map(Box::new)],
+            depth: depth_max,
+            axis_splits,
+        }
     }
 
     /// Allocates a node for `frags` and `lights` and builds its subtree (iteratively, so a

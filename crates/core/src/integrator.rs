@@ -2238,8 +2238,13 @@ pub fn render_with(
         bundle_s: f64,
         shade_s: f64,
     }
+    // One tile per job: rayon would otherwise split the tiles into halves that it does not
+    // split further unless a thread steals, and a thread whose half was cheap (the sky, a
+    // lit wall) idled while the other shaded the penumbrae (nefertiti 256²: 9.5 s against
+    // 7.3 s of tiles, now 8.4 s against 8.3 s).
     let outs: Vec<Option<TileOut>> = tiles
         .par_iter()
+        .with_max_len(1)
         .map(|&(ti, (tx, ty))| {
             let (x0, y0) = (tx * tile, ty * tile);
             let (x1, y1) = ((x0 + tile).min(w), (y0 + tile).min(h));

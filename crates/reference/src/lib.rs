@@ -116,8 +116,10 @@ pub fn render_region(
     let spp = settings.spp.max(1);
     /// A rendered tile's pixels, `None` for a tile not started.
     type Tile = Option<Vec<(u32, u32, [f32; 3])>>;
+    // One tile per job, so that threads share the costly tiles to the end.
     let rendered: Vec<Tile> = tiles
         .par_iter()
+        .with_max_len(1)
         .map(|&(tx, ty)| {
             if stop() {
                 return None;

@@ -319,9 +319,11 @@ impl Prepared {
             }
             Integrator::Bundle => {
                 let t_bsp = Instant::now();
-                let prepared = self
-                    .bundle
-                    .get_or_init(|| bt_core::prepared::PreparedScene::new(desc));
+                // Prepared on the request's threads (the BSP's subtrees are built in parallel).
+                let prepared = pool.install(|| {
+                    self.bundle
+                        .get_or_init(|| bt_core::prepared::PreparedScene::new(desc))
+                });
                 stages.insert("bsp".into(), t_bsp.elapsed().as_secs_f64().into());
                 let outputs: Vec<Output> = req
                     .outputs
