@@ -175,6 +175,44 @@ impl SplitPlane {
     }
 }
 
+/// A candidate plane as [`Bsp::choose_plane`] scores it: its equation in floating point, a
+/// vertex within rounding of it counting as on it. The score only weighs candidates, so it
+/// need not be exact ([`SplitPlane::classify`] decides the split): on nefertiti's scan the
+/// exact predicate made up most of the BSP build's time, nearly all of it in scoring.
+struct RoughPlane {
+    triangle: u32,
+    normal: DVec3,
+    offset: f64,
+    tolerance: f64,
+}
+
+impl RoughPlane {
+    fn new(triangle: u32, [a, b, c]: [DVec3; 3]) -> Self {
+        let normal = (b - a).cross(c - a);
+        let scale = a.abs().max(b.abs()).max(c.abs()).max_element();
+        Self {
+            triangle,
+            normal,
+            offset: normal.dot(a),
+            tolerance: 1e-12 * normal.length() * scale,
+        }
+    }
+
+    /// `(any vertex in front, any behind)`, as [`SplitPlane::classify`] but for rounding.
+    fn classify(&self, f: &Fragment) -> (bool, bool) {
+        if f.triangle == self.triangle {
+            return (false, false);
+        }
+        let (mut pos, mut neg) = (false, false);
+        for &p in &f.polygon {
+            let v = self.normal.dot(p) - self.offset;
+            pos |= v > self.tolerance;
+            neg |= v < -self.tolerance;
+        }
+        (pos, neg)
+    }
+}
+
 /// A node of the tree.
 #[derive(Clone, Debug)]
 pub enum Node {
@@ -550,9 +588,10 @@ impl Bsp {
                 triangle: f.triangle,
                 verts: triangles[f.triangle as usize],
             };
+            let rough = RoughPlane::new(f.triangle, triangles[f.triangle as usize]);
             let (mut fr, mut bk, mut sp) = (0i64, 0i64, 0i64);
             for g in frags.iter().step_by(step) {
-                match plane.classify(g, triangles) {
+                match rough.classify(g) {
                     (true, true) => sp += 1,
                     (true, false) => fr += 1,
                     (false, true) => bk += 1,

@@ -192,7 +192,8 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
             Vec::new()
         };
     }
-    inside.sort_by(|a, b| a.0.x.min(a.1.x).total_cmp(&b.0.x.min(b.1.x)));
+    // (Unstable sorts here and below: the order of ties changes nothing.)
+    inside.sort_unstable_by(|a, b| a.0.x.min(a.1.x).total_cmp(&b.0.x.min(b.1.x)));
     for i in 0..inside.len() {
         let (a, b) = inside[i];
         let hi_i = a.x.max(b.x);
@@ -206,7 +207,7 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
         }
     }
     xs.retain(|&x| x >= xlo && x <= xhi);
-    xs.sort_by(f64::total_cmp);
+    xs.sort_unstable_by(f64::total_cmp);
     xs.dedup();
     let chains = Chains::new(window);
     let size = (hi - lo).length();
@@ -227,7 +228,7 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
             segs.push(s);
         }
     }
-    steps.sort_by(|a, b| a.0.total_cmp(&b.0));
+    steps.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
     let (mut step, mut below) = (0, 0);
     // The other edges by their left end; those spanning the current slab's middle, as it
     // moves right.
