@@ -114,6 +114,17 @@ impl SplitPlane {
     /// is one that lies in it but for rounding.
     #[must_use]
     pub fn classify(&self, f: &Fragment, triangles: &[[DVec3; 3]]) -> (bool, bool) {
+        self.classify_by(f, triangles, |p| self.side(p))
+    }
+
+    /// [`SplitPlane::classify`] with the sides of the fragment's vertices given by `side`
+    /// (the same as [`SplitPlane::side`]'s, found otherwise).
+    fn classify_by(
+        &self,
+        f: &Fragment,
+        triangles: &[[DVec3; 3]],
+        side: impl Fn(DVec3) -> Sign,
+    ) -> (bool, bool) {
         // A fragment of the plane's own triangle is on it. A fragment of another triangle in
         // the same plane has vertices on it or, where splitting rounded them, on both sides
         // of it by a hair, which `nearly_contains` catches.
@@ -124,7 +135,7 @@ impl SplitPlane {
         }
         let (mut pos, mut neg) = (false, false);
         for &p in &f.polygon {
-            match self.side(p) {
+            match side(p) {
                 Sign::Positive => pos = true,
                 Sign::Negative => neg = true,
                 Sign::Zero => {}
@@ -175,41 +186,51 @@ impl SplitPlane {
     }
 }
 
-/// A candidate plane as [`Bsp::choose_plane`] scores it: its equation in floating point, a
-/// vertex within rounding of it counting as on it. The score only weighs candidates, so it
-/// need not be exact ([`SplitPlane::classify`] decides the split): on nefertiti's scan the
-/// exact predicate made up most of the BSP build's time, nearly all of it in scoring.
+/// A candidate plane as [`Bsp::choose_plane`] scores it: the sign of its floating-point
+/// equation where that is clear of a bound on its rounding, the exact predicate only within
+/// it — the same signs as [`SplitPlane::side`], so the same scores and the same tree. The
+/// exact predicate for every vertex had been most of the build's time on nefertiti's scan,
+/// nearly all of it in scoring.
 struct RoughPlane {
-    triangle: u32,
+    corners: [DVec3; 3],
     normal: DVec3,
     offset: f64,
-    tolerance: f64,
+    /// A bound on the rounding of the normal, per unit of distance (`|b − a| |c − a|` times a
+    /// margin of some 450 ulps).
+    tilt: f64,
 }
 
 impl RoughPlane {
-    fn new(triangle: u32, [a, b, c]: [DVec3; 3]) -> Self {
+    fn new([a, b, c]: [DVec3; 3]) -> Self {
         let normal = (b - a).cross(c - a);
-        let scale = a.abs().max(b.abs()).max(c.abs()).max_element();
         Self {
-            triangle,
+            corners: [a, b, c],
             normal,
             offset: normal.dot(a),
-            tolerance: 1e-12 * normal.length() * scale,
+            tilt: 1e-13 * (b - a).length() * (c - a).length(),
         }
     }
 
-    /// `(any vertex in front, any behind)`, as [`SplitPlane::classify`] but for rounding.
-    fn classify(&self, f: &Fragment) -> (bool, bool) {
-        if f.triangle == self.triangle {
-            return (false, false);
+    /// [`SplitPlane::side`] of `p`.
+    fn side(&self, p: DVec3) -> Sign {
+        let [a, b, c] = self.corners;
+        if p == a || p == b || p == c {
+            return Sign::Zero;
         }
-        let (mut pos, mut neg) = (false, false);
-        for &p in &f.polygon {
-            let v = self.normal.dot(p) - self.offset;
-            pos |= v > self.tolerance;
-            neg |= v < -self.tolerance;
+        let v = self.normal.dot(p) - self.offset;
+        // The normal's rounding over the distance from a, and the products' own rounding.
+        let far = (p - a).abs().element_sum();
+        let tol = self.tilt * far
+            + 1e-13
+                * self.normal.abs().element_sum()
+                * (p.abs().element_sum() + a.abs().element_sum());
+        if v > tol {
+            Sign::Positive
+        } else if v < -tol {
+            Sign::Negative
+        } else {
+            orient3d(a, b, c, p)
         }
-        (pos, neg)
     }
 }
 
@@ -588,10 +609,10 @@ impl Bsp {
                 triangle: f.triangle,
                 verts: triangles[f.triangle as usize],
             };
-            let rough = RoughPlane::new(f.triangle, triangles[f.triangle as usize]);
+            let rough = RoughPlane::new(triangles[f.triangle as usize]);
             let (mut fr, mut bk, mut sp) = (0i64, 0i64, 0i64);
             for g in frags.iter().step_by(step) {
-                match rough.classify(g) {
+                match plane.classify_by(g, triangles, |p| rough.side(p)) {
                     (true, true) => sp += 1,
                     (true, false) => fr += 1,
                     (false, true) => bk += 1,
