@@ -278,7 +278,7 @@ pub fn uncovered(window: &[DVec2], edges: &[Edge], sliver: f64) -> Vec<Vec<DVec2
         };
         let (b1, t1) = chains.span_from(cursor, x1);
         (last_x, last_span) = (x1, (b1, t1));
-        // Half-open as [`Seg::at`]: an edge below counts where its left end ≤ x < its right.
+        // Half-open as [`at`]: an edge below counts where its left end ≤ x < its right.
         while step < steps.len() && steps[step].0 <= xm {
             below += steps[step].1;
             step += 1;
