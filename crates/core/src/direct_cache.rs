@@ -2,23 +2,26 @@
 //! result is a finite sum, and "the accuracy should decrease as the bundle is the result of
 //! multiple bounces").
 //!
-//! A gather face seeing a dense mesh ([`crate::gather`], sampled through sub-cells) shades a
-//! point per sub-cell and surface; each would need its own light bundles through the mesh
-//! (tens of microseconds on a 5,000-triangle model), though the gathers of one surface see the
-//! same surfaces again and again. For those faces, what a diffuse surface reflects of the
-//! lights is read from here instead: the irradiance on every triangle is computed exactly
-//! (the light bundles of [`crate::shading::Shading::shade_point_shared`], exact soft shadows)
-//! at the nodes of a lattice on the triangle, once per render, and interpolated linearly
-//! between them. The lattice has `n` steps per edge for a spacing of the scene's diagonal over
+//! A gather shades a point per cell (or sub-cell) and surface of each face; each would need its
+//! own light bundles (tens of microseconds on a 5,000-triangle model), though the gathers of
+//! one surface see the same surfaces again and again. So what a diffuse surface seen by a
+//! gather reflects of the lights is read from here instead: the irradiance on every triangle
+//! is computed exactly (the light bundles of
+//! [`crate::shading::Shading::shade_point_shared`], exact soft shadows) at the nodes of a
+//! lattice on the triangle, once per render, and interpolated linearly between them. The
+//! lattice has `n` steps per edge for a spacing of the scene's diagonal over
 //! [`DIRECT_NODES_PER_GATHER_NODE`] × the gather nodes (`n = 1` for the triangles of a dense
 //! mesh: their corners). A large triangle's lattice is computed whole, with one area bundle per
-//! light for the triangle; a dense mesh's triangles are computed by blocks (those whose
+//! light for the triangle, and keeps them: where its lattice triangle's nodes differ by more
+//! than [`SMOOTH_SPREAD`] (a shadow's edge or a contact crosses it), the point is computed
+//! exactly with them instead. A dense mesh's triangles are computed by blocks (those whose
 //! centroids share a voxel of [`BLOCK_SPACINGS`] node spacings), with one area bundle per light
 //! for the block, its occluders prepared once for all its nodes, as the camera shares them over
 //! a block of pixels (on nefertiti's 100k triangles: 49.7 s → 35.1 s for a two-bounce render at
-//! 128², per triangle against per block, the same image). Shadow edges are blurred over a node
-//! spacing in what those gathers see; the sum over a gather's cells blurs them more than that
-//! anyway.
+//! 128², per triangle against per block, the same image); they are always interpolated, so
+//! shadow edges on them are blurred over a node spacing in what gathers see (the sum over a
+//! gather's cells blurs them more than that anyway). On the Cornell box at two bounces (16 ×
+//! 16 gather cells) the cache made the render 2× faster at the same error against Mitsuba.
 //!
 //! Nodes depend on the scene alone, so the image is the same on any number of threads.
 
@@ -47,6 +50,14 @@ const NODE_INSET: f64 = 1e-6;
 /// centroids share a voxel of this many node spacings, with one area bundle per light for
 /// the block (as the camera shares one over a block of pixels).
 pub const BLOCK_SPACINGS: f64 = 4.0;
+
+/// A large triangle's lattice triangle is interpolated where its three nodes' values (their
+/// largest channel) spread by at most this fraction of the largest; elsewhere — a shadow's
+/// edge, a contact with another object, the steep light beside a lamp — the point is computed
+/// exactly, with the light bundles the nodes were computed with. (Interpolating everywhere
+/// blurred the floor's contact shadow at a box's foot into the box's gathers: Cornell at two
+/// bounces, 16 × 16 gather cells, 5.5e-3 RMSE against 4.2e-3, at 0.87× the time.)
+pub const SMOOTH_SPREAD: f64 = 0.3;
 
 /// The lattices of one render's direct light, per triangle and side.
 pub struct DirectCache<'a> {
@@ -78,6 +89,16 @@ type Block = (Vec<u32>, [OnceLock<Vec<Lattice>>; 2]);
 struct Lattice {
     n: u32,
     values: Vec<Rgb>,
+    /// A large triangle's light bundles and prepared occluders (those its nodes were computed
+    /// with), kept to compute a point exactly where its lattice triangle is not smooth; `None`
+    /// for a block's triangles (a dense mesh's corners), always interpolated.
+    exact: Option<Exact>,
+}
+
+/// What computes a point of one triangle's lattice exactly.
+struct Exact {
+    bundles: Vec<crate::area_bundle::AreaBundle>,
+    shared: Vec<SharedEdges>,
 }
 
 impl Lattice {
@@ -158,7 +179,35 @@ impl<'a> DirectCache<'a> {
             None => store.lattices[triangle as usize][side]
                 .get_or_init(|| self.build(&[triangle], side).remove(0)),
         };
-        let corners = crate::gather::lattice_triangle(lattice.n, tri.barycentric(x));
+        let b = tri.barycentric(x);
+        let corners = crate::gather::lattice_triangle(lattice.n, b);
+        if let Some(exact) = &lattice.exact {
+            let values = corners.map(|((i, j), _)| lattice.at(i, j).max_element());
+            let lo = values.into_iter().fold(f64::INFINITY, f64::min);
+            let hi = values.into_iter().fold(0.0, f64::max);
+            if hi - lo > SMOOTH_SPREAD * hi {
+                let sign = if side == 0 { 1.0 } else { -1.0 };
+                let ns = tri.shading_normal(b) * sign;
+                let white = Bsdf::Diffuse {
+                    reflectance: Rgb::ONE,
+                };
+                return self
+                    .shading
+                    .shade_point_shared(
+                        x,
+                        Some(triangle),
+                        tri.ng * sign,
+                        ns,
+                        ns,
+                        &white,
+                        &exact.bundles,
+                        Some(&exact.shared),
+                        None,
+                        None,
+                    )
+                    .radiance;
+            }
+        }
         crate::gather::interpolate(&corners, |i, j| (lattice.at(i, j), true)).2
     }
 
@@ -223,9 +272,17 @@ impl<'a> DirectCache<'a> {
                         values.push(r.radiance);
                     }
                 }
-                Lattice { n, values }
+                Lattice {
+                    n,
+                    values,
+                    exact: None,
+                }
             })
             .collect();
+        let mut lattices = lattices;
+        if let ([_], [lattice]) = (triangles, &mut lattices[..]) {
+            lattice.exact = Some(Exact { bundles, shared });
+        }
         let count: usize = lattices.iter().map(|l| l.values.len()).sum();
         self.nodes
             .fetch_add(count as u64, std::sync::atomic::Ordering::Relaxed);

@@ -580,9 +580,11 @@ impl<'a> Gather<'a> {
         })
     }
 
-    /// The value at `p` interpolated linearly over the lattice triangle holding it, on the
-    /// first lattice of `n0` steps per edge or a finer one where that holds a node inside an
-    /// object; `None` where no node is usable (the point then gathers for itself).
+    /// The value at `p` interpolated over the lattice triangle holding it ([`quadratic`],
+    /// linearly over the usable nodes where one is not usable), on the first lattice of `n0`
+    /// steps per edge or a finer one where that holds a node inside an object or curves
+    /// faster than linear interpolation follows; `None` where no node is usable (the point
+    /// then gathers for itself).
     fn read_lattice(
         &self,
         p: &SurfacePoint,
@@ -659,7 +661,9 @@ impl<'a> Gather<'a> {
                     && interpolation_error(lattice.n, &corners, &mut value)
                         .is_some_and(|e| e > curvature * size(sum));
                 if !finer {
-                    return Some(sum / weight);
+                    return Some(
+                        quadratic(lattice.n, &corners, &mut value).unwrap_or(sum / weight),
+                    );
                 }
                 partial = Some(sum / weight);
                 plain_value = plain;
@@ -959,7 +963,6 @@ impl<'a> Gather<'a> {
                 })
                 .collect::<Option<Vec<_>>>()
                 .map(|v| v.concat());
-            let dense_view = exact.is_none();
             let result = exact.unwrap_or_else(|| {
                 bump(&self.counters.sampled, level, 1);
                 sample_window(self.scene, &frame, &view, &window, Some(clip), SUBCELLS).confined
@@ -990,7 +993,7 @@ impl<'a> Gather<'a> {
                 self.stop,
                 bounces,
                 level + 1,
-                dense_view.then_some(&self.direct),
+                Some(&self.direct),
             );
             let mut stats = LightStats::default();
             shader.shade(&result, &|_| DVec3::ZERO, id, &mut sink, &mut stats);
@@ -1285,6 +1288,55 @@ fn interpolation_error(
         .flatten()
         .map(|d| size(d) / 4.0)
         .reduce(f64::max)
+}
+
+/// Quadratic interpolation over the lattice triangle `corners` ([`lattice_triangle`]) of a
+/// lattice of `n` steps, continuous from one lattice triangle to the next: the linear value
+/// minus `Σ ½ c_ij λ_i λ_j` over the triangle's edges `ij` (`λ` the point's barycentric
+/// coordinates in it), where `c_ij` is the light's second difference along the edge's own line
+/// — the mean of those at its two ends, `f(P − e) − 2 f(P) + f(P + e)` and
+/// `f(P) − 2 f(P + e) + f(P + 2e)`, from the nodes on that line (one of them where the other
+/// leaves the lattice or meets a node that is not usable, none: linear). Exact for a
+/// quadratic (`c_ij = eHe`, the midpoint's value is the linear one minus `eHe / 8`); along an
+/// edge only that edge's nodes count, so two triangles agree on the edge they share. Each
+/// `|c_ij|` is at most four times the larger of its ends' values (so the midpoint moves by at
+/// most half of it), and the value is at least zero. `None` where a corner is not usable.
+fn quadratic(
+    n: u32,
+    corners: &[((u32, u32), f64); 3],
+    mut value: impl FnMut(u32, u32) -> (Rgb, bool),
+) -> Option<Rgb> {
+    let at = |(i, j): (u32, u32)| (i64::from(i), i64::from(j));
+    let mut node = |x: (i64, i64)| -> Option<Rgb> {
+        let n = i64::from(n);
+        if x.0 < 0 || x.1 < 0 || x.0 + x.1 > n {
+            return None;
+        }
+        let (v, usable) = value(x.0 as u32, x.1 as u32);
+        usable.then_some(v)
+    };
+    let idx = corners.map(|c| at(c.0));
+    let mut f = [Rgb::ZERO; 3];
+    for (k, &x) in idx.iter().enumerate() {
+        f[k] = node(x)?;
+    }
+    let mut q = Rgb::ZERO;
+    for k in 0..3 {
+        let (i, j) = (k, (k + 1) % 3);
+        let (p, r) = (idx[i], idx[j]);
+        let e = (r.0 - p.0, r.1 - p.1);
+        let before = node((p.0 - e.0, p.1 - e.1)).map(|g| g - f[i] * 2.0 + f[j]);
+        let after = node((r.0 + e.0, r.1 + e.1)).map(|g| f[i] - f[j] * 2.0 + g);
+        let c = match (before, after) {
+            (Some(a), Some(b)) => (a + b) * 0.5,
+            (Some(a), None) | (None, Some(a)) => a,
+            (None, None) => continue,
+        };
+        let bound = f[i].max(f[j]) * 4.0;
+        q += c.clamp(-bound, bound) * (0.5 * corners[i].1 * corners[j].1);
+    }
+    let linear = f[0] * corners[0].1 + f[1] * corners[1].1 + f[2] * corners[2].1;
+    Some((linear - q).max(Rgb::ZERO))
 }
 
 /// Triangles per tile of a gather window: a window is subdivided in `k × k` tiles for about
