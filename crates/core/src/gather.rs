@@ -661,6 +661,8 @@ impl<'a> Gather<'a> {
                     && interpolation_error(lattice.n, &corners, &mut value)
                         .is_some_and(|e| e > curvature * size(sum));
                 if !finer {
+                    // (Later levels interpolating linearly made a quarter fewer gathers at
+                    // three bounces, but left the Cornell box's mean at −0.35%, from −0.25%.)
                     return Some(
                         quadratic(lattice.n, &corners, &mut value).unwrap_or(sum / weight),
                     );
@@ -930,7 +932,9 @@ impl<'a> Gather<'a> {
         };
         let (mut inside, mut all, mut per_distance) = (0.0, 0.0, 0.0);
         let (mut faces, mut confined) = (0, 0);
-        for (frame, window) in windows(p, g, lobe) {
+        let faces_of = windows(p, g, lobe);
+        let quarters = faces_of.len() > 1;
+        for (frame, window) in faces_of {
             if window.is_empty() {
                 continue;
             }
@@ -994,6 +998,7 @@ impl<'a> Gather<'a> {
                 bounces,
                 level + 1,
                 Some(&self.direct),
+                quarters,
             );
             let mut stats = LightStats::default();
             shader.shade(&result, &|_| DVec3::ZERO, id, &mut sink, &mut stats);
@@ -1296,7 +1301,8 @@ fn interpolation_error(
 /// coordinates in it), where `c_ij` is the light's second difference along the edge's own line
 /// — the mean of those at its two ends, `f(P − e) − 2 f(P) + f(P + e)` and
 /// `f(P) − 2 f(P + e) + f(P + 2e)`, from the nodes on that line (one of them where the other
-/// leaves the lattice or meets a node that is not usable, none: linear). Exact for a
+/// leaves the lattice or meets a node that is not usable, none — by the lattice's three
+/// corners, where an edge's line holds two nodes —: linear along it). Exact for a
 /// quadratic (`c_ij = eHe`, the midpoint's value is the linear one minus `eHe / 8`); along an
 /// edge only that edge's nodes count, so two triangles agree on the edge they share. Each
 /// `|c_ij|` is at most four times the larger of its ends' values (so the midpoint moves by at
@@ -1479,6 +1485,84 @@ mod tests {
             worst = worst.max(ehe.abs() / 8.0);
         }
         worst
+    }
+
+    /// The lattice's quadratic reading reproduces a quadratic on a lattice of 8 steps, on
+    /// triangles at the lattice's border too (one-sided second differences there), except the
+    /// six by its corners with an edge on a line of two nodes (linear along it).
+    #[test]
+    fn lattice_reading_reproduces_a_quadratic() {
+        let n = 8;
+        let h = [0.4, -0.3, 0.9];
+        let exact = |x: f64, y: f64| {
+            0.5 * (h[0] * x * x + 2.0 * h[1] * x * y + h[2] * y * y) + 0.3 * x - 0.7 * y + 5.0
+        };
+        let mut worst: f64 = 0.0;
+        for a in 0..40 {
+            for c in 0..(40 - a) {
+                let b = [
+                    1.0 - (f64::from(a) + 0.3) / 40.0 - (f64::from(c) + 0.3) / 40.0,
+                    (f64::from(a) + 0.3) / 40.0,
+                    (f64::from(c) + 0.3) / 40.0,
+                ];
+                let corners = lattice_triangle(n, b);
+                let on = |(i, j): (i64, i64)| i >= 0 && j >= 0 && i + j <= i64::from(n);
+                let short = (0..3).any(|k| {
+                    let (p, r) = (corners[k].0, corners[(k + 1) % 3].0);
+                    let (p, r) = (
+                        (i64::from(p.0), i64::from(p.1)),
+                        (i64::from(r.0), i64::from(r.1)),
+                    );
+                    let e = (r.0 - p.0, r.1 - p.1);
+                    !on((p.0 - e.0, p.1 - e.1)) && !on((r.0 + e.0, r.1 + e.1))
+                });
+                if short {
+                    continue;
+                }
+                let q = super::quadratic(n, &corners, |i, j| quadratic(h, i, j)).unwrap();
+                let f = exact(b[1] * f64::from(n), b[2] * f64::from(n));
+                worst = worst.max((q.x - f).abs());
+            }
+        }
+        assert!(worst < 1e-9, "off the quadratic by {worst}");
+    }
+
+    /// Two lattice triangles read the same value on the edge they share, for a light that is
+    /// not quadratic (the reading is continuous across the lattice).
+    #[test]
+    fn lattice_reading_is_continuous_across_lattice_triangles() {
+        let n = 8;
+        let f = |i: u32, j: u32| {
+            let (x, y) = (f64::from(i), f64::from(j));
+            (
+                Rgb::splat((0.3 * x - 0.2 * y).exp() + 0.1 * x * x * y),
+                true,
+            )
+        };
+        let mut checked = 0;
+        for i in 0..n - 1 {
+            for j in 0..n - 1 - i {
+                for t in [0.2, 0.5, 0.9] {
+                    // The edge from (i + 1, j) to (i, j + 1), seen from below and from above.
+                    let below = [((i, j), 0.0), ((i + 1, j), 1.0 - t), ((i, j + 1), t)];
+                    let above = [
+                        ((i + 1, j + 1), 0.0),
+                        ((i, j + 1), t),
+                        ((i + 1, j), 1.0 - t),
+                    ];
+                    let a = super::quadratic(n, &below, f).unwrap();
+                    let b = super::quadratic(n, &above, f).unwrap();
+                    assert!(
+                        (a.x - b.x).abs() < 1e-9,
+                        "({i}, {j}) at {t}: {} against {}",
+                        a.x,
+                        b.x
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 50);
     }
 
     #[test]
