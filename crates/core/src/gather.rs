@@ -1255,6 +1255,25 @@ pub(crate) fn interpolate(
     (sum / total, weight / total, plain / total)
 }
 
+/// Lattice node `(i, j)` in signed coordinates, for stepping off the lattice.
+fn signed((i, j): (u32, u32)) -> (i64, i64) {
+    (i64::from(i), i64::from(j))
+}
+
+/// The value of node `x` of a lattice of `n` steps from `value`, `None` where `x` lies off
+/// the lattice or the node is not usable.
+fn usable_node(
+    n: u32,
+    value: &mut impl FnMut(u32, u32) -> (Rgb, bool),
+    x: (i64, i64),
+) -> Option<Rgb> {
+    if x.0 < 0 || x.1 < 0 || x.0 + x.1 > i64::from(n) {
+        return None;
+    }
+    let (v, usable) = value(x.0 as u32, x.1 as u32);
+    usable.then_some(v)
+}
+
 /// An estimate of linear interpolation's error over the lattice triangle `corners` (of a
 /// lattice of `n` steps), from the three nodes across its edges: with the triangle `P`,
 /// `P + u`, `P + v`, the parallelograms it makes with them give the second differences
@@ -1269,17 +1288,13 @@ fn interpolation_error(
     corners: &[((u32, u32), f64); 3],
     mut value: impl FnMut(u32, u32) -> (Rgb, bool),
 ) -> Option<f64> {
-    let at = |(i, j): (u32, u32)| (i64::from(i), i64::from(j));
-    let (p, a, b) = (at(corners[0].0), at(corners[1].0), at(corners[2].0));
+    let (p, a, b) = (
+        signed(corners[0].0),
+        signed(corners[1].0),
+        signed(corners[2].0),
+    );
     let (u, v) = ((a.0 - p.0, a.1 - p.1), (b.0 - p.0, b.1 - p.1));
-    let mut node = |x: (i64, i64)| -> Option<Rgb> {
-        let n = i64::from(n);
-        if x.0 < 0 || x.1 < 0 || x.0 + x.1 > n {
-            return None;
-        }
-        let (v, usable) = value(x.0 as u32, x.1 as u32);
-        usable.then_some(v)
-    };
+    let mut node = |x: (i64, i64)| usable_node(n, &mut value, x);
     let (fp, fa, fb) = (node(p)?, node(a)?, node(b)?);
     let d1 = node((p.0 + u.0 + v.0, p.1 + u.1 + v.1)).map(|f| fp + f - fa - fb);
     let d2 = node((p.0 + u.0 - v.0, p.1 + u.1 - v.1)).map(|f| fb + f - fp - fa);
@@ -1312,16 +1327,8 @@ fn quadratic(
     corners: &[((u32, u32), f64); 3],
     mut value: impl FnMut(u32, u32) -> (Rgb, bool),
 ) -> Option<Rgb> {
-    let at = |(i, j): (u32, u32)| (i64::from(i), i64::from(j));
-    let mut node = |x: (i64, i64)| -> Option<Rgb> {
-        let n = i64::from(n);
-        if x.0 < 0 || x.1 < 0 || x.0 + x.1 > n {
-            return None;
-        }
-        let (v, usable) = value(x.0 as u32, x.1 as u32);
-        usable.then_some(v)
-    };
-    let idx = corners.map(|c| at(c.0));
+    let mut node = |x: (i64, i64)| usable_node(n, &mut value, x);
+    let idx = corners.map(|c| signed(c.0));
     let mut f = [Rgb::ZERO; 3];
     for (k, &x) in idx.iter().enumerate() {
         f[k] = node(x)?;

@@ -788,8 +788,9 @@ impl<'a> Shader<'a> {
     /// The mean of the lit outputs over `region` from the centroids of its quarters (along
     /// its bounding box's midlines; the region itself where it has none), each weighing its
     /// area: a gather's cell seeing a surface whose direct light is cached, where a centroid's
-    /// value alone errs by how the light curves over the cell (on the Cornell box at two
-    /// bounces, 7.9e-3 RMSE against 3.4e-3, at 0.8× the time).
+    /// value alone errs by how the light curves over the cell (the centroid alone, on the
+    /// Cornell box at two bounces: 7.9e-3 RMSE against Mitsuba instead of 3.4e-3, in 0.8× the
+    /// time).
     fn quartered(
         &self,
         s: &Surface,
