@@ -933,7 +933,7 @@ impl<'a> Gather<'a> {
         let (mut inside, mut all, mut per_distance) = (0.0, 0.0, 0.0);
         let (mut faces, mut confined) = (0, 0);
         let faces_of = windows(p, g, lobe);
-        let quarters = faces_of.len() > 1;
+        let hemicube = faces_of.len() > 1;
         for (frame, window) in faces_of {
             if window.is_empty() {
                 continue;
@@ -967,6 +967,8 @@ impl<'a> Gather<'a> {
                 })
                 .collect::<Option<Vec<_>>>()
                 .map(|v| v.concat());
+            // A sampled face's sub-cells are quarters of its cells already.
+            let quarters = hemicube && exact.is_some();
             let result = exact.unwrap_or_else(|| {
                 bump(&self.counters.sampled, level, 1);
                 sample_window(self.scene, &frame, &view, &window, Some(clip), SUBCELLS).confined

@@ -180,9 +180,12 @@ pub(crate) struct Shader<'a> {
     /// For a gather face: the cached direct light that its diffuse surfaces read instead of
     /// their own light bundles ([`crate::direct_cache`]).
     direct: Option<&'a DirectCache<'a>>,
-    /// For a gather's hemicube face: its groups on surfaces whose direct light is cached are
-    /// shaded at their quarters' centroids ([`Shader::quartered`]). (A glossy lobe's face
-    /// has four times the cells already.)
+    /// For a gather's hemicube face subdivided exactly: its groups on surfaces whose direct
+    /// light is cached are shaded at their quarters' centroids ([`Shader::quartered`]). (A
+    /// glossy lobe's face has four times the cells already, a sampled face's sub-cells are
+    /// quarters of its cells; quartering those too made the smooth room's dense model at
+    /// 64², low quality, 1.43 s → 2.15 s, and at 128², default, 6.1 s → 10.0 s, for the same
+    /// error.)
     quarters: bool,
 }
 
