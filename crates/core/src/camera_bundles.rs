@@ -889,6 +889,8 @@ pub struct Sampled {
     pub confined: Vec<Confined>,
     /// The distinct triangles hit.
     pub triangles: usize,
+    /// The fragments the walk visited.
+    pub visited: u64,
 }
 
 /// The bundle through convex `window` (with `mirror` as for [`subdivide_window`]), seen
@@ -1112,5 +1114,6 @@ pub fn sample_window(
     Sampled {
         confined,
         triangles: triangles.len(),
+        visited,
     }
 }

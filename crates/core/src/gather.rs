@@ -43,7 +43,13 @@
 //!   spacing.
 //! * Caching: a diffuse node's value does not depend on the viewer, so each node is gathered
 //!   once per render and bounce level, whichever tile asks first (two threads asking at the
-//!   same moment may both compute it, with the same result). A glossy node's value
+//!   same moment may both compute it, with the same result). It keeps the vector irradiance
+//!   `∫ L ω dω` (per channel; each part's `∫ ω dω` in closed form), and a point reads the
+//!   irradiance for its own shading normal, `n · ∫ L ω dω`: the rotational gradient of Ward
+//!   & Heckbert 1992, exact for the gathered light. On a curved model the records' normals
+//!   differ from the point's by up to 30°, and reading their irradiance unrotated gave the
+//!   model of the smooth room (`bench/make_smooth_room.py`, 256², two bounces) 3.9× the
+//!   squared error against Mitsuba (the image's RMSE 2.33e-3 against 1.86e-3). A glossy node's value
 //!   does: for the camera's eye its lattice holds the radiance towards the eye, gathered
 //!   through the lobe; for glossy surfaces seen by gathers or in mirrors it holds the
 //!   incident light of a hemicube gather, one term per cell (its cosine-weighted mean
@@ -80,7 +86,7 @@ use crate::camera_bundles::{
 };
 use crate::direct_cache::{DirectCache, DIRECT_NODES_PER_GATHER_NODE};
 use crate::integrator::{LightStats, MirrorViews, Seen, Shader, Sink, SinkPiece};
-use crate::light_bundle::cosine_integral_of;
+use crate::light_bundle::cosine_integral_and_vector;
 use crate::prepared::PreparedScene;
 use crate::records::{Site, Sites, LOOKUP};
 #[cfg(doc)]
@@ -228,7 +234,9 @@ enum Kind {
 
 #[derive(Clone, Debug)]
 enum Value {
-    Irradiance(Rgb),
+    /// The vector irradiance per channel (`∫ L ω dω` over the hemicube, one column per
+    /// axis): the irradiance for a normal `n` is `M · n`.
+    Irradiance(glam::DMat3),
     Radiance(Rgb),
     Field(Arc<Field>),
 }
@@ -238,10 +246,23 @@ enum Value {
 /// the field's window cells (one lobe for the whole sum: spread by each cell's own size, the
 /// lobe would differ from cell to cell, and the sum lose 4% of it), 0 for the pieces of a
 /// lobe's window, which is smaller than the lobe.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 struct Field {
     terms: Vec<(DVec3, Rgb)>,
     spread: f64,
+    /// The vector irradiance `∫ L ω dω` per channel (columns: the axes), from each part's
+    /// exact `∫ ω dω` ([`cosine_integral_and_vector`]).
+    vector: glam::DMat3,
+}
+
+impl Default for Field {
+    fn default() -> Self {
+        Self {
+            terms: Vec::new(),
+            spread: 0.0,
+            vector: glam::DMat3::ZERO,
+        }
+    }
 }
 
 /// A gather made at a site: its value, whether it may be interpolated from (it does not lie
@@ -309,8 +330,10 @@ pub(crate) fn edge_steps(tri: &scene::flat::Triangle, step: f64, max: u32) -> u3
 /// A node's or record's value for the point `p`.
 fn value_at(v: &Value, p: &SurfacePoint) -> Rgb {
     match v {
-        Value::Irradiance(e) => match *p.bsdf {
-            Bsdf::Diffuse { reflectance } => reflectance * *e / std::f64::consts::PI,
+        Value::Irradiance(m) => match *p.bsdf {
+            Bsdf::Diffuse { reflectance } => {
+                reflectance * (*m * p.ns).max(Rgb::ZERO) / std::f64::consts::PI
+            }
             _ => Rgb::ZERO,
         },
         Value::Radiance(l) => *l * specular_factor(p.bsdf),
@@ -323,7 +346,7 @@ fn value_at(v: &Value, p: &SurfacePoint) -> Rgb {
 /// (glossy, for the camera: [`specular_factor`]), or the field itself.
 fn stored(kind: Kind, field: &Field, q: &SurfacePoint) -> Value {
     match kind {
-        Kind::Diffuse => Value::Irradiance(field.terms.iter().map(|&(_, l)| l).sum()),
+        Kind::Diffuse => Value::Irradiance(field.vector),
         Kind::CameraGlossy => Value::Radiance(reflect(
             field,
             &SurfacePoint {
@@ -934,6 +957,7 @@ impl<'a> Gather<'a> {
         let (mut faces, mut confined) = (0, 0);
         let faces_of = windows(p, g, lobe);
         let hemicube = faces_of.len() > 1;
+        let mut sample_first = true;
         for (frame, window) in faces_of {
             if window.is_empty() {
                 continue;
@@ -946,32 +970,45 @@ impl<'a> Gather<'a> {
             // Subdivided exactly, in tiles as the camera's image is (a fragment meets every
             // unconfined piece left in its window), unless the walk meets more fragments than
             // the face has sub-cells (and than DENSE_FRAGMENTS): then the face sees a dense
-            // mesh and is sampled, for about its sub-cells' cost.
+            // mesh and is sampled, for about its sub-cells' cost. In a scene of more fragments
+            // than that the face is sampled first: a sampled walk visits fewer fragments than
+            // the exact one (it skips boxes no free sub-cell's ray meets), so one that visits
+            // more than the budget decides the face without the exact walk's attempt. A gather
+            // whose last face was subdivided exactly tries the exact walk first.
             let cells = crate::window::signed_area(&window.verts).abs();
             let subcells = cells * f64::from(SUBCELLS * SUBCELLS);
             let budget = (subcells as u64).max(DENSE_FRAGMENTS);
+            let sample = || sample_window(self.scene, &frame, &view, &window, Some(clip), SUBCELLS);
+            let sampled_first =
+                (sample_first && self.scene.bsp.fragments.len() as u64 > budget).then(sample);
+            let dense = sampled_first.as_ref().is_some_and(|s| s.visited > budget);
             let mut visited = 0;
-            let exact: Option<Vec<_>> = tiles(&window, tiles_per_side(self.scene.triangles.len()))
-                .into_iter()
-                .map(|sub| {
-                    subdivide_window_within(
-                        self.scene,
-                        &frame,
-                        &view,
-                        sub,
-                        Some(clip),
-                        &mut visited,
-                        budget,
-                    )
-                    .map(|r| r.confined)
-                })
-                .collect::<Option<Vec<_>>>()
-                .map(|v| v.concat());
+            let exact: Option<Vec<_>> = if dense {
+                None
+            } else {
+                tiles(&window, tiles_per_side(self.scene.triangles.len()))
+                    .into_iter()
+                    .map(|sub| {
+                        subdivide_window_within(
+                            self.scene,
+                            &frame,
+                            &view,
+                            sub,
+                            Some(clip),
+                            &mut visited,
+                            budget,
+                        )
+                        .map(|r| r.confined)
+                    })
+                    .collect::<Option<Vec<_>>>()
+                    .map(|v| v.concat())
+            };
             // A sampled face's sub-cells are quarters of its cells already.
             let quarters = hemicube && exact.is_some();
+            sample_first = exact.is_none();
             let result = exact.unwrap_or_else(|| {
                 bump(&self.counters.sampled, level, 1);
-                sample_window(self.scene, &frame, &view, &window, Some(clip), SUBCELLS).confined
+                sampled_first.unwrap_or_else(sample).confined
             });
             bump(&self.counters.confined, level, result.len() as u64);
             faces += 1;
@@ -985,6 +1022,7 @@ impl<'a> Gather<'a> {
                 width: cw,
                 cells: vec![(DVec3::ZERO, Rgb::ZERO); if lobe { 0 } else { (cw * ch) as usize }],
                 field: &mut field.terms,
+                vector: &mut field.vector,
                 all: 0.0,
                 inside: 0.0,
                 per_distance: 0.0,
@@ -999,7 +1037,7 @@ impl<'a> Gather<'a> {
                 self.stop,
                 bounces,
                 level + 1,
-                Some(&self.direct),
+                (self.shading.quality.gather_nodes > 0).then_some(&self.direct),
                 quarters,
             );
             let mut stats = LightStats::default();
@@ -1058,6 +1096,7 @@ struct GatherSink<'f> {
     width: u32,
     cells: Vec<(DVec3, Rgb)>,
     field: &'f mut Vec<(DVec3, Rgb)>,
+    vector: &'f mut glam::DMat3,
     all: f64,
     inside: f64,
     per_distance: f64,
@@ -1074,7 +1113,7 @@ impl Sink for GatherSink<'_> {
             .iter()
             .map(|&q| frame.direction(q).normalize())
             .collect();
-        let w = cosine_integral_of(&dirs, self.ng);
+        let (w, omega) = cosine_integral_and_vector(&dirs, self.ng);
         let c = centroid(cell.part);
         if seen != Seen::Emission {
             let apex = frame.lens.apex;
@@ -1097,6 +1136,8 @@ impl Sink for GatherSink<'_> {
         if radiance == Rgb::ZERO {
             return;
         }
+        *self.vector +=
+            glam::DMat3::from_cols(radiance * omega.x, radiance * omega.y, radiance * omega.z);
         let d = frame.direction(c).normalize();
         if self.lobe {
             self.field.push((d, radiance * w));

@@ -1186,10 +1186,18 @@ pub fn cosine_integral(frame: &LightFrame, poly: &[DVec2], n: DVec3) -> f64 {
 /// convex, where `n · ω ≥ 0`).
 #[must_use]
 pub fn cosine_integral_of(d: &[DVec3], n: DVec3) -> f64 {
+    cosine_integral_and_vector(d, n).0
+}
+
+/// [`cosine_integral_of`] and the polygon's vector irradiance factor `∫ ω dω = ½ Σ Θ_i γ_i`
+/// (Arvo 1995), turned to `n`'s side: the cosine integral for another normal `m` (on whose
+/// side the polygon also lies) is `m ·` that vector.
+#[must_use]
+pub fn cosine_integral_and_vector(d: &[DVec3], n: DVec3) -> (f64, DVec3) {
     if d.len() < 3 {
-        return 0.0;
+        return (0.0, DVec3::ZERO);
     }
-    let mut sum = 0.0;
+    let (mut sum, mut vector) = (0.0, DVec3::ZERO);
     for i in 0..d.len() {
         let (a, b) = (d[i], d[(i + 1) % d.len()]);
         let c = a.cross(b);
@@ -1197,9 +1205,12 @@ pub fn cosine_integral_of(d: &[DVec3], n: DVec3) -> f64 {
         if s == 0.0 {
             continue;
         }
-        sum += s.atan2(a.dot(b)) * n.dot(c) / s;
+        let theta = s.atan2(a.dot(b));
+        sum += theta * n.dot(c) / s;
+        vector += c * (theta / s);
     }
-    0.5 * sum.abs()
+    let vector = 0.5 * if sum < 0.0 { -vector } else { vector };
+    (0.5 * sum.abs(), vector)
 }
 
 /// The solid angle of the spherical polygon that the convex gnomonic polygon `poly`
@@ -1259,5 +1270,37 @@ mod tests {
         let big = crate::window::rect(-1e6, -1e6, 1e6, 1e6);
         assert!((cosine_integral(&f, &big, DVec3::Z) - std::f64::consts::PI).abs() < 1e-5);
         assert!((solid_angle(&f, &big) - std::f64::consts::TAU).abs() < 1e-5);
+    }
+
+    #[test]
+    fn the_cosine_vector_gives_the_cosine_integral_for_any_normal() {
+        // A quadrilateral of directions, given in either order, seen from normals it lies
+        // above: `m · ∫ω dω` is Lambert's integral for `m`, and for `n` it is the same value.
+        let d = [
+            DVec3::new(0.3, 0.1, 1.0).normalize(),
+            DVec3::new(0.9, 0.2, 1.0).normalize(),
+            DVec3::new(0.8, 0.7, 0.9).normalize(),
+            DVec3::new(0.2, 0.6, 1.0).normalize(),
+        ];
+        let mut reversed = d;
+        reversed.reverse();
+        for poly in [&d[..], &reversed[..]] {
+            let n = DVec3::Z;
+            let (w, v) = cosine_integral_and_vector(poly, n);
+            assert_eq!(w, cosine_integral_of(poly, n));
+            assert!((n.dot(v) - w).abs() < 1e-15, "{} {w}", n.dot(v));
+            for m in [
+                DVec3::new(0.3, 0.0, 1.0).normalize(),
+                DVec3::new(-0.2, 0.5, 1.0).normalize(),
+                DVec3::new(1.0, 1.0, 0.2).normalize(),
+            ] {
+                let exact = cosine_integral_of(poly, m);
+                assert!(
+                    (m.dot(v) - exact).abs() < 1e-14,
+                    "{m}: {} {exact}",
+                    m.dot(v)
+                );
+            }
+        }
     }
 }
