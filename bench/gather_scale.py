@@ -5,7 +5,7 @@ bounces (cost against k = 0, the image against k = 0's); nefertiti (a 100k-trian
 bounces against Mitsuba. Writes the "gather-scaling" section of docs/performance.md.
 
 usage: bench/.venv/bin/python bench/gather_scale.py [--runs 1] [--levels 2,4] [--pillars 0,2,4]
-                                                  [--nefertiti 256]
+                                                  [--nefertiti 256] [--ref-spp 8192]
 
 The scene is bench/make_smooth_room.py's Mitsuba XML (both renderers read it). The truth is
 Mitsuba (llvm_ad_rgb, stratified) at --ref-spp × 2 seeds; the bundle RMSE is the bias left
@@ -27,7 +27,7 @@ sys.path.insert(0, os.path.join(ROOT, "bench"))
 from light_bench import render, sized_xml, timed  # noqa: E402
 import make_pillars  # noqa: E402
 
-CASES = [(64, "low"), (128, "default")]
+CASES = [(64, "low"), (128, "default"), (256, "default")]
 
 
 def against_mitsuba(xml, args, ref_spp, a, tmp):

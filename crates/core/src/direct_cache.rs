@@ -186,29 +186,43 @@ impl<'a> DirectCache<'a> {
             let lo = values.into_iter().fold(f64::INFINITY, f64::min);
             let hi = values.into_iter().fold(0.0, f64::max);
             if hi - lo > SMOOTH_SPREAD * hi {
-                let sign = if side == 0 { 1.0 } else { -1.0 };
-                let ns = tri.shading_normal(b) * sign;
-                let white = Bsdf::Diffuse {
-                    reflectance: Rgb::ONE,
-                };
-                return self
-                    .shading
-                    .shade_point_shared(
-                        x,
-                        Some(triangle),
-                        tri.ng * sign,
-                        ns,
-                        ns,
-                        &white,
-                        &exact.bundles,
-                        Some(&exact.shared),
-                        None,
-                        None,
-                    )
-                    .radiance;
+                return self.white_at((triangle, side), x, b, &exact.bundles, &exact.shared);
             }
         }
         crate::gather::interpolate(&corners, |i, j| (lattice.at(i, j), true)).2
+    }
+
+    /// The radiance a white diffuse surface reflects at `x` (barycentric `b`) on
+    /// `triangle`'s `side` (0: the side its normal points to), computed exactly with the
+    /// light bundles `bundles` (one per light) and their prepared occluders `shared`.
+    fn white_at(
+        &self,
+        (triangle, side): (u32, usize),
+        x: DVec3,
+        b: [f64; 3],
+        bundles: &[crate::area_bundle::AreaBundle],
+        shared: &[SharedEdges],
+    ) -> Rgb {
+        let tri = &self.scene.triangles[triangle as usize];
+        let sign = if side == 0 { 1.0 } else { -1.0 };
+        let ns = tri.shading_normal(b) * sign;
+        let white = Bsdf::Diffuse {
+            reflectance: Rgb::ONE,
+        };
+        self.shading
+            .shade_point_shared(
+                x,
+                Some(triangle),
+                tri.ng * sign,
+                ns,
+                ns,
+                &white,
+                bundles,
+                Some(shared),
+                None,
+                None,
+            )
+            .radiance
     }
 
     /// Every node of the lattices on `triangles`' `side` (0: the side each one's normal
@@ -237,16 +251,12 @@ impl<'a> DirectCache<'a> {
             .collect();
         // Their occluders prepared for every point of the region.
         let shared = SharedEdges::for_region(scene, &bundles, &region);
-        let white = Bsdf::Diffuse {
-            reflectance: Rgb::ONE,
-        };
         let lattices: Vec<Lattice> = triangles
             .iter()
             .map(|&t| {
                 let tri = &scene.triangles[t as usize];
                 let [a, b, c] = tri.v;
                 let n = crate::gather::edge_steps(tri, self.spacing, MAX_STEPS);
-                let ng = tri.ng * sign;
                 let mut values = Vec::with_capacity(index(n, n, 0) + 1);
                 for i in 0..=n {
                     for j in 0..=(n - i) {
@@ -256,20 +266,8 @@ impl<'a> DirectCache<'a> {
                             v + (1.0 / 3.0 - v) * NODE_INSET,
                         );
                         let x = a + (b - a) * u + (c - a) * v;
-                        let ns = tri.shading_normal([1.0 - u - v, u, v]) * sign;
-                        let r = self.shading.shade_point_shared(
-                            x,
-                            Some(t),
-                            ng,
-                            ns,
-                            ns,
-                            &white,
-                            &bundles,
-                            Some(&shared),
-                            None,
-                            None,
-                        );
-                        values.push(r.radiance);
+                        let at = [1.0 - u - v, u, v];
+                        values.push(self.white_at((t, side), x, at, &bundles, &shared));
                     }
                 }
                 Lattice {

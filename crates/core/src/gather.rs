@@ -43,14 +43,15 @@
 //!   spacing.
 //! * Caching: a diffuse node's value does not depend on the viewer, so each node is gathered
 //!   once per render and bounce level, whichever tile asks first (two threads asking at the
-//!   same moment may both compute it, with the same result). It keeps the vector irradiance
-//!   `∫ L ω dω` (per channel; each part's `∫ ω dω` in closed form), and a point reads the
-//!   irradiance for its own shading normal, `n · ∫ L ω dω`: the rotational gradient of Ward
-//!   & Heckbert 1992, exact for the gathered light. On a curved model the records' normals
-//!   differ from the point's by up to 30°, and reading their irradiance unrotated gave the
-//!   model of the smooth room (`bench/make_smooth_room.py`, 256², two bounces) 3.9× the
-//!   squared error against Mitsuba (the image's RMSE 2.33e-3 against 1.86e-3). A glossy node's value
-//!   does: for the camera's eye its lattice holds the radiance towards the eye, gathered
+//!   same moment may both compute it, with the same result). It keeps the irradiance for its
+//!   own shading normal `n` and the vector irradiance `M = ∫ L ω dω` (per channel; each
+//!   part's `∫ ω dω` in closed form), and a point with shading normal `n'` reads
+//!   `e + M · (n' − n)`: the rotational gradient of Ward & Heckbert 1992, from the gathered
+//!   light itself. On a curved model the records' normals differ from the point's by up to
+//!   30°, and reading their irradiance unrotated gave the model of the smooth room
+//!   (`bench/make_smooth_room.py`, 256², two bounces) 3.9× the squared error against
+//!   Mitsuba (the image's RMSE 2.33e-3 against 1.86e-3). A glossy node's value does
+//!   depend on the viewer: for the camera's eye its lattice holds the radiance towards the eye, gathered
 //!   through the lobe; for glossy surfaces seen by gathers or in mirrors it holds the
 //!   incident light of a hemicube gather, one term per cell (its cosine-weighted mean
 //!   direction and light), and the BRDF, its lobe spread over the cells' size, is summed over
@@ -234,9 +235,14 @@ enum Kind {
 
 #[derive(Clone, Debug)]
 enum Value {
-    /// The vector irradiance per channel (`∫ L ω dω` over the hemicube, one column per
-    /// axis): the irradiance for a normal `n` is `M · n`.
-    Irradiance(glam::DMat3),
+    /// The irradiance `e` for the shading normal `n` of the point gathered, and the vector
+    /// irradiance per channel `m` (`∫ L ω dω` over the hemicube, one column per axis): for
+    /// another normal `n'` the irradiance is about `e + m · (n' − n)`.
+    Irradiance {
+        e: Rgb,
+        m: glam::DMat3,
+        n: DVec3,
+    },
     Radiance(Rgb),
     Field(Arc<Field>),
 }
@@ -253,6 +259,9 @@ struct Field {
     /// The vector irradiance `∫ L ω dω` per channel (columns: the axes), from each part's
     /// exact `∫ ω dω` ([`cosine_integral_and_vector`]).
     vector: glam::DMat3,
+    /// The irradiance for the gathering point's shading normal: each part's `∫ cos dω` for
+    /// it, clamped at zero (parts below its horizon add nothing).
+    shaded: Rgb,
 }
 
 impl Default for Field {
@@ -261,6 +270,7 @@ impl Default for Field {
             terms: Vec::new(),
             spread: 0.0,
             vector: glam::DMat3::ZERO,
+            shaded: Rgb::ZERO,
         }
     }
 }
@@ -330,9 +340,9 @@ pub(crate) fn edge_steps(tri: &scene::flat::Triangle, step: f64, max: u32) -> u3
 /// A node's or record's value for the point `p`.
 fn value_at(v: &Value, p: &SurfacePoint) -> Rgb {
     match v {
-        Value::Irradiance(m) => match *p.bsdf {
+        Value::Irradiance { e, m, n } => match *p.bsdf {
             Bsdf::Diffuse { reflectance } => {
-                reflectance * (*m * p.ns).max(Rgb::ZERO) / std::f64::consts::PI
+                reflectance * (*e + *m * (p.ns - *n)).max(Rgb::ZERO) / std::f64::consts::PI
             }
             _ => Rgb::ZERO,
         },
@@ -346,7 +356,11 @@ fn value_at(v: &Value, p: &SurfacePoint) -> Rgb {
 /// (glossy, for the camera: [`specular_factor`]), or the field itself.
 fn stored(kind: Kind, field: &Field, q: &SurfacePoint) -> Value {
     match kind {
-        Kind::Diffuse => Value::Irradiance(field.vector),
+        Kind::Diffuse => Value::Irradiance {
+            e: field.shaded,
+            m: field.vector,
+            n: q.ns,
+        },
         Kind::CameraGlossy => Value::Radiance(reflect(
             field,
             &SurfacePoint {
@@ -1023,6 +1037,8 @@ impl<'a> Gather<'a> {
                 cells: vec![(DVec3::ZERO, Rgb::ZERO); if lobe { 0 } else { (cw * ch) as usize }],
                 field: &mut field.terms,
                 vector: &mut field.vector,
+                shaded: &mut field.shaded,
+                ns: p.ns,
                 all: 0.0,
                 inside: 0.0,
                 per_distance: 0.0,
@@ -1097,6 +1113,8 @@ struct GatherSink<'f> {
     cells: Vec<(DVec3, Rgb)>,
     field: &'f mut Vec<(DVec3, Rgb)>,
     vector: &'f mut glam::DMat3,
+    shaded: &'f mut Rgb,
+    ns: DVec3,
     all: f64,
     inside: f64,
     per_distance: f64,
@@ -1136,6 +1154,7 @@ impl Sink for GatherSink<'_> {
         if radiance == Rgb::ZERO {
             return;
         }
+        *self.shaded += radiance * self.ns.dot(omega).max(0.0);
         *self.vector +=
             glam::DMat3::from_cols(radiance * omega.x, radiance * omega.y, radiance * omega.z);
         let d = frame.direction(c).normalize();

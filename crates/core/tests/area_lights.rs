@@ -447,3 +447,66 @@ fn the_cached_direct_light_interpolates_the_exact_one() {
         "mean cached {cached} vs exact {exact}: {rel:.2e}"
     );
 }
+
+/// The direct light a gather reads from the cache ([`bt_core::direct_cache`]) where a shadow's
+/// edge crosses a large triangle's lattice: a plate's straight edge between a square lamp and
+/// a floor casts a penumbra (x from 1.17 to 1.5) narrower than the lattice's spacing (1.3), so
+/// interpolating the nodes there would blur it across a node spacing; the cache computes
+/// those points exactly instead, with the light bundles its nodes were made with.
+#[test]
+fn the_direct_light_cache_is_exact_across_a_shadow_edge() {
+    let (l, h) = (Rgb::splat(4.0), 4.0);
+    let eye = DVec3::new(0.0, 6.0, 0.1);
+    let d = desc(
+        vec![
+            rect(-10.0, 10.0, -10.0, 10.0, 0.0, false, 0),
+            rect(1.0, 6.0, -6.0, 6.0, 1.0, false, 0),
+            lamp(-0.5, 0.5, -0.5, 0.5, h, l, 1),
+        ],
+        vec![diffuse("grey", 0.5, false), diffuse("lamp", 0.0, false)],
+        camera(eye, DVec3::ZERO, 16, 16),
+    );
+    let p = PreparedScene::new(&d);
+    let floor = (0..p.triangles.len() as u32)
+        .filter(|&t| {
+            let tri = &p.triangles[t as usize];
+            tri.ng.y > 0.5 && tri.v.iter().all(|v| v.y == 0.0)
+        })
+        .collect::<Vec<_>>();
+    let shading = Shading::new(&p, Quality::DEFAULT);
+    let cache = bt_core::direct_cache::DirectCache::new(&p, shading.clone(), 2.0);
+    let white = Bsdf::Diffuse {
+        reflectance: Rgb::ONE,
+    };
+    let mut worst: f64 = 0.0;
+    for i in 0..=40 {
+        for z in [-2.0, -0.7, 0.3, 1.9] {
+            let x = DVec3::new(0.9 + 0.02 * f64::from(i), 0.0, z);
+            let &t = floor
+                .iter()
+                .find(|&&t| {
+                    let b = p.triangles[t as usize].barycentric(x);
+                    b.iter().all(|&w| w >= 0.0)
+                })
+                .unwrap();
+            let cached = cache.white_radiance(t, DVec3::Y, x);
+            let exact = shading
+                .shade_point(
+                    x,
+                    DVec3::Y,
+                    DVec3::Y,
+                    DVec3::Y,
+                    &white,
+                    &bundles_at(&p, t, x, eye),
+                )
+                .radiance;
+            // Relative to the light there without the plate.
+            let lit = l.x / PI * rect_integral(x, -0.5, 0.5, -0.5, 0.5, h);
+            worst = worst.max((cached.x - exact.x).abs() / lit);
+        }
+    }
+    assert!(
+        worst < 1e-3,
+        "cached direct light off by {worst} of the unshadowed light"
+    );
+}
