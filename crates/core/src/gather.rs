@@ -986,9 +986,10 @@ impl<'a> Gather<'a> {
             // the face has sub-cells (and than DENSE_FRAGMENTS): then the face sees a dense
             // mesh and is sampled, for about its sub-cells' cost. In a scene of more fragments
             // than that the face is sampled first: a sampled walk visits fewer fragments than
-            // the exact one (it skips boxes no free sub-cell's ray meets), so one that visits
-            // more than the budget decides the face without the exact walk's attempt. A gather
-            // whose last face was subdivided exactly tries the exact walk first.
+            // the exact one (which culls by its uncovered rectangle alone, while the sampled
+            // one also skips boxes no free sub-cell's ray meets), so one that visits more than
+            // the budget decides the face without the exact walk's attempt. A gather whose
+            // last face was subdivided exactly tries the exact walk first.
             let cells = crate::window::signed_area(&window.verts).abs();
             let subcells = cells * f64::from(SUBCELLS * SUBCELLS);
             let budget = (subcells as u64).max(DENSE_FRAGMENTS);
