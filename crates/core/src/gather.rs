@@ -51,8 +51,8 @@
 //!   30°, and reading their irradiance unrotated gave the model of the smooth room
 //!   (`bench/make_smooth_room.py`, 256², two bounces) 3.9× the squared error against
 //!   Mitsuba (the image's RMSE 2.33e-3 against 1.86e-3). A glossy node's value does
-//!   depend on the viewer: for the camera's eye its lattice holds the radiance towards the eye, gathered
-//!   through the lobe; for glossy surfaces seen by gathers or in mirrors it holds the
+//!   depend on the viewer: for the camera's eye its lattice holds the radiance towards the
+//!   eye, gathered through the lobe; for glossy surfaces seen by gathers or in mirrors it holds the
 //!   incident light of a hemicube gather, one term per cell (its cosine-weighted mean
 //!   direction and light), and the BRDF, its lobe spread over the cells' size, is summed over
 //!   it for each viewer — the coarser finite sum of a later bounce.
