@@ -13,8 +13,10 @@
 //! [`DIRECT_NODES_PER_GATHER_NODE`] × the gather nodes (`n = 1` for the triangles of a dense
 //! mesh: their corners). A large triangle's lattice is computed whole, with one area bundle per
 //! light for the triangle, and keeps them: where its lattice triangle's nodes differ by more
-//! than [`SMOOTH_SPREAD`] (a shadow's edge or a contact crosses it), the point is computed
-//! exactly with them instead. A dense mesh's triangles are computed by blocks (those whose
+//! than [`SMOOTH_SPREAD`] (a shadow's edge or a contact crosses it), the point reads a
+//! sub-lattice of [`SUB_STEPS`] steps on that lattice triangle, computed exactly with them
+//! once, and is computed exactly itself only where its sub-lattice triangle is not smooth
+//! either. A dense mesh's triangles are computed by blocks (those whose
 //! centroids share a voxel of [`BLOCK_SPACINGS`] node spacings), with one area bundle per light
 //! for the block, its occluders prepared once for all its nodes, as the camera shares them over
 //! a block of pixels (on nefertiti's 100k triangles: 49.7 s → 35.1 s for a two-bounce render at
@@ -25,7 +27,8 @@
 //!
 //! Nodes depend on the scene alone, so the image is the same on any number of threads.
 
-use std::sync::OnceLock;
+use std::collections::HashMap;
+use std::sync::{Arc, OnceLock, RwLock};
 
 use glam::DVec3;
 use scene::{Bsdf, Rgb};
@@ -59,6 +62,13 @@ pub const BLOCK_SPACINGS: f64 = 4.0;
 /// bounces, 16 × 16 gather cells, 5.5e-3 RMSE against 4.2e-3, at 0.87× the time.)
 pub const SMOOTH_SPREAD: f64 = 0.3;
 
+/// Steps per edge of the sub-lattice on a lattice triangle that is not smooth: its nodes are
+/// computed exactly once, and a point is computed exactly only where its sub-lattice
+/// triangle is not smooth either. (Computing every such point exactly made the direct light
+/// that nefertiti's two-bounce gathers see of the wall and floor, in the bust's shadow, three
+/// fifths of the render.)
+pub const SUB_STEPS: u32 = 4;
+
 /// The lattices of one render's direct light, per triangle and side.
 pub struct DirectCache<'a> {
     scene: &'a PreparedScene,
@@ -90,7 +100,8 @@ struct Lattice {
     n: u32,
     values: Vec<Rgb>,
     /// A large triangle's light bundles and prepared occluders (those its nodes were computed
-    /// with), kept to compute a point exactly where its lattice triangle is not smooth; `None`
+    /// with), kept to compute sub-lattices and points exactly where its lattice triangle is
+    /// not smooth; `None`
     /// for a block's triangles (a dense mesh's corners), always interpolated.
     exact: Option<Exact>,
 }
@@ -99,12 +110,27 @@ struct Lattice {
 struct Exact {
     bundles: Vec<crate::area_bundle::AreaBundle>,
     shared: Vec<SharedEdges>,
+    /// Per lattice triangle that is not smooth (keyed by its first corner, and whether it
+    /// points up), its sub-lattice of [`SUB_STEPS`] steps, computed exactly on first use.
+    finer: SubLattices,
 }
+
+/// The sub-lattices of one triangle's lattice triangles.
+type SubLattices = RwLock<HashMap<((u32, u32), bool), Arc<OnceLock<Vec<Rgb>>>>>;
 
 impl Lattice {
     fn at(&self, i: u32, j: u32) -> Rgb {
         self.values[index(self.n, i, j)]
     }
+}
+
+/// Whether three nodes' values (their largest channel) spread by at most [`SMOOTH_SPREAD`]
+/// of the largest: then the lattice triangle between them is interpolated.
+fn smooth(values: [Rgb; 3]) -> bool {
+    let v = values.map(|c| c.max_element());
+    let lo = v.into_iter().fold(f64::INFINITY, f64::min);
+    let hi = v.into_iter().fold(0.0, f64::max);
+    hi - lo <= SMOOTH_SPREAD * hi
 }
 
 /// The index of node `(i, j)` (`i + j ≤ n`) of a lattice of `n` steps, row by row in `i`.
@@ -182,14 +208,71 @@ impl<'a> DirectCache<'a> {
         let b = tri.barycentric(x);
         let corners = crate::gather::lattice_triangle(lattice.n, b);
         if let Some(exact) = &lattice.exact {
-            let values = corners.map(|((i, j), _)| lattice.at(i, j).max_element());
-            let lo = values.into_iter().fold(f64::INFINITY, f64::min);
-            let hi = values.into_iter().fold(0.0, f64::max);
-            if hi - lo > SMOOTH_SPREAD * hi {
-                return self.white_at((triangle, side), x, b, &exact.bundles, &exact.shared);
+            if !smooth(corners.map(|((i, j), _)| lattice.at(i, j))) {
+                // The lattice triangle's sub-lattice, then exactly where that is not smooth.
+                let up = corners[1].0 .0 == corners[0].0 .0 + 1;
+                let cell = exact
+                    .finer
+                    .read()
+                    .ok()
+                    .and_then(|m| m.get(&(corners[0].0, up)).cloned())
+                    .or_else(|| {
+                        exact
+                            .finer
+                            .write()
+                            .ok()
+                            .map(|mut m| m.entry((corners[0].0, up)).or_default().clone())
+                    })
+                    .unwrap_or_default();
+                let sub = cell
+                    .get_or_init(|| self.sub_lattice((triangle, side), lattice.n, &corners, exact));
+                let local = corners.map(|(_, w)| w);
+                let inner = crate::gather::lattice_triangle(SUB_STEPS, local);
+                let at = |i: u32, j: u32| sub[index(SUB_STEPS, i, j)];
+                if !smooth(inner.map(|((i, j), _)| at(i, j))) {
+                    return self.white_at((triangle, side), x, b, &exact.bundles, &exact.shared);
+                }
+                return crate::gather::interpolate(&inner, |i, j| (at(i, j), true)).2;
             }
         }
         crate::gather::interpolate(&corners, |i, j| (lattice.at(i, j), true)).2
+    }
+
+    /// The exact values at the nodes of a sub-lattice of [`SUB_STEPS`] steps on the lattice
+    /// triangle `corners` of a lattice of `n` steps on `triangle`'s `side`.
+    fn sub_lattice(
+        &self,
+        (triangle, side): (u32, usize),
+        n: u32,
+        corners: &[((u32, u32), f64); 3],
+        exact: &Exact,
+    ) -> Vec<Rgb> {
+        let tri = &self.scene.triangles[triangle as usize];
+        let [a, b, c] = tri.v;
+        // The corners' (u, v) on the triangle, moved inside as the nodes are.
+        let uv = corners.map(|((i, j), _)| {
+            let (u, v) = (f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
+            (
+                u + (1.0 / 3.0 - u) * NODE_INSET,
+                v + (1.0 / 3.0 - v) * NODE_INSET,
+            )
+        });
+        let m = SUB_STEPS;
+        let mut values = Vec::with_capacity(index(m, m, 0) + 1);
+        for i in 0..=m {
+            for j in 0..=(m - i) {
+                let (l1, l2) = (f64::from(i) / f64::from(m), f64::from(j) / f64::from(m));
+                let l0 = 1.0 - l1 - l2;
+                let u = uv[0].0 * l0 + uv[1].0 * l1 + uv[2].0 * l2;
+                let v = uv[0].1 * l0 + uv[1].1 * l1 + uv[2].1 * l2;
+                let x = a + (b - a) * u + (c - a) * v;
+                let at = [1.0 - u - v, u, v];
+                values.push(self.white_at((triangle, side), x, at, &exact.bundles, &exact.shared));
+            }
+        }
+        self.nodes
+            .fetch_add(values.len() as u64, std::sync::atomic::Ordering::Relaxed);
+        values
     }
 
     /// The radiance a white diffuse surface reflects at `x` (barycentric `b`) on
@@ -279,7 +362,11 @@ impl<'a> DirectCache<'a> {
             .collect();
         let mut lattices = lattices;
         if let ([_], [lattice]) = (triangles, &mut lattices[..]) {
-            lattice.exact = Some(Exact { bundles, shared });
+            lattice.exact = Some(Exact {
+                bundles,
+                shared,
+                finer: Default::default(),
+            });
         }
         let count: usize = lattices.iter().map(|l| l.values.len()).sum();
         self.nodes

@@ -451,8 +451,10 @@ fn the_cached_direct_light_interpolates_the_exact_one() {
 /// The direct light a gather reads from the cache ([`bt_core::direct_cache`]) where a shadow's
 /// edge crosses a large triangle's lattice: a plate's straight edge between a square lamp and
 /// a floor casts a penumbra (x from 1.17 to 1.5) narrower than the lattice's spacing (1.3), so
-/// interpolating the nodes there would blur it across a node spacing; the cache computes
-/// those points exactly instead, with the light bundles its nodes were made with.
+/// interpolating the nodes there would blur it across a node spacing (0.46 of the light off);
+/// the cache reads a sub-lattice, computed exactly, on the lattice triangles the edge
+/// crosses, and computes a point exactly where even its sub-lattice triangle is not smooth,
+/// with the light bundles its nodes were made with (3.2e-3 off at most).
 #[test]
 fn the_direct_light_cache_is_exact_across_a_shadow_edge() {
     let (l, h) = (Rgb::splat(4.0), 4.0);
@@ -506,7 +508,7 @@ fn the_direct_light_cache_is_exact_across_a_shadow_edge() {
         }
     }
     assert!(
-        worst < 1e-3,
+        worst < 1e-2,
         "cached direct light off by {worst} of the unshadowed light"
     );
 }
