@@ -44,11 +44,6 @@ pub const DIRECT_NODES_PER_GATHER_NODE: u32 = 4;
 /// The most steps along a triangle's edge.
 const MAX_STEPS: u32 = 256;
 
-/// How far nodes on a triangle's edges move towards its centroid, as a fraction of their
-/// distance to it (a point on the line where a wall meets the floor is half in the floor's
-/// shadow of every light on the wall's side).
-const NODE_INSET: f64 = 1e-6;
-
 /// Triangles of one step (a dense mesh's) are cached together in blocks: those whose
 /// centroids share a voxel of this many node spacings, with one area bundle per light for
 /// the block (as the camera shares one over a block of pixels).
@@ -211,19 +206,7 @@ impl<'a> DirectCache<'a> {
             if !smooth(corners.map(|((i, j), _)| lattice.at(i, j))) {
                 // The lattice triangle's sub-lattice, then exactly where that is not smooth.
                 let up = corners[1].0 .0 == corners[0].0 .0 + 1;
-                let cell = exact
-                    .finer
-                    .read()
-                    .ok()
-                    .and_then(|m| m.get(&(corners[0].0, up)).cloned())
-                    .or_else(|| {
-                        exact
-                            .finer
-                            .write()
-                            .ok()
-                            .map(|mut m| m.entry((corners[0].0, up)).or_default().clone())
-                    })
-                    .unwrap_or_default();
+                let cell = crate::gather::shared_cell(&exact.finer, (corners[0].0, up));
                 let sub = cell
                     .get_or_init(|| self.sub_lattice((triangle, side), lattice.n, &corners, exact));
                 let local = corners.map(|(_, w)| w);
@@ -250,13 +233,7 @@ impl<'a> DirectCache<'a> {
         let tri = &self.scene.triangles[triangle as usize];
         let [a, b, c] = tri.v;
         // The corners' (u, v) on the triangle, moved inside as the nodes are.
-        let uv = corners.map(|((i, j), _)| {
-            let (u, v) = (f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
-            (
-                u + (1.0 / 3.0 - u) * NODE_INSET,
-                v + (1.0 / 3.0 - v) * NODE_INSET,
-            )
-        });
+        let uv = corners.map(|((i, j), _)| crate::gather::inset_node(n, i, j));
         let m = SUB_STEPS;
         let mut values = Vec::with_capacity(index(m, m, 0) + 1);
         for i in 0..=m {
@@ -343,11 +320,10 @@ impl<'a> DirectCache<'a> {
                 let mut values = Vec::with_capacity(index(n, n, 0) + 1);
                 for i in 0..=n {
                     for j in 0..=(n - i) {
-                        let (u, v) = (f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
-                        let (u, v) = (
-                            u + (1.0 / 3.0 - u) * NODE_INSET,
-                            v + (1.0 / 3.0 - v) * NODE_INSET,
-                        );
+                        // Moved inside as the gathers' nodes are: a point on the line where a
+                        // wall meets the floor is half in the floor's shadow of every light on
+                        // the wall's side.
+                        let (u, v) = crate::gather::inset_node(n, i, j);
                         let x = a + (b - a) * u + (c - a) * v;
                         let at = [1.0 - u - v, u, v];
                         values.push(self.white_at((t, side), x, at, &bundles, &shared));

@@ -329,6 +329,33 @@ fn lattice_steps(tri: &scene::flat::Triangle, step: f64) -> u32 {
     edge_steps(tri, step, MAX_LATTICE)
 }
 
+/// The cell of `key` in `map`, made (empty) if it is not there yet: every thread asking for
+/// one key gets the same cell, and fills it once ([`OnceLock`]).
+pub(crate) fn shared_cell<K: std::hash::Hash + Eq + Copy, V>(
+    map: &RwLock<HashMap<K, Arc<OnceLock<V>>>>,
+    key: K,
+) -> Arc<OnceLock<V>> {
+    map.read()
+        .ok()
+        .and_then(|m| m.get(&key).cloned())
+        .or_else(|| {
+            map.write()
+                .ok()
+                .map(|mut m| m.entry(key).or_default().clone())
+        })
+        .unwrap_or_default()
+}
+
+/// The coordinates `(u, v)` of node `(i, j)` of a lattice of `n` steps on a triangle, moved
+/// [`NODE_INSET`] of the way to its centroid.
+pub(crate) fn inset_node(n: u32, i: u32, j: u32) -> (f64, f64) {
+    let (u, v) = (f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
+    (
+        u + (1.0 / 3.0 - u) * NODE_INSET,
+        v + (1.0 / 3.0 - v) * NODE_INSET,
+    )
+}
+
 /// Steps along the longest edge of `tri` for a spacing of `step`, from 1 to `max`.
 pub(crate) fn edge_steps(tri: &scene::flat::Triangle, step: f64, max: u32) -> u32 {
     let longest = (0..3)
@@ -671,19 +698,7 @@ impl<'a> Gather<'a> {
                 });
                 // A node's gathers read only lattices of fewer bounces: no thread waits for
                 // a node that waits for it.
-                let cell = lattice
-                    .nodes
-                    .read()
-                    .ok()
-                    .and_then(|m| m.get(&key).cloned())
-                    .or_else(|| {
-                        lattice
-                            .nodes
-                            .write()
-                            .ok()
-                            .map(|mut m| m.entry(key).or_default().clone())
-                    })
-                    .unwrap_or_default();
+                let cell = shared_cell(&lattice.nodes, key);
                 let node =
                     cell.get_or_init(|| self.node(p, tri, side, lattice.n, key, at, id.as_deref()));
                 (value_at(&node.value, p), node.usable)
@@ -871,11 +886,7 @@ impl<'a> Gather<'a> {
         // Nodes on the triangle's edges are moved a little inside: where a wall meets the
         // floor, a point on the meeting line sees the wall edge-on, while every point beside
         // it sees the wall fill a quarter of its view.
-        let (u, v) = (f64::from(i) / f64::from(n), f64::from(j) / f64::from(n));
-        let (u, v) = (
-            u + (1.0 / 3.0 - u) * NODE_INSET,
-            v + (1.0 / 3.0 - v) * NODE_INSET,
-        );
+        let (u, v) = inset_node(n, i, j);
         let x = tri.v[0] + (tri.v[1] - tri.v[0]) * u + (tri.v[2] - tri.v[0]) * v;
         let ns = tri.shading_normal([1.0 - u - v, u, v]);
         let ns = if side == 0 { ns } else { -ns };
@@ -1578,11 +1589,7 @@ mod tests {
                 let corners = lattice_triangle(n, b);
                 let on = |(i, j): (i64, i64)| i >= 0 && j >= 0 && i + j <= i64::from(n);
                 let short = (0..3).any(|k| {
-                    let (p, r) = (corners[k].0, corners[(k + 1) % 3].0);
-                    let (p, r) = (
-                        (i64::from(p.0), i64::from(p.1)),
-                        (i64::from(r.0), i64::from(r.1)),
-                    );
+                    let (p, r) = (signed(corners[k].0), signed(corners[(k + 1) % 3].0));
                     let e = (r.0 - p.0, r.1 - p.1);
                     !on((p.0 - e.0, p.1 - e.1)) && !on((r.0 + e.0, r.1 + e.1))
                 });
