@@ -27,7 +27,6 @@
 //!
 //! Nodes depend on the scene alone, so the image is the same on any number of threads.
 
-use std::collections::HashMap;
 use std::sync::{Arc, OnceLock, RwLock};
 
 use glam::DVec3;
@@ -111,7 +110,7 @@ struct Exact {
 }
 
 /// The sub-lattices of one triangle's lattice triangles.
-type SubLattices = RwLock<HashMap<((u32, u32), bool), Arc<OnceLock<Vec<Rgb>>>>>;
+type SubLattices = RwLock<crate::gather::KeyMap<((u32, u32), bool), Arc<OnceLock<Vec<Rgb>>>>>;
 
 impl Lattice {
     fn at(&self, i: u32, j: u32) -> Rgb {

@@ -34,7 +34,11 @@
 //!   nodes). Where the light curves faster than
 //!   the first lattice is spaced (the second differences of the nodes across the lattice
 //!   triangle's edges; [`crate::shading::Quality::gather_curvature`]), a point at level 0
-//!   reads the second.
+//!   reads the second. Both are decided per lattice triangle, and at level 0 a lattice
+//!   triangle that is not refined beside one that is (across a lattice edge, or across the
+//!   edge to the next triangle of its surface) blends in what the refined one reads along
+//!   their shared edge ([`Gather::read_from`]): the light read is continuous where the
+//!   lattices switch.
 //!   With `gather_nodes` 0 there is no lattice: every shading point gathers for itself (a
 //!   reference for the lattice's error; slow).
 //! * Coarsening (§4.2, "the accuracy should decrease as the bundle is the result of
@@ -133,6 +137,10 @@ pub const SUBCELLS: u32 = 2;
 /// triangles after flat regions merge (the Cornell box, the glossy scene) are subdivided
 /// exactly everywhere.
 pub const DENSE_FRAGMENTS: u64 = 256;
+
+/// How far into a refined neighbour a transition reads the finer lattices, as a fraction of
+/// the way to the neighbour's far corner ([`Gather::transition`]).
+const INTO: f64 = 1e-6;
 
 /// The most lattice steps along a triangle's edge (of the first lattice).
 pub const MAX_LATTICE: u32 = 64;
@@ -304,7 +312,70 @@ struct Lattice {
     n: u32,
     /// Its nodes, each made once by the first thread to ask (the others wait for it), so
     /// that no gather is made twice and the counts do not depend on the threads.
-    nodes: RwLock<HashMap<(u32, u32), NodeCell>>,
+    nodes: RwLock<KeyMap<(u32, u32), NodeCell>>,
+}
+
+/// One point's read of its triangle's lattices ([`Gather::read_lattice`]).
+struct LatticeRead<'r, 's> {
+    /// The triangle's lattices for the point's side and kind, one per refinement.
+    slots: &'r [OnceLock<Lattice>; LATTICE_REFINEMENTS],
+    p: &'r SurfacePoint<'s>,
+    tri: &'r scene::flat::Triangle,
+    side: usize,
+    at: &'r Lookup,
+    /// Steps per edge of the first lattice.
+    n0: u32,
+    parent: Option<&'r str>,
+    /// Lattices read: refinements past the first where nodes lie inside objects.
+    lattices: usize,
+    /// The curvature tolerance, a fraction of the light.
+    curvature: f64,
+}
+
+/// The nodes of one lattice that one read has asked for, each looked up once and its value
+/// for the read's point computed once (a glossy field's is a sum over its cells).
+struct Nodes<'g, 'r, 's> {
+    gather: &'g Gather<'g>,
+    read: &'r LatticeRead<'r, 's>,
+    /// The refinement: lattice `r` of the read's triangle.
+    r: usize,
+    seen: Vec<((u32, u32), NodeCell, Option<Rgb>)>,
+}
+
+impl<'g, 'r, 's> Nodes<'g, 'r, 's> {
+    fn new(gather: &'g Gather<'g>, read: &'r LatticeRead<'r, 's>, r: usize) -> Self {
+        Self {
+            gather,
+            read,
+            r,
+            seen: Vec::new(),
+        }
+    }
+
+    /// The index in `seen` of node `key`, made on first use.
+    fn find(&mut self, key: (u32, u32)) -> usize {
+        if let Some(k) = self.seen.iter().position(|s| s.0 == key) {
+            return k;
+        }
+        let cell = self.gather.lattice_node(self.read, self.r, key);
+        self.seen.push((key, cell, None));
+        self.seen.len() - 1
+    }
+
+    /// Whether node `key` is usable (not inside an object).
+    fn usable(&mut self, key: (u32, u32)) -> bool {
+        let k = self.find(key);
+        self.seen[k].1.get().expect("made by lattice_node").usable
+    }
+
+    /// Node `key`'s value for the read's point, and whether it is usable.
+    fn value(&mut self, key: (u32, u32)) -> (Rgb, bool) {
+        let k = self.find(key);
+        let (_, cell, value) = &mut self.seen[k];
+        let node = cell.get().expect("made by lattice_node");
+        let v = *value.get_or_insert_with(|| value_at(&node.value, self.read.p));
+        (v, node.usable)
+    }
 }
 
 /// A lattice node, made on first use.
@@ -329,10 +400,47 @@ fn lattice_steps(tri: &scene::flat::Triangle, step: f64) -> u32 {
     edge_steps(tri, step, MAX_LATTICE)
 }
 
+/// A hasher for small integer keys (lattice nodes): Fx's multiply-rotate over each integer
+/// written. The keys come from the scene alone, so nothing needs the standard hasher's
+/// defence against chosen keys, and a lattice read asks for a dozen nodes.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct KeyHasher(u64);
+
+impl std::hash::Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u8(&mut self, x: u8) {
+        self.write_u64(u64::from(x));
+    }
+
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(u64::from(x));
+    }
+
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+}
+
+/// A map keyed by small integers, hashed by [`KeyHasher`].
+pub(crate) type KeyMap<K, V> = HashMap<K, V, std::hash::BuildHasherDefault<KeyHasher>>;
+
 /// The cell of `key` in `map`, made (empty) if it is not there yet: every thread asking for
 /// one key gets the same cell, and fills it once ([`OnceLock`]).
 pub(crate) fn shared_cell<K: std::hash::Hash + Eq + Copy, V>(
-    map: &RwLock<HashMap<K, Arc<OnceLock<V>>>>,
+    map: &RwLock<KeyMap<K, Arc<OnceLock<V>>>>,
     key: K,
 ) -> Arc<OnceLock<V>> {
     map.read()
@@ -451,6 +559,8 @@ pub struct Gather<'a> {
     direct: DirectCache<'a>,
     /// The bundle graph, when one is recorded.
     graph: Option<&'a BundleGraph>,
+    /// Neighbours across triangles' edges ([`Gather::across`]), built when first read.
+    across: OnceLock<Vec<[u32; 3]>>,
     /// Polled before each gather face: once it returns `true` (a time limit), gathers return
     /// at once with what they have (the render discards every tile still running).
     stop: &'a (dyn Fn() -> bool + Sync),
@@ -551,6 +661,7 @@ impl<'a> Gather<'a> {
             ),
             mirror_views: MirrorViews::none(),
             graph: None,
+            across: OnceLock::new(),
             stop: &|| false,
         }
     }
@@ -647,8 +758,8 @@ impl<'a> Gather<'a> {
     /// The value at `p` interpolated over the lattice triangle holding it ([`quadratic`],
     /// linearly over the usable nodes where one is not usable), on the first lattice of `n0`
     /// steps per edge or a finer one where that holds a node inside an object or curves
-    /// faster than linear interpolation follows; `None` where no node is usable (the point
-    /// then gathers for itself).
+    /// faster than linear interpolation follows ([`Gather::read_from`]); `None` where no node
+    /// is usable (the point then gathers for itself).
     fn read_lattice(
         &self,
         p: &SurfacePoint,
@@ -656,68 +767,95 @@ impl<'a> Gather<'a> {
         n0: u32,
         parent: Option<&str>,
     ) -> Option<Rgb> {
-        let Lookup {
-            bounces,
-            level,
-            kind,
-            ..
-        } = *at;
         let tri = &self.scene.triangles[p.triangle as usize];
         let side = usize::from(p.ng.dot(tri.ng) < 0.0);
-        let slots = &self.lattices[self.slot(bounces, level)].get_or_init(|| {
-            (0..self.scene.triangles.len())
-                .map(|_| OnceLock::new())
-                .collect()
-        })[p.triangle as usize]
-            .get_or_init(Box::default)[side + if kind == Kind::Field { 2 } else { 0 }];
-        let b = tri.barycentric(p.x);
-        let (mut partial, mut plain_value) = (None, Rgb::ZERO);
-        let curvature = f64::from(self.shading.quality.gather_curvature) / 100.0;
+        let slots = self.triangle_lattices(at, p.triangle, side);
         // Every level refines where nodes lie inside objects (a later level's lattice is
         // coarser, so more of its triangles hold one), later levels once; only the first
         // refines for curvature.
-        let lattices = if level == 0 {
-            LATTICE_REFINEMENTS
-        } else {
-            LATER_LATTICES
+        let read = LatticeRead {
+            slots,
+            p,
+            tri,
+            side,
+            at,
+            n0,
+            parent,
+            lattices: if at.level == 0 {
+                LATTICE_REFINEMENTS
+            } else {
+                LATER_LATTICES
+            },
+            curvature: f64::from(self.shading.quality.gather_curvature) / 100.0,
         };
-        for (r, slot) in slots.iter().enumerate().take(lattices) {
-            let lattice = slot.get_or_init(|| Lattice {
-                n: n0 << (2 * r),
-                nodes: RwLock::new(HashMap::new()),
-            });
-            let mut value = |ci: u32, cj: u32| -> (Rgb, bool) {
-                let key = (ci, cj);
-                let id = self.graph.map(|g| {
-                    let id = format!(
-                        "gather b{bounces} L{level} t{} s{side} k{kind:?} n{} ({ci},{cj})",
-                        p.triangle, lattice.n
-                    );
-                    g.edge(parent, &id);
-                    id
-                });
-                // A node's gathers read only lattices of fewer bounces: no thread waits for
-                // a node that waits for it.
-                let cell = shared_cell(&lattice.nodes, key);
-                let node =
-                    cell.get_or_init(|| self.node(p, tri, side, lattice.n, key, at, id.as_deref()));
-                (value_at(&node.value, p), node.usable)
-            };
-            let corners = lattice_triangle(lattice.n, b);
+        self.read_from(&read, 0, tri.barycentric(p.x))
+    }
+
+    /// Triangle `t`'s lattices for `side` and the lookup's kind, one per refinement.
+    fn triangle_lattices(
+        &self,
+        at: &Lookup,
+        t: u32,
+        side: usize,
+    ) -> &[OnceLock<Lattice>; LATTICE_REFINEMENTS] {
+        &self.lattices[self.slot(at.bounces, at.level)].get_or_init(|| {
+            (0..self.scene.triangles.len())
+                .map(|_| OnceLock::new())
+                .collect()
+        })[t as usize]
+            .get_or_init(Box::default)[side + if at.kind == Kind::Field { 2 } else { 0 }]
+    }
+
+    /// Per triangle and edge (from corner `k` to corner `k + 1`), the one other triangle of
+    /// its surface ([`crate::connectivity`]) sharing that edge, or `u32::MAX`.
+    fn across(&self) -> &[[u32; 3]] {
+        self.across.get_or_init(|| {
+            let c = &self.scene.connectivity;
+            let mut runs: HashMap<(u32, u32), Vec<(u32, usize)>> = HashMap::new();
+            for (t, v) in c.corners.iter().enumerate() {
+                for e in 0..3 {
+                    let (a, b) = (v[e], v[(e + 1) % 3]);
+                    runs.entry((a.min(b), a.max(b)))
+                        .or_default()
+                        .push((t as u32, e));
+                }
+            }
+            let mut out = vec![[u32::MAX; 3]; c.corners.len()];
+            for run in runs.values() {
+                if let &[(s, e), (t, f)] = run.as_slice() {
+                    if c.surface[s as usize] == c.surface[t as usize] {
+                        out[s as usize][e] = t;
+                        out[t as usize][f] = s;
+                    }
+                }
+            }
+            out
+        })
+    }
+
+    /// The value at barycentric coordinates `b` of the read's triangle from its lattice `r0`
+    /// on: over the lattice triangle holding `b`, or the next lattice where that triangle is
+    /// refined ([`Gather::refines`]). An unrefined lattice triangle beside a refined one
+    /// reads, along their shared edge, what the refined one reads there, and blends that in
+    /// linearly towards its opposite corner (a transition element, as a conforming mesh
+    /// closes a hanging node): the light read is continuous across lattice triangles
+    /// whichever lattice each reads. (Switching lattices from one lattice triangle to the
+    /// next had left facets up to ±10% of the indirect light on the smooth room's floor.)
+    fn read_from(&self, read: &LatticeRead, r0: usize, b: [f64; 3]) -> Option<Rgb> {
+        let (mut partial, mut plain_value) = (None, Rgb::ZERO);
+        for r in r0..read.lattices {
+            let n = read.n0 << (2 * r);
+            let mut nodes = Nodes::new(self, read, r);
+            let mut value = |ci: u32, cj: u32| nodes.value((ci, cj));
+            let corners = lattice_triangle(n, b);
             let (sum, weight, plain) = interpolate(&corners, &mut value);
             if weight >= 1.0 - 1e-12 {
-                // A lattice too coarse for how the light curves here: the next one.
-                let finer = r == 0
-                    && level == 0
-                    && curvature > 0.0
-                    && interpolation_error(lattice.n, &corners, &mut value)
-                        .is_some_and(|e| e > curvature * size(sum));
-                if !finer {
+                if !self.refines(&mut nodes, &corners.map(|c| c.0)) {
                     // (Later levels interpolating linearly made a quarter fewer gathers at
                     // three bounces, but left the Cornell box's mean at −0.35%, from −0.25%.)
-                    return Some(
-                        quadratic(lattice.n, &corners, &mut value).unwrap_or(sum / weight),
-                    );
+                    let v =
+                        quadratic(n, &corners, |i, j| nodes.value((i, j))).unwrap_or(sum / weight);
+                    return Some((v + self.transition(&mut nodes, &corners)).max(Rgb::ZERO));
                 }
                 partial = Some(sum / weight);
                 plain_value = plain;
@@ -731,7 +869,183 @@ impl<'a> Gather<'a> {
         if partial.is_some() {
             return partial;
         }
-        (level > 0).then_some(plain_value)
+        (read.at.level > 0).then_some(plain_value)
+    }
+
+    /// Node `key` of lattice `r` of the read's triangle, made on first use.
+    fn lattice_node(&self, read: &LatticeRead, r: usize, key: (u32, u32)) -> NodeCell {
+        let &LatticeRead {
+            slots,
+            p,
+            tri,
+            side,
+            at,
+            n0,
+            parent,
+            ..
+        } = read;
+        let lattice = slots[r].get_or_init(|| Lattice {
+            n: n0 << (2 * r),
+            nodes: RwLock::new(KeyMap::default()),
+        });
+        let id = self.graph.map(|g| {
+            let id = format!(
+                "gather b{} L{} t{} s{side} k{:?} n{} ({},{})",
+                at.bounces, at.level, p.triangle, at.kind, lattice.n, key.0, key.1
+            );
+            g.edge(parent, &id);
+            id
+        });
+        // A node's gathers read only lattices of fewer bounces: no thread waits for a node
+        // that waits for it.
+        let cell = shared_cell(&lattice.nodes, key);
+        cell.get_or_init(|| self.node(p, tri, side, lattice.n, key, at, id.as_deref()));
+        cell
+    }
+
+    /// Whether points of the lattice triangle `corners` of lattice `r` read the next
+    /// lattice: where a corner is not usable, or (at the first lattice of level 0) where
+    /// linear interpolation's estimated error ([`interpolation_error`]) exceeds
+    /// [`Quality::gather_curvature`] percent of the light at its centroid. Never on the last
+    /// lattice.
+    fn refines(&self, nodes: &mut Nodes, corners: &[(u32, u32); 3]) -> bool {
+        let (read, r) = (nodes.read, nodes.r);
+        if r + 1 >= read.lattices {
+            return false;
+        }
+        if !(r == 0 && read.at.level == 0 && read.curvature > 0.0) {
+            // Refined only where a node is not usable: no value needed.
+            return corners.iter().any(|&key| !nodes.usable(key));
+        }
+        let mut mean = Rgb::ZERO;
+        for &key in corners {
+            let (v, usable) = nodes.value(key);
+            if !usable {
+                return true;
+            }
+            mean += v / 3.0;
+        }
+        let n = read.n0 << (2 * r);
+        interpolation_error(n, &corners.map(|c| (c, 0.0)), |i, j| nodes.value((i, j)))
+            .is_some_and(|e| e > read.curvature * size(mean))
+    }
+
+    /// What the lattice triangle `corners` (of lattice `r`, not refined, its weights the
+    /// point's barycentric coordinates in it) adds to its own interpolation beside refined
+    /// neighbours: for each edge whose neighbour across it is refined, the difference
+    /// between what the finer lattices read and what this one reads, at the point's
+    /// projection onto the edge from the opposite corner, times one less that corner's
+    /// weight. Zero at the triangle's corners and on its other edges; on the edge, the
+    /// neighbour's reading.
+    fn transition(&self, nodes: &mut Nodes, corners: &[((u32, u32), f64); 3]) -> Rgb {
+        let (read, r) = (nodes.read, nodes.r);
+        let n = read.n0 << (2 * r);
+        let mut add = Rgb::ZERO;
+        // Between the first lattice and the second only (a finer lattice's neighbours across
+        // a refined region's rim would be gathered for the test alone), and for what the
+        // camera sees: later levels are seen through gathers, which smooth what they read
+        // (and read lattices as often as the camera's points do, at 3 bounces and more).
+        if r + 1 >= read.lattices || read.at.level > 0 {
+            return add;
+        }
+        let at = |(a, b): (u32, u32)| {
+            let (s, t) = (f64::from(a) / f64::from(n), f64::from(b) / f64::from(n));
+            [1.0 - s - t, s, t]
+        };
+        for k in 0..3 {
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            let (wi, wj) = (corners[i].1.clamp(0.0, 1.0), corners[j].1.clamp(0.0, 1.0));
+            let along = wi + wj;
+            if along <= 0.0 {
+                continue;
+            }
+            // The projection onto the edge, in this lattice triangle and in the mesh triangle.
+            let (ti, tj) = (wi / along, wj / along);
+            let mut on_edge = *corners;
+            on_edge[i].1 = ti;
+            on_edge[j].1 = tj;
+            on_edge[k].1 = 0.0;
+            let (bi, bj) = (at(corners[i].0), at(corners[j].0));
+            let q = [0, 1, 2].map(|m| bi[m] * ti + bj[m] * tj);
+            let (ci, cj, ck) = (
+                signed(corners[i].0),
+                signed(corners[j].0),
+                signed(corners[k].0),
+            );
+            let across = (ci.0 + cj.0 - ck.0, ci.1 + cj.1 - ck.1);
+            let there = if across.0 >= 0 && across.1 >= 0 && across.0 + across.1 <= i64::from(n) {
+                let neighbour = [
+                    (across.0 as u32, across.1 as u32),
+                    corners[i].0,
+                    corners[j].0,
+                ];
+                // The corners it shares with this one are usable (this one is not refined).
+                let refined = if read.at.level == 0 && read.curvature > 0.0 {
+                    self.refines(nodes, &neighbour)
+                } else {
+                    !nodes.usable(neighbour[0])
+                };
+                if !refined {
+                    continue;
+                }
+                // Just inside the neighbour, so that the finer lattice is read on its side,
+                // from the nodes it reads itself.
+                let bx = at(neighbour[0]);
+                let q = [0, 1, 2].map(|m| q[m] * (1.0 - INTO) + bx[m] * INTO);
+                self.read_from(read, r + 1, q)
+            } else {
+                // The edge lies on the mesh triangle's: the neighbour is on the triangle
+                // across it, where that continues the surface with a lattice of as many steps.
+                let edge = match (corners[i].0, corners[j].0) {
+                    ((_, 0), (_, 0)) => 0,
+                    ((a, b), (c, d)) if a + b == n && c + d == n => 1,
+                    ((0, _), (0, _)) => 2,
+                    _ => continue,
+                };
+                let t2 = self.across()[read.p.triangle as usize][edge];
+                if t2 == u32::MAX {
+                    continue;
+                }
+                let tri2 = &self.scene.triangles[t2 as usize];
+                if lattice_steps(tri2, read.at.step) != read.n0 {
+                    continue;
+                }
+                let side2 = usize::from(read.p.ng.dot(tri2.ng) < 0.0);
+                let p2 = SurfacePoint {
+                    triangle: t2,
+                    ng: if side2 == 0 { tri2.ng } else { -tri2.ng },
+                    ..*read.p
+                };
+                let read2 = LatticeRead {
+                    slots: self.triangle_lattices(read.at, t2, side2),
+                    p: &p2,
+                    tri: tri2,
+                    side: side2,
+                    ..*read
+                };
+                // Points of this mesh triangle in the other's coordinates, just inside it.
+                let centre = [1.0 / 3.0; 3];
+                let inside = |b: [f64; 3]| {
+                    let v = &read.tri.v;
+                    let b2 = tri2.barycentric(v[0] * b[0] + v[1] * b[1] + v[2] * b[2]);
+                    [0, 1, 2].map(|m| b2[m] * (1.0 - INTO) + centre[m] * INTO)
+                };
+                let mid = inside([0, 1, 2].map(|m| (bi[m] + bj[m]) / 2.0));
+                let neighbour = lattice_triangle(n, mid).map(|c| c.0);
+                if !self.refines(&mut Nodes::new(self, &read2, r), &neighbour) {
+                    continue;
+                }
+                self.read_from(&read2, r + 1, inside(q))
+            };
+            let Some(there) = there else {
+                continue;
+            };
+            let Some(here) = quadratic(n, &on_edge, |i, j| nodes.value((i, j))) else {
+                continue;
+            };
+            add += (there - here) * along;
+        }
+        add
     }
 
     /// The value at `p` from the records near it ([`crate::records`]), fitted by [`fit`]

@@ -371,3 +371,77 @@ fn record_sites_follow_surfaces_not_triangles() {
         "sites {sc} -> {sf} for 4x the triangles"
     );
 }
+
+/// The largest relative step between neighbouring points `1e-3` apart along `line` (from,
+/// to) on the surface of material `material` (facing `+normal`), of the light reflected
+/// once before (the gather lattice's reading, as the camera's points read it).
+fn largest_step(
+    scene: &PreparedScene,
+    eye: DVec3,
+    material: usize,
+    normal: DVec3,
+    (from, to): (DVec3, DVec3),
+) -> f64 {
+    use bt_core::gather::{Gather, SurfacePoint};
+    use bt_core::shading::Shading;
+    let shading = Shading::new(scene, Quality::DEFAULT);
+    let gather = Gather::new(scene, &shading, eye, 2);
+    let bsdf = &scene.materials[material].bsdf;
+    let steps = ((to - from).length() / 1e-3).ceil() as usize;
+    let mut last: Option<f64> = None;
+    let mut worst = 0.0f64;
+    for k in 0..=steps {
+        let x = from + (to - from) * (k as f64 / steps as f64);
+        let triangle = scene
+            .triangles
+            .iter()
+            .position(|t| {
+                t.material == material
+                    && t.ng.dot(normal) > 0.999
+                    && t.barycentric(x).iter().all(|&b| b >= 0.0)
+            })
+            .expect("a triangle of the surface holds the point") as u32;
+        let p = SurfacePoint {
+            triangle,
+            x,
+            ng: normal,
+            ns: normal,
+            wo: (eye - x).normalize(),
+            bsdf,
+        };
+        let v = gather.indirect(&p, 1, true, 0, None);
+        let v = v.x + v.y + v.z;
+        if let Some(u) = last {
+            worst = worst.max((v - u).abs() / u.max(v));
+        }
+        last = Some(v);
+    }
+    worst
+}
+
+/// The lattice reading is continuous where one lattice triangle reads a finer lattice (the
+/// light curves fast above the corner) and its neighbour does not, within a mesh triangle and
+/// across the diagonal between a quad's two: neighbouring points 1e-3 apart differ by less
+/// than 0.2% (a lattice spacing is 2.5). Switching lattices from one lattice triangle to the
+/// next had made steps of several percent.
+#[test]
+fn the_gather_lattice_is_continuous_where_it_refines() {
+    let d = load("scenes/corner/scene.toml", 32, 24);
+    let scene = PreparedScene::new(&d);
+    let wall = d.materials.iter().position(|m| m.name == "wall").unwrap();
+    let floor = d.materials.iter().position(|m| m.name == "floor").unwrap();
+    let eye = d.camera.position;
+    let z = DVec3::Z;
+    for line in [
+        (DVec3::new(1.3, 0.02, 0.0), DVec3::new(1.3, 4.0, 0.0)),
+        (DVec3::new(-1.5, 0.02, 0.0), DVec3::new(-1.5, 4.0, 0.0)),
+        (DVec3::new(-3.0, 1.5, 0.0), DVec3::new(4.0, 1.5, 0.0)),
+        (DVec3::new(-4.0, 1.5, 0.0), DVec3::new(4.0, 3.5, 0.0)),
+    ] {
+        let step = largest_step(&scene, eye, wall, z, line);
+        assert!(step < 5e-3, "wall {line:?}: a step of {step:.2e}");
+    }
+    let line = (DVec3::new(-2.0, 0.0, 0.05), DVec3::new(4.0, 0.0, 3.0));
+    let step = largest_step(&scene, eye, floor, DVec3::Y, line);
+    assert!(step < 5e-3, "floor: a step of {step:.2e}");
+}
