@@ -49,7 +49,8 @@ def against_mitsuba(xml, args, ref_spp, a, tmp):
             "floor": float(np.sqrt(v_ref / 2.0)), "mean": float((b.mean() - ref.mean()) / ref.mean()),
             "mitsuba_eq": eq, "spp_eq": need, "faces": sum(g["gathers_per_level"]),
             "confined": sum(g["confined_per_level"]), "points": sum(g["shading_points_per_level"]),
-            "sampled": sum(g.get("sampled_per_level", [])), "tris": s["triangles"]}
+            "sampled": sum(g.get("sampled_per_level", [])), "tris": s["triangles"],
+            "light_points": s["light_bundles"]["shading_points"]}
 
 
 def main():
