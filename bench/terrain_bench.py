@@ -51,7 +51,9 @@ def main():
             path = os.path.join(folder, f"{len(rows)}.xml")
             with open(path, "w") as f:
                 f.write(text.replace(DIFFUSE_BALL, ball))
-            xml = sized_xml(path, a.size, folder)
+            # Its own file name: Mitsuba's scenes are cached by path (benchlib.mitsuba_render).
+            xml = os.path.join(folder, f"{len(rows)}_{a.size}.xml")
+            os.replace(sized_xml(path, a.size, folder), xml)
             r = against_mitsuba(xml, ["--quality", "default"], a.ref_spp, a, tmp)
             rows.append({**r, "name": name})
             print(rows[-1], file=sys.stderr)

@@ -111,10 +111,11 @@ pub const NODE_INSET: f64 = 1e-6;
 /// reads the next lattice, with four times as many steps per edge; after the last, it gathers
 /// for itself. Where the first lattice is too coarse for how the light curves, the point
 /// reads the second: where linear interpolation's estimated error over its lattice triangle
-/// of the first (from the second differences of its nodes) exceeds [`Quality::gather_curvature`] percent of
-/// the interpolated value (the light a wall gathers from a floor lit by a light close to it,
-/// near corners, where objects stand). The estimate is a quadratic's; the light rises faster
-/// than that above a corner, so the tolerance sits below the errors it is to catch.
+/// of the first (from the second differences of its nodes) exceeds
+/// [`Quality::gather_curvature`] percent of the light at that triangle's centroid (as for the
+/// light a wall gathers from a floor lit by a light close to it, near corners, where objects
+/// stand). The estimate is a quadratic's; the light rises faster than that above a corner, so
+/// the tolerance sits below the errors it is to catch.
 pub const LATTICE_REFINEMENTS: usize = 3;
 
 /// Lattices read at later levels (gathers above the point): where a lattice triangle of the
@@ -941,11 +942,13 @@ impl<'a> Gather<'a> {
         let (read, r) = (nodes.read, nodes.r);
         let n = read.n0 << (2 * r);
         let mut add = Rgb::ZERO;
-        // Between the first lattice and the second only (a finer lattice's neighbours across
-        // a refined region's rim would be gathered for the test alone), and for what the
-        // camera sees: later levels are seen through gathers, which smooth what they read
-        // (and read lattices as often as the camera's points do, at 3 bounces and more).
-        if r + 1 >= read.lattices || read.at.level > 0 {
+        // For what the camera sees: later levels are seen through gathers, which smooth what
+        // they read (and read lattices as often as the camera's points do, at 3 bounces and
+        // more). Not where the curvature refinement is off (`low`): its coarse lattices and
+        // few cells leave the finest lattices' usable-node readings by a contact biased, and a
+        // transition spreads that over a whole coarse triangle (the smooth room at 64², low:
+        // RMSE 6.29e-3 → 6.75e-3, mean −1.05% → −1.22%).
+        if r + 1 >= read.lattices || read.at.level > 0 || read.curvature <= 0.0 {
             return add;
         }
         let at = |(a, b): (u32, u32)| {
