@@ -71,12 +71,12 @@ def main():
         resolved = r["resolved"]
         err = f"{r['rmse']:.2e}" if resolved else f"< {r['floor']:.1e} (the truth's noise)"
         ratio = r["mitsuba_eq"] / r["t"]
-        rtxt = f"{ratio:.0f}×" if resolved else f"≥ {ratio:.0f}×"
+        rtxt = f"{ratio:.1f}×" if ratio >= 0.5 else f"1/{1 / ratio:.0f}×"
+        rtxt = rtxt if resolved else "≥ " + rtxt
         L.append(f"| {r['name']} | {r['tris']:,} | {r['t']:.1f} s | {err} | {r['mean']:+.2%} | {r['light_points']:,} | "
                  f"≈{r['spp_eq']:,.0f} spp, ≈{r['mitsuba_eq']:.0f} s | {rtxt} |")
     L += ["", "Where the bundle image's error is below the truth's noise, Mitsuba's time is that for the "
-          "noise itself, so the ratio is a lower bound. The small bright light is what makes the path "
-          "tracer slow here: its samples of it are rare and each is bright.", "", "<!-- /terrain -->", ""]
+          "noise itself, so the ratio is a lower bound.", "", "<!-- /terrain -->", ""]
     replace_section(os.path.join(ROOT, "docs", "performance.md"), "terrain", "\n".join(L))
 
 

@@ -34,11 +34,11 @@
 //!   nodes). Where the light curves faster than
 //!   the first lattice is spaced (the second differences of the nodes across the lattice
 //!   triangle's edges; [`crate::shading::Quality::gather_curvature`]), a point at level 0
-//!   reads the second. Both are decided per lattice triangle, and at level 0 a lattice
-//!   triangle that is not refined beside one that is (across a lattice edge, or across the
-//!   edge to the next triangle of its surface) blends in what the refined one reads along
-//!   their shared edge ([`Gather::read_from`]): the light read is continuous where the
-//!   lattices switch.
+//!   reads the second. Both are decided per lattice triangle, and at level 0 (where the
+//!   curvature refinement is on) a lattice triangle that is not refined beside one that is
+//!   (across a lattice edge, or across the edge to the next triangle of its surface) blends
+//!   in what the refined one reads along their shared edge ([`Gather::read_from`]): the
+//!   light read is continuous where the lattices switch.
 //!   With `gather_nodes` 0 there is no lattice: every shading point gathers for itself (a
 //!   reference for the lattice's error; slow).
 //! * Coarsening (§4.2, "the accuracy should decrease as the bundle is the result of
