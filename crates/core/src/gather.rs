@@ -982,13 +982,8 @@ impl<'a> Gather<'a> {
                     corners[i].0,
                     corners[j].0,
                 ];
-                // The corners it shares with this one are usable (this one is not refined).
-                let refined = if read.at.level == 0 && read.curvature > 0.0 {
-                    self.refines(nodes, &neighbour)
-                } else {
-                    !nodes.usable(neighbour[0])
-                };
-                if !refined {
+                // (The corners it shares with this one are known already.)
+                if !self.refines(nodes, &neighbour) {
                     continue;
                 }
                 // Just inside the neighbour, so that the finer lattice is read on its side,
