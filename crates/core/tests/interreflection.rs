@@ -422,8 +422,11 @@ fn largest_step(
 /// The lattice reading is continuous where one lattice triangle reads a finer lattice (the
 /// light curves fast above the corner) and its neighbour does not, within a mesh triangle and
 /// across the diagonal between a quad's two: neighbouring points 1e-3 apart differ by less
-/// than 0.2% (a lattice spacing is 2.5). Switching lattices from one lattice triangle to the
-/// next had made steps of several percent.
+/// than 0.5% (measured: under 0.2%; a lattice spacing is 2.5). Switching lattices from one
+/// lattice triangle to the next had made steps of 3.8%. The lines keep clear of the wall's
+/// crossing of the floor on the diagonal (x = y = 0): the node there is inset above the floor
+/// in one triangle's lattice and below it in the other's, usable in one only, and the reading
+/// along the diagonal steps by 1.4% near it (docs/interreflection.md, "Session 22").
 #[test]
 fn the_gather_lattice_is_continuous_where_it_refines() {
     let d = load("scenes/corner/scene.toml", 32, 24);
