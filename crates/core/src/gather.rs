@@ -334,14 +334,24 @@ struct LatticeRead<'r, 's> {
 }
 
 /// The nodes of one lattice that one read has asked for, each looked up once and its value
-/// for the read's point computed once (a glossy field's is a sum over its cells).
+/// for the read's point computed once (a glossy field's is a sum over its cells): the first
+/// [`SEEN`] of them, kept on the stack (a read asks for about a dozen; past that, each is
+/// looked up again).
 struct Nodes<'g, 'r, 's> {
     gather: &'g Gather<'g>,
     read: &'r LatticeRead<'r, 's>,
     /// The refinement: lattice `r` of the read's triangle.
     r: usize,
-    seen: Vec<((u32, u32), NodeCell, Option<Rgb>)>,
+    seen: [Option<SeenNode>; SEEN],
+    len: usize,
 }
+
+/// Nodes a lattice read keeps ([`Nodes`]).
+const SEEN: usize = 24;
+
+/// A node a read has asked for: its key, its cell, and its value for the read's point once
+/// computed.
+type SeenNode = ((u32, u32), NodeCell, Option<Rgb>);
 
 impl<'g, 'r, 's> Nodes<'g, 'r, 's> {
     fn new(gather: &'g Gather<'g>, read: &'r LatticeRead<'r, 's>, r: usize) -> Self {
@@ -349,33 +359,62 @@ impl<'g, 'r, 's> Nodes<'g, 'r, 's> {
             gather,
             read,
             r,
-            seen: Vec::new(),
+            seen: [const { None }; SEEN],
+            len: 0,
         }
     }
 
-    /// The index in `seen` of node `key`, made on first use.
-    fn find(&mut self, key: (u32, u32)) -> usize {
-        if let Some(k) = self.seen.iter().position(|s| s.0 == key) {
-            return k;
+    /// Node `key`'s entry, made on first use; past [`SEEN`] nodes, its cell alone.
+    fn find(&mut self, key: (u32, u32)) -> Result<usize, NodeCell> {
+        if let Some(k) = self.seen[..self.len]
+            .iter()
+            .position(|s| s.as_ref().is_some_and(|s| s.0 == key))
+        {
+            return Ok(k);
         }
         let cell = self.gather.lattice_node(self.read, self.r, key);
-        self.seen.push((key, cell, None));
-        self.seen.len() - 1
+        if self.len == SEEN {
+            return Err(cell);
+        }
+        self.seen[self.len] = Some((key, cell, None));
+        self.len += 1;
+        Ok(self.len - 1)
     }
 
     /// Whether node `key` is usable (not inside an object).
     fn usable(&mut self, key: (u32, u32)) -> bool {
-        let k = self.find(key);
-        self.seen[k].1.get().expect("made by lattice_node").usable
+        const MADE: &str = "made by lattice_node";
+        match self.find(key) {
+            Ok(k) => {
+                self.seen[k]
+                    .as_ref()
+                    .expect("kept")
+                    .1
+                    .get()
+                    .expect(MADE)
+                    .usable
+            }
+            Err(cell) => cell.get().expect(MADE).usable,
+        }
     }
 
     /// Node `key`'s value for the read's point, and whether it is usable.
     fn value(&mut self, key: (u32, u32)) -> (Rgb, bool) {
-        let k = self.find(key);
-        let (_, cell, value) = &mut self.seen[k];
-        let node = cell.get().expect("made by lattice_node");
-        let v = *value.get_or_insert_with(|| value_at(&node.value, self.read.p));
-        (v, node.usable)
+        let p = self.read.p;
+        match self.find(key) {
+            Ok(k) => {
+                let (_, cell, value) = self.seen[k].as_mut().expect("kept");
+                let node = cell.get().expect("made by lattice_node");
+                (
+                    *value.get_or_insert_with(|| value_at(&node.value, p)),
+                    node.usable,
+                )
+            }
+            Err(cell) => {
+                let node = cell.get().expect("made by lattice_node");
+                (value_at(&node.value, p), node.usable)
+            }
+        }
     }
 }
 
