@@ -2,10 +2,15 @@
 """Interreflection on smooth meshes (issue 15): a smooth model in a closed room (two bounces),
 tessellated 20·4^LEVEL times, against Mitsuba 3 in one run; the pillars subdivided 4^k at two
 bounces (cost against k = 0, the image against k = 0's); nefertiti (a 100k-triangle scan) at two
-bounces against Mitsuba. Writes the "gather-scaling" section of docs/performance.md.
+bounces against Mitsuba. Writes the "gather-scaling" section of docs/performance.md. With
+--glossy, the glossy + mirror scene (scenes/glossy) at those bounce counts against a converged
+Mitsuba image, which the oracle's 2 × 1,024 spp in bench/gather_bench.py cannot resolve at two
+bounces; it writes the "gather-glossy" section, and alone (--levels "" --pillars ""
+--nefertiti 0) leaves "gather-scaling" as it is.
 
 usage: bench/.venv/bin/python bench/gather_scale.py [--runs 1] [--levels 2,4] [--pillars 0,2,4]
                                                   [--nefertiti 256] [--ref-spp 8192]
+                                                  [--glossy 2,3] [--glossy-ref-spp 8192]
 
 The scene is bench/make_smooth_room.py's Mitsuba XML (both renderers read it). The truth is
 Mitsuba (llvm_ad_rgb, stratified) at --ref-spp × 2 seeds; the bundle RMSE is the bias left
@@ -24,29 +29,31 @@ from benchlib import (MITSUBA_VARIANT, machine, mitsuba_at_equal_rmse, mitsuba_r
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "bench"))
-from light_bench import render, sized_xml, timed  # noqa: E402
+from light_bench import light_mask, light_radiances, render, sized_xml, timed  # noqa: E402
 import make_pillars  # noqa: E402
 
 CASES = [(64, "low"), (128, "default"), (256, "default")]
 
 
-def against_mitsuba(xml, args, ref_spp, a, tmp):
+def against_mitsuba(xml, args, ref_spp, a, tmp, lights_max=None):
     """The bundle render of `xml` with `args` (median time of a.runs) against Mitsuba: the truth
     is Mitsuba at `ref_spp` × 2 seeds, the RMSE the bias left after its noise, and Mitsuba's
-    time at that RMSE extrapolated from its noise at a.mitsuba_spp."""
+    time at that RMSE extrapolated from its noise at a.mitsuba_spp. With `lights_max`, pixels
+    within 3 px of a light seen directly are left out (as in bench/gather_bench.py)."""
     refs = [mitsuba_render(xml, ref_spp, seed)[1] for seed in (101, 102)]
     ref = (refs[0] + refs[1]) / 2.0
-    keep = np.ones(ref.shape, bool)
+    keep = np.ones(ref.shape[:2], bool) if lights_max is None else light_mask(ref, lights_max)
     v_ref = noise_var(refs[0], refs[1], keep)
     out = os.path.join(tmp, "b.pfm")
     t, s = timed(lambda: render(xml, out, args), a.runs)
     b = read_pfm(out)
-    bias2 = float(((b - ref) ** 2).mean()) - v_ref / 2.0
+    bias2 = float(((b - ref)[keep] ** 2).mean()) - v_ref / 2.0
     e = np.sqrt(max(bias2, v_ref / 2.0))
     eq, need, _ = mitsuba_at_equal_rmse(xml, e, a.mitsuba_spp, 3, keep)
     g = s["gather_bundles"]
+    mean = float((b[keep].mean() - ref[keep].mean()) / ref[keep].mean())
     return {"t": t, "rmse": float(np.sqrt(max(bias2, 0.0))), "resolved": bias2 > 0.25 * v_ref / 2.0,
-            "floor": float(np.sqrt(v_ref / 2.0)), "mean": float((b.mean() - ref.mean()) / ref.mean()),
+            "floor": float(np.sqrt(v_ref / 2.0)), "mean": mean,
             "mitsuba_eq": eq, "spp_eq": need, "faces": sum(g["gathers_per_level"]),
             "confined": sum(g["confined_per_level"]), "points": sum(g["shading_points_per_level"]),
             "sampled": sum(g.get("sampled_per_level", [])), "tris": s["triangles"],
@@ -62,10 +69,12 @@ def main():
     ap.add_argument("--pillars", default="0,2,4")
     ap.add_argument("--nefertiti", type=int, default=256, help="image size (0: skip)")
     ap.add_argument("--nefertiti-ref-spp", type=int, default=4096)
+    ap.add_argument("--glossy", default="", help="bounce counts for the glossy scene (empty: skip)")
+    ap.add_argument("--glossy-ref-spp", type=int, default=8192)
     a = ap.parse_args()
-    rows, pillars, nef = [], [], None
+    rows, pillars, nef, glossy = [], [], None, []
     with tempfile.TemporaryDirectory() as tmp:
-        for level in [int(x) for x in a.levels.split(",")]:
+        for level in [int(x) for x in a.levels.split(",") if x]:
             folder = os.path.join(tmp, f"room{level}")
             os.system(f"{sys.executable} {ROOT}/bench/make_smooth_room.py {folder} {level} > /dev/null")
             for size, quality in CASES:
@@ -99,6 +108,23 @@ def main():
             nef = {"size": a.nefertiti,
                    **against_mitsuba(xml, ["--quality", "default"], a.nefertiti_ref_spp, a, tmp)}
             print(nef, file=sys.stderr)
+        scene = os.path.join(ROOT, "scenes", "glossy", "scene.xml")
+        lights_max = min(max(l) for l in light_radiances(scene)) if a.glossy else None
+        for bounces in [int(x) for x in a.glossy.split(",") if x]:
+            xml = sized_xml(scene, 256, tmp)
+            with open(xml) as f:
+                text = f.read()
+            xml = os.path.join(tmp, f"glossy_256_{bounces}.xml")  # one file per depth: Mitsuba's scenes are cached by path
+            with open(xml, "w") as f:
+                f.write(text.replace('<integer name="max_depth" value="3"/>',
+                                     f'<integer name="max_depth" value="{bounces + 1}"/>'))
+            args = ["--quality", "default", "--max-bounces", str(bounces)]
+            glossy.append({"bounces": bounces, **against_mitsuba(xml, args, a.glossy_ref_spp, a, tmp, lights_max)})
+            print(glossy[-1], file=sys.stderr)
+    if glossy:
+        write_glossy(glossy, a)
+    if not (rows or pillars or nef):
+        return
     L = ["<!-- gather-scaling: written by bench/gather_scale.py; do not edit by hand -->",
          "## Interreflection on smooth meshes (issue 15)", "",
          f"Machine: {machine()}. A smooth model (a lumpy icosphere, `bench/make_smooth_room.py`) "
@@ -134,6 +160,25 @@ def main():
               f"Mitsuba at equal RMSE ≈{nef['spp_eq']:,.0f} spp, ≈{nef['mitsuba_eq']:.1f} s: {rtxt}."]
     L += ["", "<!-- /gather-scaling -->", ""]
     replace_section(os.path.join(ROOT, "docs", "performance.md"), "gather-scaling", "\n".join(L))
+
+
+def write_glossy(glossy, a):
+    """The "gather-glossy" section: the glossy + mirror scene against a converged Mitsuba image."""
+    L = ["<!-- gather-glossy: written by bench/gather_scale.py --glossy; do not edit by hand -->",
+         "### The glossy + mirror scene against a converged Mitsuba image (issue 15)", "",
+         f"Machine: {machine()}. `scenes/glossy` at 256², default quality; bundle times are medians of "
+         f"{a.runs}. The truth is Mitsuba 3 (`{MITSUBA_VARIANT}`, stratified, `max_depth` = bounces + 1) at "
+         f"{a.glossy_ref_spp} spp × 2 seeds, the bundle RMSE the bias left after its noise, pixels within 3 px "
+         f"of the light seen directly left out; Mitsuba's time at equal RMSE is extrapolated from its noise at "
+         f"{a.mitsuba_spp} spp.", "",
+         "| bounces | bundle | RMSE | mean | truth's noise | Mitsuba at equal RMSE | ratio |",
+         "|---|---|---|---|---|---|---|"]
+    for r in glossy:
+        err = f"{r['rmse']:.2e}" if r["resolved"] else f"< {r['floor']:.1e} (noise)"
+        L.append(f"| {r['bounces']} | {r['t']:.1f} s | {err} | {r['mean']:+.2%} | {r['floor']:.1e} | "
+                 f"≈{r['spp_eq']:,.0f} spp, ≈{r['mitsuba_eq']:.0f} s | {r['mitsuba_eq'] / r['t']:.0f}× |")
+    L += ["", "<!-- /gather-glossy -->", ""]
+    replace_section(os.path.join(ROOT, "docs", "performance.md"), "gather-glossy", "\n".join(L))
 
 
 if __name__ == "__main__":
