@@ -16,11 +16,6 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-/// The allocator: renders make and drop many small vectors per bundle (pieces, hulls, edge
-/// lists) on every thread, where mimalloc's per-thread free lists are faster than the system's.
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
 /// An error that is the user's to fix (bad input, bad option): exit code 2.
 #[derive(Debug)]
 pub struct UserError(pub String);

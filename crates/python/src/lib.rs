@@ -18,11 +18,6 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use scene::{Bsdf, Camera, Material, Mesh, RenderHints, Rgb, SceneDesc, SphereLight};
 
-/// The allocator, as in the command line: renders make and drop many small vectors on every
-/// thread, where mimalloc's per-thread free lists are faster than the system's.
-#[global_allocator]
-static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
 fn value_error(m: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(m.to_string())
 }
