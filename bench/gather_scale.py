@@ -31,6 +31,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "bench"))
 from light_bench import light_mask, light_radiances, render, sized_xml, timed  # noqa: E402
 import make_pillars  # noqa: E402
+from gather_bench import mitsuba_xml  # noqa: E402
 
 CASES = [(64, "low"), (128, "default"), (256, "default")]
 
@@ -111,13 +112,7 @@ def main():
         scene = os.path.join(ROOT, "scenes", "glossy", "scene.xml")
         lights_max = min(max(l) for l in light_radiances(scene)) if a.glossy else None
         for bounces in [int(x) for x in a.glossy.split(",") if x]:
-            xml = sized_xml(scene, 256, tmp)
-            with open(xml) as f:
-                text = f.read()
-            xml = os.path.join(tmp, f"glossy_256_{bounces}.xml")  # one file per depth: Mitsuba's scenes are cached by path
-            with open(xml, "w") as f:
-                f.write(text.replace('<integer name="max_depth" value="3"/>',
-                                     f'<integer name="max_depth" value="{bounces + 1}"/>'))
+            xml = mitsuba_xml(scene, 256, bounces, tmp)  # one file per depth: Mitsuba caches scenes by path
             args = ["--quality", "default", "--max-bounces", str(bounces)]
             glossy.append({"bounces": bounces, **against_mitsuba(xml, args, a.glossy_ref_spp, a, tmp, lights_max)})
             print(glossy[-1], file=sys.stderr)
