@@ -146,6 +146,15 @@ const INTO: f64 = 1e-6;
 /// The most lattice steps along a triangle's edge (of the first lattice).
 pub const MAX_LATTICE: u32 = 64;
 
+/// Level 0's diffuse records are refined down to spacings of this many of the camera's
+/// pixels, no finer ([`Gather::seen_through`]). A record's radius is at least
+/// [`MIN_RADIUS`] of [`LOOKUP`] spacings, so the finest records read still overlap. (On the
+/// smooth 5,120-triangle room at 128², two bounces: 11,475 gather faces without the cap, 8,355
+/// with it, RMSE against Mitsuba 1.738e-3 → 1.747e-3; its finest records, an eighth of the
+/// spacing, are about a pixel apart there. Reading one refinement fewer everywhere instead
+/// took nefertiti's two-bounce RMSE at 256² from 2.67e-3 to 3.44e-3.)
+pub const RECORD_FOOTPRINT: f64 = 4.0;
+
 /// Refinements of the record sites: each halves the spacing of the one before.
 pub const SITE_REFINEMENTS: usize = 4;
 
@@ -604,6 +613,17 @@ pub struct Gather<'a> {
     /// Polled before each gather face: once it returns `true` (a time limit), gathers return
     /// at once with what they have (the render discards every tile still running).
     stop: &'a (dyn Fn() -> bool + Sync),
+    /// The camera's pixel footprint, when known ([`Gather::seen_through`]).
+    footprint: Option<Footprint>,
+}
+
+/// How large the camera's pixels are in the scene: at depth `z` along `forward` from `eye`, a
+/// pixel spans `z · pitch` (the film's width over its pixels at unit distance).
+#[derive(Clone, Copy, Debug)]
+struct Footprint {
+    eye: DVec3,
+    forward: DVec3,
+    pitch: f64,
 }
 
 /// The surface at a point: what a gather needs to know.
@@ -703,7 +723,40 @@ impl<'a> Gather<'a> {
             graph: None,
             across: OnceLock::new(),
             stop: &|| false,
+            footprint: None,
         }
+    }
+
+    /// Lets the refinements of level 0's diffuse records follow the image: a finer set of
+    /// records ([`SITE_REFINEMENTS`]) is read only where its spacing is at least
+    /// [`RECORD_FOOTPRINT`] of the camera's pixels there (`pitch`: the film's width over its
+    /// pixels at unit distance along unit `forward` from the eye). Finer records resolve
+    /// light the image barely shows, and cost as much as those it does: the smooth room's
+    /// model (`bench/make_smooth_room.py`) read records at an eighth of the spacing, about
+    /// a pixel apart at 128². Glossy records (the radiance towards the eye varies as fast as
+    /// what the lobe reflects), later levels and lattices are refined as before. (Lattices
+    /// capped alike, at 2 px, saved a fifth of the room's remaining gathers, but where one
+    /// mesh triangle's lattice refines and the next one's, of other steps, no longer does,
+    /// no transition joins them: steps of 4.9% on the corner scene.) A point seen in a
+    /// mirror is farther along its path than from the eye, so its footprint is taken
+    /// smaller than it is, and it is refined as finely or more.
+    #[must_use]
+    pub fn seen_through(mut self, forward: DVec3, pitch: f64) -> Self {
+        self.footprint = Some(Footprint {
+            eye: self.eye,
+            forward,
+            pitch,
+        });
+        self
+    }
+
+    /// Whether records `spacing` apart around `x` are at least [`RECORD_FOOTPRINT`] of the
+    /// camera's pixels apart (always, without a footprint, and at or behind the eye's plane).
+    fn visible_spacing(&self, x: DVec3, spacing: f64) -> bool {
+        self.footprint.is_none_or(|f| {
+            let z = (x - f.eye).dot(f.forward);
+            z.is_nan() || z <= 0.0 || spacing >= RECORD_FOOTPRINT * f.pitch * z
+        })
     }
 
     /// The counts so far, with the direct-light cache's nodes.
@@ -1108,6 +1161,13 @@ impl<'a> Gather<'a> {
         let (mut partial, mut plain) = (None, None);
         // Later bounces, coarser, read the first refinement only.
         let refinements = if level == 0 { SITE_REFINEMENTS } else { 1 };
+        // Diffuse refinements finer than the image shows are not read.
+        let refinements = (1..refinements)
+            .take_while(|&r| {
+                kind != Kind::Diffuse || self.visible_spacing(p.x, step / f64::from(1u32 << r))
+            })
+            .count()
+            + 1;
         for (r, set) in sets.iter().enumerate().take(refinements) {
             let sites = set.get_or_init(|| {
                 let scene = self.scene;

@@ -372,6 +372,79 @@ fn record_sites_follow_surfaces_not_triangles() {
     );
 }
 
+/// Records are refined no finer than the image shows (`Gather::seen_through`,
+/// `gather::RECORD_FOOTPRINT`): on the smooth room's model seen by a 48-pixel-wide camera,
+/// points read fewer records' gathers than without the footprint, and about the same light
+/// (within 3% on the mean; measured: 1,575 → 625 gather faces, −0.05%); with pixels a thousandth as large the footprint
+/// changes nothing (every refinement is read, the same bits).
+#[test]
+fn records_are_refined_no_finer_than_the_image_shows() {
+    use bt_core::gather::{Gather, SurfacePoint};
+    use bt_core::shading::Shading;
+    let d = load("scenes/smooth_room/scene.xml", 48, 48);
+    let scene = PreparedScene::new(&d);
+    let shading = Shading::new(&scene, Quality::DEFAULT);
+    let (eye, forward) = (d.camera.position, d.camera.forward);
+    let pitch = 2.0 * d.camera.tan_half_x() / 48.0;
+    // Points on the model (off the walls: the room spans y in [0, 3]) that face the eye.
+    let points: Vec<(u32, DVec3, DVec3, DVec3)> = scene
+        .triangles
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| {
+            t.v.iter()
+                .all(|v| v.y > 1e-6 && v.y < 3.0 - 1e-6 && v.x.abs() < 1.9)
+        })
+        .filter_map(|(i, t)| {
+            let x = (t.v[0] + t.v[1] + t.v[2]) / 3.0;
+            let ns = t.shading_normal([1.0 / 3.0; 3]);
+            (t.ng.dot(eye - x) > 0.0 && ns.dot(eye - x) > 0.0).then_some((i as u32, x, t.ng, ns))
+        })
+        .collect();
+    assert!(points.len() > 50, "{} points", points.len());
+    let read = |gather: &Gather| -> (Vec<Rgb>, u64) {
+        let light = points
+            .iter()
+            .map(|&(triangle, x, ng, ns)| {
+                let p = SurfacePoint {
+                    triangle,
+                    x,
+                    ng,
+                    ns,
+                    wo: (eye - x).normalize(),
+                    bsdf: &scene.materials[scene.triangles[triangle as usize].material].bsdf,
+                };
+                gather.indirect(&p, 1, true, 0, None)
+            })
+            .collect();
+        (light, gather.stats().gathers.iter().sum())
+    };
+    let (all, all_faces) = read(&Gather::new(&scene, &shading, eye, 2));
+    let (coarse, coarse_faces) =
+        read(&Gather::new(&scene, &shading, eye, 2).seen_through(forward, pitch));
+    let (fine, fine_faces) =
+        read(&Gather::new(&scene, &shading, eye, 2).seen_through(forward, pitch * 1e-3));
+    let sum = |v: &[Rgb]| v.iter().map(|c| c.x + c.y + c.z).sum::<f64>();
+    let shift = sum(&coarse) / sum(&all) - 1.0;
+    eprintln!(
+        "{} points: {all_faces} gather faces, {coarse_faces} at 48 px ({:+.3}% light), \
+         {fine_faces} at 48,000",
+        points.len(),
+        100.0 * shift
+    );
+    assert!(
+        coarse_faces < all_faces,
+        "{coarse_faces} against {all_faces} gather faces"
+    );
+    assert!(
+        shift.abs() < 0.03,
+        "the light moved by {:.2}%",
+        100.0 * shift
+    );
+    assert_eq!(fine, all, "pixels a thousandth as large changed the light");
+    assert_eq!(fine_faces, all_faces);
+}
+
 /// The largest relative step between neighbouring points `1e-3` apart along `line` (from,
 /// to) on the surface of material `material` (facing `+normal`), of the light reflected
 /// once before (the gather lattice's reading, as the camera's points read it).
