@@ -24,8 +24,10 @@
 //!   times twice the roughness, at least an eighth), the points are the nodes of a lattice on
 //!   the triangle, `n` steps per edge ([`Gather::read_lattice`]); smaller triangles (dense
 //!   meshes) share records placed in world space instead ([`crate::records`],
-//!   [`Gather::read_records`]). On a lattice, a shading point reads its value by linear
-//!   interpolation over the lattice triangle holding it. A node inside another object (more
+//!   [`Gather::read_records`]), refined where their weights are too few, for what the camera
+//!   sees of diffuse surfaces no finer than [`RECORD_FOOTPRINT`] of its pixels
+//!   ([`Gather::seen_through`]: their cost follows the image). On a lattice, a shading point
+//!   reads its value by linear interpolation over the lattice triangle holding it. A node inside another object (more
 //!   than [`INSIDE_FRACTION`] of its cosine-weighted view on back faces of one-sided
 //!   surfaces) is not interpolated from: a point whose lattice triangle holds such a node
 //!   (next to where an object stands on the surface) reads a lattice four times finer

@@ -375,8 +375,9 @@ fn record_sites_follow_surfaces_not_triangles() {
 /// Records are refined no finer than the image shows (`Gather::seen_through`,
 /// `gather::RECORD_FOOTPRINT`): on the smooth room's model seen by a 48-pixel-wide camera,
 /// points read fewer records' gathers than without the footprint, and about the same light
-/// (within 3% on the mean; measured: 1,575 → 625 gather faces, −0.05%); with pixels a thousandth as large the footprint
-/// changes nothing (every refinement is read, the same bits).
+/// (within 3% on the mean; measured: 1,575 → 625 gather faces, −0.05%); with pixels a
+/// thousandth as large the footprint changes nothing (every refinement is read, the same
+/// bits).
 #[test]
 fn records_are_refined_no_finer_than_the_image_shows() {
     use bt_core::gather::{Gather, SurfacePoint};
