@@ -737,11 +737,11 @@ impl<'a> Gather<'a> {
     /// model (`bench/make_smooth_room.py`) read records at an eighth of the spacing, about
     /// a pixel apart at 128². Glossy records (the radiance towards the eye varies as fast as
     /// what the lobe reflects), later levels and lattices are refined as before. (Lattices
-    /// capped alike, at 2 px, saved a fifth of the room's remaining gathers, but where one
-    /// mesh triangle's lattice refines and the next one's, of other steps, no longer does,
-    /// no transition joins them: steps of 4.9% on the corner scene.) A point seen in a
-    /// mirror is farther along its path than from the eye, so its footprint is taken
-    /// smaller than it is, and it is refined as finely or more.
+    /// capped alike, at 2 px, saved a fifth of the room's remaining gathers, but their
+    /// reading stepped by up to 4.9% at mesh edges on the corner scene where the cap
+    /// switched: `docs/interreflection.md`, "Session 24".) A point seen in a mirror is
+    /// farther along its path than from the eye, so its footprint is taken smaller than it
+    /// is, and it is refined as finely or more.
     #[must_use]
     pub fn seen_through(mut self, forward: DVec3, pitch: f64) -> Self {
         self.footprint = Some(Footprint {
