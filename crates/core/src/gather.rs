@@ -22,9 +22,9 @@
 //!   `e⁻⁹` of its peak), cut by the horizon, with `2g × 2g` cells.
 //! * The grid: on a triangle longer than the spacing `diagonal / gather_nodes` (glossy:
 //!   times twice the roughness, at least an eighth), the points are the nodes of a lattice on
-//!   the triangle, `n` steps per edge ([`Gather::read_lattice`]); smaller triangles (dense
+//!   the triangle, `n` steps per edge (`Gather::read_lattice`); smaller triangles (dense
 //!   meshes) share records placed in world space instead ([`crate::records`],
-//!   [`Gather::read_records`]), refined where their weights are too few, for what the camera
+//!   `Gather::read_records`), refined where their weights are too few, for what the camera
 //!   sees of diffuse surfaces no finer than [`RECORD_FOOTPRINT`] of its pixels
 //!   ([`Gather::seen_through`]: their cost follows the image). On a lattice, a shading point
 //!   reads its value by linear interpolation over the lattice triangle holding it. A node inside another object (more
@@ -39,7 +39,7 @@
 //!   reads the second. Both are decided per lattice triangle, and at level 0 (where the
 //!   curvature refinement is on) a lattice triangle that is not refined beside one that is
 //!   (across a lattice edge, or across the edge to the next triangle of its surface) blends
-//!   in what the refined one reads along their shared edge ([`Gather::read_from`]): the
+//!   in what the refined one reads along their shared edge (`Gather::read_from`): the
 //!   light read is continuous where the lattices switch.
 //!   With `gather_nodes` 0 there is no lattice: every shading point gathers for itself (a
 //!   reference for the lattice's error; slow).
@@ -160,7 +160,7 @@ pub const RECORD_FOOTPRINT: f64 = 4.0;
 /// Refinements of the record sites: each halves the spacing of the one before.
 pub const SITE_REFINEMENTS: usize = 4;
 
-/// Records a point that no record weighs reads instead ([`Gather::nearest_records`]).
+/// Records a point that no record weighs reads instead (`Gather::nearest_records`).
 pub const NEAREST_RECORDS: usize = 3;
 
 /// A point reads the records of a refinement whose usable weights sum to at least this.
@@ -327,7 +327,7 @@ struct Lattice {
     nodes: RwLock<KeyMap<(u32, u32), NodeCell>>,
 }
 
-/// One point's read of its triangle's lattices ([`Gather::read_lattice`]).
+/// One point's read of its triangle's lattices (`Gather::read_lattice`).
 struct LatticeRead<'r, 's> {
     /// The triangle's lattices for the point's side and kind, one per refinement.
     slots: &'r [OnceLock<Lattice>; LATTICE_REFINEMENTS],
@@ -802,8 +802,8 @@ impl<'a> Gather<'a> {
     /// mirrors on the way. `parent`: the bundle asking, in the bundle graph.
     ///
     /// A triangle longer than the gather spacing reads its own lattice
-    /// ([`Gather::read_lattice`]); smaller triangles (dense meshes) share records placed in
-    /// world space ([`Gather::read_records`]).
+    /// (`Gather::read_lattice`); smaller triangles (dense meshes) share records placed in
+    /// world space (`Gather::read_records`).
     #[must_use]
     pub fn indirect(
         &self,
@@ -853,7 +853,7 @@ impl<'a> Gather<'a> {
     /// The value at `p` interpolated over the lattice triangle holding it ([`quadratic`],
     /// linearly over the usable nodes where one is not usable), on the first lattice of `n0`
     /// steps per edge or a finer one where that holds a node inside an object or curves
-    /// faster than linear interpolation follows ([`Gather::read_from`]); `None` where no node
+    /// faster than linear interpolation follows (`Gather::read_from`); `None` where no node
     /// is usable (the point then gathers for itself).
     fn read_lattice(
         &self,

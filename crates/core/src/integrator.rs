@@ -635,7 +635,7 @@ impl<'a> Shader<'a> {
             }
             out
         };
-        // Coarse cells first ([`Shader::coarse_cell`]): the pieces they shade are done.
+        // Coarse cells first (`Shader::coarse_cell`): the pieces they shade are done.
         let mut done = vec![false; batch.len()];
         if self.camera && self.shading.quality.max_refine > 0 {
             let cells: std::collections::HashMap<(u32, u32), usize> = runs
@@ -1355,7 +1355,7 @@ impl<'a> Shader<'a> {
     }
 
     /// The means of the lit outputs over the `cells` × `cells` whole cells (`cells` even) from
-    /// cell `(r0, c0)`, as [`Shader::coarse_cell`] asks, row by row — or `None`. The outputs
+    /// cell `(r0, c0)`, as `Shader::coarse_cell` asks, row by row — or `None`. The outputs
     /// are read at the 3 × 3 lattice of the block's corners, edge midpoints and centre
     /// (shared with the blocks around it and with the cells' corners, `corners`), and each
     /// cell's mean is the integral over it of their biquadratic interpolant (exact for
@@ -1783,7 +1783,7 @@ enum Variation {
 }
 
 /// A piece in a penumbra is refined as across a shadow's edge where its size exceeds this
-/// many times the penumbra's width (a lower bound: [`Lit::penumbra`]). On nefertiti, 0.5 and
+/// many times the penumbra's width (a lower bound: `Lit::penumbra`). On nefertiti, 0.5 and
 /// 2 give the same error (RMSE 1.95e-4 against the path tracer), 2 with 10% fewer points; 8
 /// misses contact shadows (2.56e-4).
 pub const PENUMBRA_SPAN: f64 = 2.0;
@@ -1856,7 +1856,7 @@ struct Piece {
     cut: u32,
 }
 
-/// The side, in shading cells, of a coarse cell ([`Shader::coarse_cell`]): even, and a
+/// The side, in shading cells, of a coarse cell (`Shader::coarse_cell`): even, and a
 /// divisor of [`BLOCK`].
 pub const COARSE: u32 = 4;
 
@@ -1959,7 +1959,7 @@ fn halve(run: &[Piece], part: &mut Vec<usize>) -> Vec<usize> {
 
 /// Shading points per gather cell and surface: a gather's cell is large (an eighth of a
 /// hemicube face across), and the light over it may vary fast (next to a light), so its
-/// groups are halved ([`halve`], the largest first) until there are this many or each is one
+/// groups are halved (`halve`, the largest first) until there are this many or each is one
 /// piece. A cell seeing a dense mesh still costs a bounded number of points.
 pub const GATHER_POINTS: usize = 4;
 

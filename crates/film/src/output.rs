@@ -1,4 +1,4 @@
-//! Writing a [`Film`](crate::Film): PNG with the thesis's gamma (§4.3), linear EXR and PFM.
+//! Writing a [`Film`]: PNG with the thesis's gamma (§4.3), linear EXR and PFM.
 
 use std::io::Write;
 use std::path::Path;
