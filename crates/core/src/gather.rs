@@ -619,11 +619,10 @@ pub struct Gather<'a> {
     footprint: Option<Footprint>,
 }
 
-/// How large the camera's pixels are in the scene: at depth `z` along `forward` from `eye`, a
-/// pixel spans `z · pitch` (the film's width over its pixels at unit distance).
+/// How large the camera's pixels are in the scene: at depth `z` along `forward` from the
+/// eye, a pixel spans `z · pitch` ([`scene::Camera::pixel_pitch`]).
 #[derive(Clone, Copy, Debug)]
 struct Footprint {
-    eye: DVec3,
     forward: DVec3,
     pitch: f64,
 }
@@ -731,8 +730,9 @@ impl<'a> Gather<'a> {
 
     /// Lets the refinements of level 0's diffuse records follow the image: a finer set of
     /// records ([`SITE_REFINEMENTS`]) is read only where its spacing is at least
-    /// [`RECORD_FOOTPRINT`] of the camera's pixels there (`pitch`: the film's width over its
-    /// pixels at unit distance along unit `forward` from the eye). Finer records resolve
+    /// [`RECORD_FOOTPRINT`] of the camera's pixels there (`pitch`:
+    /// [`scene::Camera::pixel_pitch`], a pixel's width at unit distance along unit `forward`
+    /// from the eye). Finer records resolve
     /// light the image barely shows, and cost as much as those it does: the smooth room's
     /// model (`bench/make_smooth_room.py`) read records at an eighth of the spacing, about
     /// a pixel apart at 128². Glossy records (the radiance towards the eye varies as fast as
@@ -744,11 +744,7 @@ impl<'a> Gather<'a> {
     /// is, and it is refined as finely or more.
     #[must_use]
     pub fn seen_through(mut self, forward: DVec3, pitch: f64) -> Self {
-        self.footprint = Some(Footprint {
-            eye: self.eye,
-            forward,
-            pitch,
-        });
+        self.footprint = Some(Footprint { forward, pitch });
         self
     }
 
@@ -756,7 +752,7 @@ impl<'a> Gather<'a> {
     /// camera's pixels apart (always, without a footprint, and at or behind the eye's plane).
     fn visible_spacing(&self, x: DVec3, spacing: f64) -> bool {
         self.footprint.is_none_or(|f| {
-            let z = (x - f.eye).dot(f.forward);
+            let z = (x - self.eye).dot(f.forward);
             z.is_nan() || z <= 0.0 || spacing >= RECORD_FOOTPRINT * f.pitch * z
         })
     }

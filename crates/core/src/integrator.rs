@@ -2254,10 +2254,7 @@ pub fn render_with(
     let mirror_views = MirrorViews::new(scene);
     let max_bounces = max_bounces.max(1);
     let gather = Gather::new(scene, &shading, frame.lens.apex, max_bounces)
-        .seen_through(
-            camera.forward,
-            2.0 * camera.tan_half_x() / f64::from(camera.width),
-        )
+        .seen_through(camera.forward, camera.pixel_pitch())
         .recording(graph)
         .stopping(stop);
     let shader = Shader {

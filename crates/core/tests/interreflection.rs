@@ -386,7 +386,7 @@ fn records_are_refined_no_finer_than_the_image_shows() {
     let scene = PreparedScene::new(&d);
     let shading = Shading::new(&scene, Quality::DEFAULT);
     let (eye, forward) = (d.camera.position, d.camera.forward);
-    let pitch = 2.0 * d.camera.tan_half_x() / 48.0;
+    let pitch = d.camera.pixel_pitch();
     // Points on the model (off the walls: the room spans y in [0, 3]) that face the eye.
     let points: Vec<(u32, DVec3, DVec3, DVec3)> = scene
         .triangles

@@ -57,6 +57,13 @@ impl Camera {
         (self.fov_x_deg.to_radians() * 0.5).tan()
     }
 
+    /// A pixel's width on the image plane at unit distance, `2 tan(fov_x / 2) / W`: at depth
+    /// `z` along `forward` a pixel spans `z` times this (about the angle it subtends).
+    #[must_use]
+    pub fn pixel_pitch(&self) -> f64 {
+        2.0 * self.tan_half_x() / f64::from(self.width)
+    }
+
     /// The half-height of the image plane at unit distance: `tan(fov_x/2) · H / W`.
     #[must_use]
     pub fn tan_half_y(&self) -> f64 {

@@ -15,7 +15,7 @@ use scene::SceneDesc;
 /// (`crates/reference/tests/stratification.rs`).
 pub fn near_lights(d: &SceneDesc) -> Vec<bool> {
     let cam = &d.camera;
-    let pixel_angle = 2.0 * cam.tan_half_x() / f64::from(cam.width);
+    let pixel_angle = cam.pixel_pitch();
     let mut out = Vec::new();
     for y in 0..cam.height {
         for x in 0..cam.width {
