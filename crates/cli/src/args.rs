@@ -85,7 +85,7 @@ pub struct RenderArgs {
     pub integrator: Integrator,
     /// Accuracy of the bundle integrator: low, default, high, or GRID,SIDES,GLOSSY,REFINE — shading
     /// points per pixel side, vertices of a light's silhouette polygon, finite-sum cells per
-    /// side over a light for glossy materials, levels of adaptive refinement of a pixel piece; optionally ,GATHER,NODES[,CURVE] — cells per side of a gather bundle's face and gather points per scene diagonal, for light reflected more than once, and the percentage a gather lattice's interpolation may err by before it is refined (0: never) (default = 1,32,4,2,8,16,10; low = 1,16,2,0,4,8,0; high = 2,96,8,4,16,32,5).
+    /// side over a light for glossy materials, levels of adaptive refinement of a pixel piece; optionally ,GATHER,NODES[,CURVE] — cells per side of a gather bundle's face and gather points per scene diagonal, for light reflected more than once, and the percentage a gather lattice's interpolation may err by before it is refined (0: never) (default = 1,32,4,2,8,16,7; low = 1,16,2,0,4,8,0; high = 2,96,8,4,16,32,5).
     #[arg(long, default_value = "default")]
     pub quality: String,
     /// Samples per pixel for the reference tracer [default: the scene's, else 64].

@@ -71,9 +71,9 @@ impl Quality {
         gather_nodes: 8,
         gather_curvature: 0,
     };
-    /// `default` = `1,32,4,2,8,16,10`: one shading point per pixel piece, refined up to twice;
+    /// `default` = `1,32,4,2,8,16,7`: one shading point per pixel piece, refined up to twice;
     /// 32-gon lights; 4 × 4 glossy cells; gathers of 8 × 8 cells per face, 16 per diagonal,
-    /// lattices refined where interpolation errs by more than 10%.
+    /// lattices refined where interpolation errs by more than 7%.
     pub const DEFAULT: Quality = Quality {
         shading_grid: 1,
         light_sides: 32,
@@ -81,7 +81,7 @@ impl Quality {
         max_refine: 2,
         gather_grid: 8,
         gather_nodes: 16,
-        gather_curvature: 10,
+        gather_curvature: 7,
     };
     /// `high` = `2,96,8,4,16,32,5`: 2 × 2 shading points per pixel, refined up to 4 times;
     /// 96-gon lights; 8 × 8 glossy cells; gathers of 16 × 16 cells per face, 32 per diagonal,
@@ -421,7 +421,7 @@ mod tests {
         assert_eq!(Quality::parse("default"), Ok(Quality::DEFAULT));
         assert_eq!(Quality::parse("1,32,4,2"), Ok(Quality::DEFAULT));
         assert_eq!(Quality::parse("1,32,4,2,8,16"), Ok(Quality::DEFAULT));
-        assert_eq!(Quality::parse("1,32,4,2,8,16,10"), Ok(Quality::DEFAULT));
+        assert_eq!(Quality::parse("1,32,4,2,8,16,7"), Ok(Quality::DEFAULT));
         assert_eq!(Quality::parse("1,16,2,0,4,8,0"), Ok(Quality::LOW));
         assert_eq!(Quality::parse("2,96,8,4,16,32,5"), Ok(Quality::HIGH));
         let q = Quality::parse("1,32,4,2,8,16,0").unwrap();
