@@ -10,6 +10,8 @@ usage: bench/make_pillars.py [N] [OUT.xml]
 """
 import os
 import sys
+
+import numpy as np
 from pathlib import Path
 from mitsuba_xml import sensor  # noqa: E402
 
@@ -108,12 +110,37 @@ def _box(x, z, h):
     return [t for a, b, c, d in quads for t in [(v[a], v[b], v[c]), (v[a], v[c], v[d])]]
 
 
-def write_toml(out_dir, n=5, subdivide=0):
-    """Writes out_dir/pillars.toml (+ OBJ files) and returns (path, triangle count)."""
+# A turn about an oblique axis (1, 2, 3), 25°: no face of the turned scene is axis-aligned, so
+# rounding its corners moves them off their faces' planes.
+def _turn(p):
+    import math
+    k = [c / math.sqrt(14) for c in (1, 2, 3)]
+    a = math.radians(25)
+    cos, sin = math.cos(a), math.sin(a)
+    d = sum(k[i] * p[i] for i in range(3))
+    x = [k[1] * p[2] - k[2] * p[1], k[2] * p[0] - k[0] * p[2], k[0] * p[1] - k[1] * p[0]]
+    return tuple(p[i] * cos + x[i] * sin + k[i] * d * (1 - cos) for i in range(3))
+
+
+# How a file stores a coordinate: nine significant digits (the default), six decimals
+# (Blender's OBJ export), or a 32-bit float (binary PLY, glTF), printed exactly.
+FORMATS = {
+    "9g": lambda x: f"{x:.9g}",
+    "6f": lambda x: f"{x:.6f}",
+    "f32": lambda x: repr(float(np.float32(x))),
+}
+
+
+def write_toml(out_dir, n=5, subdivide=0, turn=False, digits="9g"):
+    """Writes out_dir/pillars.toml (+ OBJ files) and returns (path, triangle count). `turn`: the
+    whole scene (camera and lights too) turned about an oblique axis, the same image;
+    `digits`: how the OBJ files store coordinates (a key of FORMATS)."""
     s = layout(n)
     f = s["floor"]
     floor = [((-f, 0, -f), (-f, 0, f), (f, 0, f)), ((-f, 0, -f), (f, 0, f), (f, 0, -f))]
     boxes = [t for x, z, h in s["pillars"] for t in _box(x, z, h)]
+    place = _turn if turn else (lambda p: p)
+    fmt = FORMATS[digits]
     count = 0
     os.makedirs(out_dir, exist_ok=True)
     for name, tris in [("floor", floor), ("pillars", boxes)]:
@@ -122,20 +149,21 @@ def write_toml(out_dir, n=5, subdivide=0):
             for t in tris:
                 for a, b, c in _subdivided(t, subdivide):
                     for p in (a, b, c):
-                        o.write(f"v {p[0]:.9g} {p[1]:.9g} {p[2]:.9g}\n")
+                        o.write("v " + " ".join(fmt(x) for x in place(p)) + "\n")
                     o.write(f"f {k + 1} {k + 2} {k + 3}\n")
                     k += 3
             count += k // 3
     (ex, ey, ez), _, fov = s["camera"]
+    (ex, ey, ez), (ux, uy, uz), (tx, ty, tz) = place((ex, ey, ez)), place((0, 1, 0)), place((0, 0, 0))
     lights = "".join(
-        f"[[light]]\ncenter = [{c[0]}, {c[1]}, {c[2]}]\nradius = {r}\nradiance = [{l[0]}, {l[1]}, {l[2]}]\n"
+        f"[[light]]\ncenter = [{', '.join(map(repr, place(c)))}]\nradius = {r}\nradiance = [{l[0]}, {l[1]}, {l[2]}]\n"
         for c, r, l in s["lights"])
     path = os.path.join(out_dir, "pillars.toml")
     with open(path, "w") as o:
         o.write(f"""[camera]
 position = [{ex}, {ey}, {ez}]
-look_at = [0, 0, 0]
-up = [0, 1, 0]
+look_at = [{tx}, {ty}, {tz}]
+up = [{ux}, {uy}, {uz}]
 fov = {fov}
 width = 256
 height = 256

@@ -10,17 +10,17 @@
 //! 1. **Regions**: triangles of one mesh, one material and one orientation joined across
 //!    their shared edges (welded as [`crate::connectivity`] welds: equal coordinates) where
 //!    the edge is manifold (exactly two triangles, running it opposite ways) and the two are
-//!    coplanar (the far corner within [`TOLERANCE`] of the other's plane, relative to the
-//!    coordinates) with the same texture coordinates map, if textured, and the same constant
-//!    shading normal (no vertex normals, or one vector at
-//!    every corner, which the merged triangles then carry: the shading is unchanged).
-//!    A region is kept only if all its corners lie on one plane (the same tolerance: a slowly
-//!    curving surface does not chain into a "flat" one), its boundary is one simple loop (no
-//!    holes, no pinched corners), and each of its edges inside is run by its two triangles
-//!    only (an edge another triangle also has keeps the region as triangles). Otherwise its
-//!    triangles stay as they are. An interior vertex another mesh touches (a box standing on
-//!    a floor) is simply no longer a vertex of the floor: no edge is shared there, so no
-//!    crack can open.
+//!    coplanar (their six corners within [`TOLERANCE`] of the plane fitted to both, relative
+//!    to the coordinates, and [`SCENE_TOLERANCE`] of the scene's) with the same texture coordinates map, if textured, and the same
+//!    constant shading normal (no vertex normals, or one vector at every corner, to
+//!    [`NORMAL_TOLERANCE`], which the merged triangles then carry: the shading is unchanged).
+//!    A region is kept only if all its corners lie on the plane fitted to all of it (the same
+//!    tolerance: a slowly curving surface does not chain into a "flat" one) and all its
+//!    normals are one, its boundary is one simple loop (no holes, no pinched corners), and
+//!    each of its edges inside is run by its two triangles only (an edge another triangle
+//!    also has keeps the region as triangles). Otherwise its triangles stay as they are. An
+//!    interior vertex another mesh touches (a box standing on a floor) is simply no longer a
+//!    vertex of the floor: no edge is shared there, so no crack can open.
 //! 2. **Corners**: a boundary vertex is dropped when it is a straight-through point of the
 //!    outline — its two neighbours on the loop are collinear with it — and nothing else needs
 //!    it: no triangle outside the merged regions uses it, and every region whose outline
@@ -45,13 +45,27 @@ use crate::connectivity::key;
 use crate::prepared::Triangle;
 
 /// How far off its plane (or off the line of its neighbours) a point may lie and still count as
-/// on it, relative to the largest coordinate involved: rounding in arithmetic (midpoints of
-/// subdivision, transforms) is ~1e-16, and files that print 9 or more significant digits stay
-/// within it. Coordinates printed with fewer digits leave their flat faces as triangles.
-pub const TOLERANCE: f64 = 1e-9;
+/// on it, relative to the largest coordinate involved (and [`SCENE_TOLERANCE`] more). It is
+/// the precision files are written with, not that of arithmetic: 32-bit floats (binary PLY,
+/// glTF, Mitsuba's serialized meshes) are within 6e-8 of it, and a turned unit box's faces
+/// subdivided 4^5 times and printed with six decimals (Blender's OBJ export) lie up to 7.8e-7
+/// off their planes, 2e-6 of coordinates that are 0.4 there. With 1e-9 (the precision of
+/// arithmetic alone) 10,170 of that box's 12,288 triangles stayed, and the box rendered 14
+/// times slower than its 12 triangles. A point moved by this much moves by a
+/// thousandth of a pixel or less in any view of the scene. Coordinates printed with four
+/// decimals leave their flat faces as triangles.
+pub const TOLERANCE: f64 = 1e-5;
 
-/// How far apart (1 − cosine) two vertex normals may be and still count as one.
-pub const NORMAL_TOLERANCE: f64 = 1e-12;
+/// What a point may lie off a plane or a line besides [`TOLERANCE`], relative to the largest
+/// coordinate of the scene (of all meshes given): the pillars' scene printed with six decimals
+/// rounds a pillar near the origin, whose own coordinates are below 0.1, by as much as
+/// one at the floor's far corner, 5.4 away.
+pub const SCENE_TOLERANCE: f64 = 1e-6;
+
+/// How far apart (1 − cosine) two vertex normals may be and still count as one: 1.4e-4 rad.
+/// Normals computed from a flat face's rounded corners (Mitsuba's smooth normals, where a file
+/// has none) scatter by the rounding over the triangles' size — 3e-5 rad on the box above.
+pub const NORMAL_TOLERANCE: f64 = 1e-8;
 
 /// Loops with more kept corners than this are left as triangles (ear clipping is quadratic).
 pub const MAX_LOOP: usize = 20_000;
@@ -91,6 +105,44 @@ fn by_coordinates(p: DVec3, q: DVec3) -> std::cmp::Ordering {
         .then(p.z.total_cmp(&q.z))
 }
 
+/// Whether `a` and `b` are one direction, to [`NORMAL_TOLERANCE`].
+fn same_normal(a: DVec3, b: DVec3) -> bool {
+    a.dot(b) >= (1.0 - NORMAL_TOLERANCE) * a.length() * b.length() && a.length() > 0.0
+}
+
+/// Whether every corner of `tris` lies within `tol` of their plane: the plane through their
+/// area-weighted centroid normal to the sum of their area vectors (Newell's). Fitted to all
+/// of them, not taken from one: a small triangle's own plane, its corners rounded as a file
+/// printed them, tilts by the rounding over its size, and extrapolated across a large face
+/// that tilt would exceed the rounding itself many times.
+fn within_plane(tris: &[&Triangle], tol: f64) -> bool {
+    let (mut normal, mut moment, mut area) = (DVec3::ZERO, DVec3::ZERO, 0.0);
+    for t in tris {
+        let n = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]);
+        let a = n.length();
+        // Each oriented as the triangles' own normals (they agree in sign: see `joins`).
+        normal += if n.dot(t.ng) >= 0.0 { n } else { -n };
+        moment += (t.v[0] + t.v[1] + t.v[2]) * (a / 3.0);
+        area += a;
+    }
+    // A finite, non-zero sum: some triangle has area, so `area` is positive.
+    let Some(normal) = normal.try_normalize() else {
+        return false;
+    };
+    let origin = moment / area;
+    tris.iter()
+        .flat_map(|t| t.v)
+        .all(|p| normal.dot(p - origin).abs() <= tol)
+}
+
+/// How far off a plane or a line the points `ps` may lie and still count as on it, in a scene
+/// whose largest coordinate is `scene`: [`TOLERANCE`] of their own largest coordinate (a
+/// 32-bit float's rounding grows with the coordinate) plus [`SCENE_TOLERANCE`] of the scene's
+/// (a file printed with fixed decimals rounds every coordinate alike, near the origin too).
+fn tolerance(ps: impl IntoIterator<Item = DVec3>, scene: f64) -> f64 {
+    TOLERANCE * scale_of(ps) + SCENE_TOLERANCE * scene
+}
+
 fn scale_of(ps: impl IntoIterator<Item = DVec3>) -> f64 {
     ps.into_iter()
         .map(|p| p.abs().max_element())
@@ -115,6 +167,7 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
             })
         })
         .collect();
+    let scene = scale_of(points.iter().copied());
     let mut mesh_of = Vec::with_capacity(n);
     for (m, &k) in mesh_sizes.iter().enumerate() {
         mesh_of.extend(std::iter::repeat_n(m as u32, k));
@@ -133,9 +186,6 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
     }
     // Shading is unchanged by merging where every vertex normal of the region is the same
     // vector (or there are none): the merged triangles carry it.
-    let same_normal = |a: DVec3, b: DVec3| {
-        a.dot(b) >= (1.0 - NORMAL_TOLERANCE) * a.length() * b.length() && a.length() > 0.0
-    };
     let constant = |t: &Triangle| {
         t.ng.is_finite()
             && t.n
@@ -156,15 +206,15 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
             (Some(na), Some(nb)) if same_normal(na[0], nb[0]) => {}
             _ => return false,
         }
-        let tol = TOLERANCE * scale_of(a.v.into_iter().chain(b.v));
+        let tol = tolerance(a.v.into_iter().chain(b.v), scene);
         // A texture continues across the edge only where both texture coordinates do.
         match (a.uv, b.uv) {
             (None, None) => {}
-            (Some(ua), Some(ub)) if ua.same(&ub, scale_of(a.v.into_iter().chain(b.v)), 1e-9) => {}
+            (Some(ua), Some(ub))
+                if ua.same(&ub, scale_of(a.v.into_iter().chain(b.v)), TOLERANCE) => {}
             _ => return false,
         }
-        b.v.iter().all(|&p| a.ng.dot(p - a.v[0]).abs() <= tol)
-            && a.v.iter().all(|&p| b.ng.dot(p - b.v[0]).abs() <= tol)
+        within_plane(&[a, b], tol)
     };
     let mut parent: Vec<u32> = (0..n as u32).collect();
     fn find(parent: &mut [u32], mut i: u32) -> u32 {
@@ -197,7 +247,7 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
     // Step 1: regions and their loops.
     let mut loops: Vec<Option<Vec<u32>>> = regions
         .iter()
-        .map(|m| region_loop(m, &corners, &runs, &root, triangles, &points))
+        .map(|m| region_loop(m, &corners, &runs, &root, triangles, &points, scene))
         .collect();
     let mut stats = RemeshStats {
         input: n,
@@ -216,7 +266,7 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
             }
             m
         };
-        let kept = kept_corners(&loops, &corners, &merged, &points);
+        let kept = kept_corners(&loops, &corners, &merged, &points, scene);
         let cuts: Vec<Option<Vec<[u32; 3]>>> = regions
             .iter()
             .zip(&loops)
@@ -316,24 +366,22 @@ fn region_loop(
     root: &[u32],
     triangles: &[Triangle],
     points: &[DVec3],
+    scene: f64,
 ) -> Option<Vec<u32>> {
     let r = root[members[0] as usize];
-    // All corners on the plane of the largest triangle.
-    let area = |t: u32| {
-        let v = &triangles[t as usize].v;
-        (v[1] - v[0]).cross(v[2] - v[0]).length()
-    };
-    let big = *members
-        .iter()
-        .max_by(|&&a, &&b| area(a).total_cmp(&area(b)))?;
-    let plane = &triangles[big as usize];
-    let verts = members.iter().flat_map(|&t| triangles[t as usize].v);
-    let tol = TOLERANCE * scale_of(verts.clone());
-    if verts
-        .clone()
-        .any(|p| plane.ng.dot(p - plane.v[0]).abs() > tol)
-    {
+    // All corners on the region's plane, and one shading normal (each join compared two
+    // neighbours only: neither may drift along a chain).
+    let tris: Vec<&Triangle> = members.iter().map(|&t| &triangles[t as usize]).collect();
+    let tol = tolerance(tris.iter().flat_map(|t| t.v), scene);
+    if !within_plane(&tris, tol) {
         return None;
+    }
+    if let Some(n0) = tris[0].n {
+        if !tris.iter().all(|t| {
+            t.n.is_some_and(|n| n.iter().all(|&m| same_normal(m, n0[0])))
+        }) {
+            return None;
+        }
     }
     // Directed boundary edges, one leaving each boundary vertex.
     let mut next: HashMap<u32, u32> = HashMap::new();
@@ -381,6 +429,7 @@ fn kept_corners(
     corners: &[[u32; 3]],
     merged: &[bool],
     points: &[DVec3],
+    scene: f64,
 ) -> Vec<bool> {
     let mut pinned = vec![false; points.len()];
     for (t, c) in corners.iter().enumerate() {
@@ -399,7 +448,7 @@ fn kept_corners(
         }
     }
     let straight = |p: DVec3, v: DVec3, q: DVec3| {
-        let tol = TOLERANCE * scale_of([p, v, q]);
+        let tol = tolerance([p, v, q], scene);
         let d = q - p;
         let len = d.length();
         len > 0.0 && d.cross(v - p).length() / len <= tol && (v - p).dot(q - v) > 0.0
@@ -648,11 +697,11 @@ mod tests {
         }
         let r = merge_flat(&ring, &[16]);
         assert_eq!((r.triangles.len(), r.stats.rejected), (16, 1));
-        // Bent by 1e-6 along x = 0.5: two regions, two triangles each, sharing the crease
-        // (one edge: no T-junction).
+        // Bent by 1e-4 along x = 0.5 (ten times the tolerance at the far edge): two regions,
+        // two triangles each, sharing the crease (one edge: no T-junction).
         let mut bent = subdivide(&quad(0., 0., 1., 1., 0), 2);
         let lift =
-            |v: DVec3| DVec3::new(v.x, v.y, if v.x > 0.5 { 1e-6 * (v.x - 0.5) } else { 0.0 });
+            |v: DVec3| DVec3::new(v.x, v.y, if v.x > 0.5 { 2e-4 * (v.x - 0.5) } else { 0.0 });
         for t in &mut bent {
             *t = tri(t.v.map(lift), 0);
         }
@@ -661,6 +710,20 @@ mod tests {
         let c = crate::connectivity::Connectivity::new(&r.triangles, &r.mesh_sizes);
         assert_eq!(c.open_edges, 6);
         assert!((area(&r.triangles) - area(&bent)).abs() < 1e-12);
+        // One corner lifted by 1e-4 (ten times the tolerance): its two triangles stay as they
+        // are, and the flat rest merges around them.
+        let mut corner = subdivide(&quad(0., 0., 1., 1., 0), 2);
+        let top = DVec3::new(1.0, 1.0, 1e-4);
+        for t in &mut corner {
+            *t = tri(t.v.map(|v| if v == p(1., 1.) { top } else { v }), 0);
+        }
+        let r = merge_flat(&corner, &[corner.len()]);
+        let lifted: Vec<_> = r.triangles.iter().filter(|t| t.v.contains(&top)).collect();
+        assert_eq!(lifted.len(), 2);
+        assert!(lifted.iter().all(|t| area(&[(*t).clone()]) < 0.04));
+        assert_eq!(r.stats.regions, 1);
+        assert!(r.triangles.len() < 10, "{:?}", r.stats);
+        assert!((area(&r.triangles) - area(&corner)).abs() < 1e-12);
         // A second mesh touching the subdivided quad's edge midpoint (a triangle standing on
         // it): the midpoint stays a corner of the merged quad.
         let fine = subdivide(&quad(0., 0., 1., 1., 0), 1);
@@ -694,17 +757,80 @@ mod tests {
         let r = merge_flat(&fine, &[fine.len()]);
         assert_eq!(r.triangles.len(), 2);
         assert!(r.triangles.iter().all(|t| t.n == Some([tilt; 3])));
+        // A normal 2e-4 rad off the others at one corner (1 - cos = 2e-8) is another normal.
         let centre = p(0.5, 0.5);
+        let other = DVec3::new(3e-4, 0.0, 1.0).normalize();
         for t in &mut fine {
             for (k, v) in t.v.iter().enumerate() {
                 if *v == centre {
-                    t.n.as_mut().unwrap()[k] = DVec3::Z;
+                    t.n.as_mut().unwrap()[k] = other;
                 }
             }
         }
         let r = merge_flat(&fine, &[fine.len()]);
         assert!(r.triangles.len() > 2);
         assert!((area(&r.triangles) - 1.0).abs() < 1e-12);
+    }
+
+    /// A turned cube, subdivided 4^5 times and its corners rounded as files store them — to
+    /// 32-bit floats, to six decimals — merges back to two triangles a face, closed, and so
+    /// does a small one at the origin; a face bulged by 1e-3 of its size at its centre stays
+    /// as triangles.
+    #[test]
+    fn rounded_corners_merge_and_a_bulge_stays() {
+        let turn = glam::DQuat::from_euler(glam::EulerRot::YXZ, 0.52, 0.35, 0.1);
+        let turned: Vec<Triangle> = unit_cube()
+            .iter()
+            .map(|t| tri(t.v.map(|v| turn * (v - DVec3::splat(0.5)) + DVec3::Y), 0))
+            .collect();
+        // And a cube a tenth its size at the origin, where six decimals are a coarser
+        // rounding for its own coordinates than for the big one's.
+        let small: Vec<Triangle> = unit_cube()
+            .iter()
+            .map(|t| tri(t.v.map(|v| turn * (v - DVec3::splat(0.5)) * 0.1), 0))
+            .collect();
+        let fine: Vec<Triangle> = subdivide(&turned, 5)
+            .into_iter()
+            .chain(subdivide(&small, 4))
+            .collect();
+        let f32s = |x: f64| f64::from(x as f32);
+        let six = |x: f64| (x * 1e6).round() / 1e6;
+        for (name, round) in [
+            ("f32", &f32s as &dyn Fn(f64) -> f64),
+            ("six decimals", &six),
+        ] {
+            let rounded: Vec<Triangle> = fine
+                .iter()
+                .map(|t| {
+                    tri(
+                        t.v.map(|v| DVec3::new(round(v.x), round(v.y), round(v.z))),
+                        0,
+                    )
+                })
+                .collect();
+            let sizes = [12 * 1024, 12 * 256];
+            let r = merge_flat(&rounded, &sizes);
+            assert_eq!(r.mesh_sizes, vec![12, 12], "{name}: {:?}", r.stats);
+            let c = crate::connectivity::Connectivity::new(&r.triangles, &r.mesh_sizes);
+            assert!(c.closed.iter().all(|&b| b), "{name}: not closed");
+            assert!((area(&r.triangles) - 6.06).abs() < 1e-4, "{name}");
+        }
+        // One face's centre lifted along its normal by 1e-3, the rest of it following as a
+        // pyramid: its 2,048 triangles stay (the other five faces merge).
+        let face = &turned[0];
+        let (n, centre) = (face.ng, (turned[0].v[0] + turned[0].v[2]) * 0.5);
+        let mut bulged = subdivide(&turned, 5);
+        for t in bulged.iter_mut().take(2 * 1024) {
+            *t = tri(
+                t.v.map(|v| {
+                    let d = (v - centre).length() / (0.5 * 2f64.sqrt());
+                    v + n * (1e-3 * (1.0 - d).max(0.0))
+                }),
+                0,
+            );
+        }
+        let r = merge_flat(&bulged, &[bulged.len()]);
+        assert_eq!(r.triangles.len(), 10 + 2048, "{:?}", r.stats);
     }
 
     /// An L-shaped face (non-convex) cut into many triangles becomes four (six corners), with
