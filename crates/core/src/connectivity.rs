@@ -20,7 +20,7 @@
 //! * **closed**: per triangle, whether its mesh is closed and consistently oriented (every
 //!   welded edge run exactly once in each direction by the mesh's triangles).
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 use glam::DVec3;
 use pga::predicates::orient3d;
@@ -57,7 +57,8 @@ impl Connectivity {
     /// their edges, surfaces and closed flags.
     #[must_use]
     pub fn new(triangles: &[Triangle], mesh_sizes: &[usize]) -> Self {
-        let mut ids: HashMap<[u64; 3], u32> = HashMap::with_capacity(triangles.len());
+        let mut ids: HashMap<[u64; 3], u32> =
+            HashMap::with_capacity_and_hasher(triangles.len(), Default::default());
         let corners: Vec<[u32; 3]> = triangles
             .iter()
             .map(|t| {
@@ -69,7 +70,7 @@ impl Connectivity {
             .collect();
         // Each undirected edge with the triangles that run it (forward = from the smaller id).
         let mut runs: HashMap<(u32, u32), Vec<(u32, bool)>> =
-            HashMap::with_capacity(triangles.len() * 3 / 2);
+            HashMap::with_capacity_and_hasher(triangles.len() * 3 / 2, Default::default());
         for (t, c) in corners.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (c[k], c[(k + 1) % 3]);

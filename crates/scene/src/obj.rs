@@ -13,7 +13,7 @@
 //! colour, bilinear, repeating, sRGB-decoded; the texture replaces `Kd` (as most viewers show
 //! it).
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 use std::path::Path;
 
 use glam::{DVec2, DVec3};
@@ -143,10 +143,13 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
     let mut normals = Vec::new();
     let mut texcoords: Vec<DVec2> = Vec::new();
     let mut builders: Vec<PartBuilder> = Vec::new();
-    let mut by_name: HashMap<Option<String>, usize> = HashMap::new();
+    let mut by_name: HashMap<Option<String>, usize> = HashMap::default();
     let mut current: Option<usize> = None;
     let mut current_name: Option<String> = None;
     let mut mtllibs = Vec::new();
+    // Per position: the part (from 1; 0: none yet) that first used it without texture
+    // coordinates or a normal, and its vertex there.
+    let mut bare: Vec<(u32, u32)> = Vec::new();
     for (line, keyword, rest) in statements(text) {
         match keyword {
             "v" => positions.push(parse_vec3(&rest, line, file, "vertex 'v'")?),
@@ -177,7 +180,7 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
                     *by_name.entry(current_name.clone()).or_insert_with(|| {
                         builders.push(PartBuilder {
                             part: ObjPart { material: current_name.clone(), mesh: Mesh::default() },
-                            map: HashMap::new(),
+                            map: HashMap::default(),
                             missing_normal: false,
                             normals: Vec::new(),
                             missing_uv: false,
@@ -208,14 +211,37 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
                     if nrm.is_none() {
                         b.missing_normal = true;
                     }
-                    let key = (pos, tex, nrm);
                     let next = b.part.mesh.positions.len() as u32;
-                    let id = *b.map.entry(key).or_insert_with(|| {
+                    let add = |b: &mut PartBuilder| {
                         b.part.mesh.positions.push(positions[pos]);
                         b.normals.push(nrm.map_or(DVec3::ZERO, |k| normals[k]));
                         b.uvs.push(tex.map_or(DVec2::ZERO, |k| texcoords[k]));
                         next
+                    };
+                    // A bare position: its first part's vertex is found by index, without
+                    // hashing (a triangle soup has as many corners as faces times three).
+                    let first = (tex.is_none() && nrm.is_none()).then(|| {
+                        if bare.len() <= pos {
+                            bare.resize(positions.len(), (0, 0));
+                        }
+                        &mut bare[pos]
                     });
+                    let id = match first {
+                        Some(&mut (part, id)) if part == idx as u32 + 1 => id,
+                        Some(slot @ &mut (0, _)) => {
+                            let id = add(b);
+                            *slot = (idx as u32 + 1, id);
+                            id
+                        }
+                        _ => match b.map.get(&(pos, tex, nrm)) {
+                            Some(&id) => id,
+                            None => {
+                                let id = add(b);
+                                b.map.insert((pos, tex, nrm), id);
+                                id
+                            }
+                        },
+                    };
                     corners.push(id);
                 }
                 for k in 1..corners.len() - 1 {
@@ -332,7 +358,7 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
     let source = Source::Disk;
     let obj = parse_obj(&source.read_text(path)?, path)?;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut library: HashMap<String, MtlMaterial> = HashMap::new();
+    let mut library: HashMap<String, MtlMaterial> = HashMap::default();
     let mut warnings = Vec::new();
     for lib in &obj.mtllibs {
         let p = dir.join(lib);

@@ -1170,3 +1170,43 @@ fn obj_map_kd_textures_the_diffuse_colour() {
     );
     assert!(d.meshes.iter().all(|m| m.uvs.is_some()));
 }
+
+/// Corners are shared within a part exactly where they name the same position, texture
+/// coordinate and normal: a bare position used by two materials is a vertex in each, one used
+/// bare and with a normal in one part is two vertices there.
+#[test]
+fn obj_parts_share_vertices_by_what_the_corners_name() {
+    let text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\n\
+                usemtl a\nf 1 2 3\nf 2 4 3\n\
+                usemtl b\nf 2 4 3\n\
+                usemtl a\nf 1//1 2//1 3//1\nf 1 3 2\n";
+    let obj = scene::obj::parse_obj(text, Path::new("parts.obj")).unwrap();
+    let by = |m: &str| {
+        let p = obj
+            .parts
+            .iter()
+            .find(|p| p.material.as_deref() == Some(m))
+            .unwrap();
+        &p.mesh
+    };
+    let (a, b) = (by("a"), by("b"));
+    // a: four bare vertices, then three with the normal.
+    assert_eq!(a.positions.len(), 7);
+    assert_eq!(
+        a.triangles,
+        vec![[0, 1, 2], [1, 3, 2], [4, 5, 6], [0, 2, 1]]
+    );
+    assert_eq!(a.positions[4..], a.positions[..3]);
+    // b: its own three vertices, in the order first used.
+    assert_eq!(
+        b.positions,
+        vec![DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y]
+    );
+    assert_eq!(b.triangles, vec![[0, 1, 2]]);
+    // Every corner is at the position its face names.
+    let p = [DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::new(1.0, 1.0, 0.0)];
+    assert_eq!(
+        a.triangles[1].map(|i| a.positions[i as usize]),
+        [p[1], p[3], p[2]]
+    );
+}
