@@ -41,6 +41,13 @@ impl std::fmt::Display for Stopped {
 impl std::error::Error for Stopped {}
 
 fn main() -> ExitCode {
+    // Output into a closed pipe (`bundletrace info scene.xml | head`) ends the process
+    // quietly, as it does other command-line tools, instead of panicking in `println!`.
+    #[cfg(unix)]
+    // SAFETY: restoring the default action of one signal, before any other thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = args::Cli::parse();
     let result = match cli.command {
         args::Command::Render(r) => render::run(r),

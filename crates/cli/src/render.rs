@@ -135,6 +135,13 @@ pub fn run(a: RenderArgs) -> anyhow::Result<()> {
         _ => {}
     }
     let t_load = Instant::now();
+    // Large scene files are read on rayon's global pool: as many threads as the render uses.
+    if let Some(n) = a.threads.filter(|&n| n > 0) {
+        // Fails only if the pool exists already, which it cannot before the scene is read.
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
+    }
     let mut desc = load(a.scene.as_deref())?;
     let load_s = t_load.elapsed().as_secs_f64();
     let (w, h) = resolve_size(&desc, a.width, a.height)?;

@@ -40,6 +40,7 @@ use rustc_hash::FxHashMap as HashMap;
 use glam::{DVec2, DVec3};
 use pga::predicates::orient2d;
 use pga::Sign;
+use rayon::prelude::*;
 
 use crate::connectivity::key;
 use crate::prepared::Triangle;
@@ -213,15 +214,23 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
         }
         i
     }
-    // In the order of the edges, so that the regions do not depend on hashing.
-    for e in runs.0.chunk_by(|x, y| x.0 == y.0) {
-        if let [(_, (s, fs)), (_, (t, ft))] = *e {
-            if fs != ft && joins(s as usize, t as usize) {
-                let (a, b) = (find(&mut parent, s), find(&mut parent, t));
-                if a != b {
-                    parent[a.max(b) as usize] = a.min(b);
-                }
-            }
+    // The edges run once each way, tested in parallel; joined in the order of the edges, so
+    // that the regions do not depend on hashing or threads.
+    let pairs: Vec<(u32, u32)> = runs
+        .edges()
+        .filter_map(|e| match *e {
+            [s, t] if s.forward != t.forward => Some((s.triangle(), t.triangle())),
+            _ => None,
+        })
+        .collect();
+    let join: Vec<bool> = pairs
+        .par_iter()
+        .map(|&(s, t)| joins(s as usize, t as usize))
+        .collect();
+    for (&(s, t), _) in pairs.iter().zip(&join).filter(|(_, &j)| j) {
+        let (a, b) = (find(&mut parent, s), find(&mut parent, t));
+        if a != b {
+            parent[a.max(b) as usize] = a.min(b);
         }
     }
     let root: Vec<u32> = (0..n as u32).map(|t| find(&mut parent, t)).collect();
@@ -233,7 +242,7 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
     regions.sort_unstable_by_key(|m| m[0]);
     // Step 1: regions and their loops.
     let mut loops: Vec<Option<Vec<u32>>> = regions
-        .iter()
+        .par_iter()
         .map(|m| region_loop(m, &corners, &runs, &root, triangles, &points, scene))
         .collect();
     let mut stats = RemeshStats {
@@ -323,13 +332,29 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
     }
 }
 
-/// Each undirected edge of the welded triangles, (lower id, higher id), with a triangle that
-/// runs it and whether forward (from the lower id): one entry per run, sorted by edge and then
-/// triangle (a sort, not a map of lists: on 309k triangles the merge runs 2.6× faster).
-struct EdgeRuns(Vec<Run>);
+/// Each undirected edge of the welded triangles, (lower id, higher id), with the triangles that
+/// run it: one entry per run, sorted by edge and then by corner, and per corner (`3t + k`, the
+/// edge from corner `k` of triangle `t`) where its edge's runs begin. A sort, not a map of
+/// lists, and no search afterwards: on 309k triangles the merge runs 4× faster.
+struct EdgeRuns {
+    runs: Vec<Run>,
+    start: Vec<u32>,
+}
 
-/// An edge (lower id, higher id) and a triangle that runs it, forward or not.
-type Run = ((u32, u32), (u32, bool));
+/// One run of an edge: the edge (lower id, higher id), the corner `3t + k` whose edge it is,
+/// and whether it runs forward (from the lower id).
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Run {
+    edge: (u32, u32),
+    corner: u32,
+    forward: bool,
+}
+
+impl Run {
+    fn triangle(&self) -> u32 {
+        self.corner / 3
+    }
+}
 
 impl EdgeRuns {
     fn new(corners: &[[u32; 3]]) -> Self {
@@ -338,20 +363,43 @@ impl EdgeRuns {
             for k in 0..3 {
                 let (a, b) = (c[k], c[(k + 1) % 3]);
                 if a != b {
-                    runs.push(((a.min(b), a.max(b)), (t as u32, a < b)));
+                    runs.push(Run {
+                        edge: (a.min(b), a.max(b)),
+                        corner: (3 * t + k) as u32,
+                        forward: a < b,
+                    });
                 }
             }
         }
-        runs.sort_unstable();
-        Self(runs)
+        runs.par_sort_unstable();
+        let mut start = vec![u32::MAX; corners.len() * 3];
+        let mut i = 0;
+        for group in runs.chunk_by(|x, y| x.edge == y.edge) {
+            for r in group {
+                start[r.corner as usize] = i as u32;
+            }
+            i += group.len();
+        }
+        Self { runs, start }
     }
 
-    /// The runs of edge `a`–`b` (either way).
-    fn get(&self, a: u32, b: u32) -> &[Run] {
-        let e = (a.min(b), a.max(b));
-        let lo = self.0.partition_point(|x| x.0 < e);
-        let len = self.0[lo..].partition_point(|x| x.0 == e);
-        &self.0[lo..lo + len]
+    /// The runs of each edge, in order of the edges.
+    fn edges(&self) -> impl Iterator<Item = &[Run]> {
+        self.runs.chunk_by(|x, y| x.edge == y.edge)
+    }
+
+    /// The runs of the edge from corner `k` of triangle `t` (none if it has one vertex).
+    fn of(&self, t: u32, k: usize) -> &[Run] {
+        let Some(&i) = self
+            .start
+            .get(3 * t as usize + k)
+            .filter(|&&i| i != u32::MAX)
+        else {
+            return &[];
+        };
+        let rest = &self.runs[i as usize..];
+        let e = rest[0].edge;
+        &rest[..rest.iter().take_while(|r| r.edge == e).count()]
     }
 }
 
@@ -408,15 +456,18 @@ fn region_loop(
         let c = corners[t as usize];
         for k in 0..3 {
             let (a, b) = (c[k], c[(k + 1) % 3]);
-            let faces = runs.get(a, b);
-            let own = faces.iter().filter(|f| root[f.1 .0 as usize] == r).count();
+            let faces = runs.of(t, k);
+            let own = faces
+                .iter()
+                .filter(|f| root[f.triangle() as usize] == r)
+                .count();
             match own {
                 1 => {
                     if next.insert(a, b).is_some() {
                         return None; // pinched: two boundary edges leave one corner
                     }
                 }
-                2 if faces.len() == 2 && faces[0].1 .1 != faces[1].1 .1 => {}
+                2 if faces.len() == 2 && faces[0].forward != faces[1].forward => {}
                 _ => return None,
             }
         }

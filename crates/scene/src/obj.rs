@@ -2,7 +2,10 @@
 //! line (`v`, `vn`, `vt`, `f` with `v`, `v/vt`, `v//vn`, `v/vt/vn`, negative indices, polygons
 //! as fans; `usemtl`, `mtllib`; `o`, `g`, `s`, `l`, `p` are read and ignored). Texture
 //! coordinates are kept when every corner of a part has one, turned upside down (`v ↦ 1 − v`)
-//! as Mitsuba's OBJ loader does, so that images read the same way in both.
+//! as Mitsuba's OBJ loader does, so that images read the same way in both. Large files are
+//! read in two passes: runs of about 256 KiB of whole lines in parallel (numbers and indices
+//! as written), then the statements in order (indices resolved, vertices shared, parts built);
+//! the first error in the file is the one reported.
 //!
 //! As a scene (`bundletrace render model.obj`): each `usemtl` material becomes a mesh, MTL
 //! materials map to ours (see [`mtl_to_bsdf`]), surfaces are two-sided (exported models rarely
@@ -13,6 +16,7 @@
 //! colour, bilinear, repeating, sRGB-decoded; the texture replaces `Kd` (as most viewers show
 //! it).
 
+use rayon::prelude::*;
 use rustc_hash::FxHashMap as HashMap;
 use std::path::Path;
 
@@ -82,15 +86,20 @@ struct PartBuilder {
     uvs: Vec<DVec2>,
 }
 
-fn resolve(index: &str, count: usize, what: &str) -> Result<usize, String> {
-    let i: i64 = index
-        .parse()
-        .map_err(|_| format!("'{index}' is not a {what} index: expected an integer"))?;
+/// A corner's index as written (1-based, or negative: from the end), not yet checked against
+/// what is defined.
+fn index(text: &str, what: &str) -> Result<i64, String> {
+    text.parse()
+        .map_err(|_| format!("'{text}' is not a {what} index: expected an integer"))
+}
+
+/// Index `i` (as written) among the `count` defined so far, from 0.
+fn resolve(i: i64, count: usize, what: &str) -> Result<usize, String> {
     let n = count as i64;
     let r = if i > 0 {
         i - 1
     } else if i < 0 {
-        n + i
+        n.saturating_add(i)
     } else {
         -1
     };
@@ -137,8 +146,163 @@ fn statements(text: &str) -> impl Iterator<Item = (usize, &str, Vec<&str>)> {
     })
 }
 
+/// A statement read on its own, before the statements around it give it a meaning.
+enum Stmt<'a> {
+    Position(DVec3),
+    Normal(DVec3),
+    Texcoord(DVec2),
+    /// A face: its corners are `corners[start..start + len]` of its chunk.
+    Face {
+        start: usize,
+        len: usize,
+    },
+    Other {
+        keyword: &'a str,
+        rest: Vec<&'a str>,
+    },
+}
+
+/// A face corner's indices as written: position, texture coordinate, normal.
+type Corner = (i64, Option<i64>, Option<i64>);
+
+/// The statements of a run of whole lines, read in parallel with the others: each ends at
+/// the first that does not parse (`error`), where reading in order stops too.
+struct Chunk<'a> {
+    stmts: Vec<(usize, Stmt<'a>)>,
+    corners: Vec<Corner>,
+    error: Option<SceneError>,
+}
+
+/// About how many bytes of OBJ text one parallel task reads.
+const CHUNK_BYTES: usize = 1 << 18;
+
+/// `text` cut into runs of whole lines of about [`CHUNK_BYTES`], each with the number of lines
+/// before it.
+fn chunks(text: &str) -> Vec<(usize, &str)> {
+    let mut pieces = Vec::new();
+    let mut rest = text;
+    while !rest.is_empty() {
+        let cut = if rest.len() <= CHUNK_BYTES {
+            rest.len()
+        } else {
+            rest.as_bytes()[CHUNK_BYTES..]
+                .iter()
+                .position(|&b| b == b'\n')
+                .map_or(rest.len(), |i| CHUNK_BYTES + i + 1)
+        };
+        let (piece, tail) = rest.split_at(cut);
+        pieces.push(piece);
+        rest = tail;
+    }
+    let lines: Vec<usize> = pieces
+        .par_iter()
+        .map(|p| p.bytes().filter(|&b| b == b'\n').count())
+        .collect();
+    let mut before = 0;
+    pieces
+        .into_iter()
+        .zip(lines)
+        .map(|(p, n)| {
+            let first = before;
+            before += n;
+            (first, p)
+        })
+        .collect()
+}
+
+/// Reads the statements of `text`, whose first line is line `first + 1` of `file`.
+fn read_chunk<'a>(text: &'a str, first: usize, file: &Path) -> Chunk<'a> {
+    let mut c = Chunk {
+        stmts: Vec::new(),
+        corners: Vec::new(),
+        error: None,
+    };
+    let result = (|| {
+        // As `statements`, without a list per line: a triangle soup is millions of lines.
+        let mut tokens: Vec<&'a str> = Vec::new();
+        for (k, raw) in text.split('\n').enumerate() {
+            let line = first + k + 1;
+            let content = raw.find('#').map_or(raw, |h| &raw[..h]);
+            tokens.clear();
+            tokens.extend(content.split_ascii_whitespace());
+            let Some((&keyword, rest)) = tokens.split_first() else {
+                continue;
+            };
+            let stmt = match keyword {
+                "v" => Stmt::Position(parse_vec3(rest, line, file, "vertex 'v'")?),
+                "vn" => Stmt::Normal(parse_vec3(rest, line, file, "normal 'vn'")?),
+                "vt" => {
+                    let number = |t: &str| {
+                        t.parse::<f64>()
+                            .ok()
+                            .filter(|v| v.is_finite())
+                            .ok_or_else(|| {
+                                SceneError::at_line(
+                                    file,
+                                    line,
+                                    format!("'{t}' is not a number in 'vt'"),
+                                )
+                            })
+                    };
+                    let u = number(rest.first().copied().ok_or_else(|| {
+                        SceneError::at_line(
+                            file,
+                            line,
+                            "'vt' needs at least one number".to_string(),
+                        )
+                    })?)?;
+                    let v = rest.get(1).map_or(Ok(0.0), |t| number(t))?;
+                    Stmt::Texcoord(DVec2::new(u, 1.0 - v))
+                }
+                "f" => {
+                    if rest.len() < 3 {
+                        return Err(SceneError::at_line(
+                            file,
+                            line,
+                            format!("face has {} vertices: expected at least 3", rest.len()),
+                        ));
+                    }
+                    let at = |m| SceneError::at_line(file, line, m);
+                    let start = c.corners.len();
+                    for corner in rest {
+                        let mut fields = corner.split('/');
+                        let v = index(fields.next().unwrap_or(""), "vertex").map_err(at)?;
+                        let mut optional = |what| {
+                            fields
+                                .next()
+                                .filter(|t| !t.is_empty())
+                                .map(|t| index(t, what))
+                                .transpose()
+                                .map_err(at)
+                        };
+                        let vt = optional("texture coordinate")?;
+                        let vn = optional("normal")?;
+                        c.corners.push((v, vt, vn));
+                    }
+                    Stmt::Face {
+                        start,
+                        len: rest.len(),
+                    }
+                }
+                keyword => Stmt::Other {
+                    keyword,
+                    rest: rest.to_vec(),
+                },
+            };
+            c.stmts.push((line, stmt));
+        }
+        Ok(())
+    })();
+    c.error = result.err();
+    c
+}
+
 /// Parses OBJ text; `file` names it in errors.
 pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
+    let chunks: Vec<Chunk> = chunks(text)
+        .into_par_iter()
+        .map(|(first, piece)| read_chunk(piece, first, file))
+        .collect();
     let mut positions = Vec::new();
     let mut normals = Vec::new();
     let mut texcoords: Vec<DVec2> = Vec::new();
@@ -150,111 +314,119 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
     // Per position: the part (from 1; 0: none yet) that first used it without texture
     // coordinates or a normal, and its vertex there.
     let mut bare: Vec<(u32, u32)> = Vec::new();
-    for (line, keyword, rest) in statements(text) {
-        match keyword {
-            "v" => positions.push(parse_vec3(&rest, line, file, "vertex 'v'")?),
-            "vn" => normals.push(parse_vec3(&rest, line, file, "normal 'vn'")?),
-            "vt" => {
-                let number = |t: &str| {
-                    t.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                        SceneError::at_line(file, line, format!("'{t}' is not a number in 'vt'"))
-                    })
-                };
-                let u = number(rest.first().copied().ok_or_else(|| {
-                    SceneError::at_line(file, line, "'vt' needs at least one number".to_string())
-                })?)?;
-                let v = rest.get(1).map_or(Ok(0.0), |t| number(t))?;
-                texcoords.push(DVec2::new(u, 1.0 - v));
-            }
-            "usemtl" => {
-                current_name = Some(rest.join(" "));
-                current = None;
-            }
-            "mtllib" => mtllibs.extend(rest.iter().map(|s| s.to_string())),
-            "o" | "g" | "s" | "l" | "p" | "cstype" | "deg" | "curv" | "surf" | "end" | "parm" => {}
-            "f" => {
-                if rest.len() < 3 {
-                    return Err(SceneError::at_line(file, line, format!("face has {} vertices: expected at least 3", rest.len())));
+    for chunk in chunks {
+        for (line, stmt) in chunk.stmts {
+            let rest = match stmt {
+                Stmt::Position(p) => {
+                    positions.push(p);
+                    continue;
                 }
-                let idx = *current.get_or_insert_with(|| {
-                    *by_name.entry(current_name.clone()).or_insert_with(|| {
-                        builders.push(PartBuilder {
-                            part: ObjPart { material: current_name.clone(), mesh: Mesh::default() },
-                            map: HashMap::default(),
-                            missing_normal: false,
-                            normals: Vec::new(),
-                            missing_uv: false,
-                            uvs: Vec::new(),
-                        });
-                        builders.len() - 1
-                    })
-                });
-                let b = &mut builders[idx];
-                let mut corners = Vec::with_capacity(rest.len());
-                for corner in &rest {
-                    let mut fields = corner.split('/');
-                    let v = fields.next().unwrap_or("");
-                    let vt = fields.next();
-                    let vn = fields.next();
-                    let pos = resolve(v, positions.len(), "vertex").map_err(|m| SceneError::at_line(file, line, m))?;
-                    let tex = match vt.filter(|t| !t.is_empty()) {
-                        Some(t) => Some(resolve(t, texcoords.len(), "texture coordinate").map_err(|m| SceneError::at_line(file, line, m))?),
-                        None => None,
-                    };
-                    if tex.is_none() {
-                        b.missing_uv = true;
-                    }
-                    let nrm = match vn.filter(|t| !t.is_empty()) {
-                        Some(t) => Some(resolve(t, normals.len(), "normal").map_err(|m| SceneError::at_line(file, line, m))?),
-                        None => None,
-                    };
-                    if nrm.is_none() {
-                        b.missing_normal = true;
-                    }
-                    let next = b.part.mesh.positions.len() as u32;
-                    let add = |b: &mut PartBuilder| {
-                        b.part.mesh.positions.push(positions[pos]);
-                        b.normals.push(nrm.map_or(DVec3::ZERO, |k| normals[k]));
-                        b.uvs.push(tex.map_or(DVec2::ZERO, |k| texcoords[k]));
-                        next
-                    };
-                    // A bare position: its first part's vertex is found by index, without
-                    // hashing (a triangle soup has as many corners as faces times three).
-                    let first = (tex.is_none() && nrm.is_none()).then(|| {
-                        if bare.len() <= pos {
-                            bare.resize(positions.len(), (0, 0));
+                Stmt::Normal(n) => {
+                    normals.push(n);
+                    continue;
+                }
+                Stmt::Texcoord(t) => {
+                    texcoords.push(t);
+                    continue;
+                }
+                Stmt::Face { start, len } => &chunk.corners[start..start + len],
+                Stmt::Other { keyword, rest } => {
+                    match keyword {
+                        "usemtl" => {
+                            current_name = Some(rest.join(" "));
+                            current = None;
                         }
-                        &mut bare[pos]
+                        "mtllib" => mtllibs.extend(rest.iter().map(|s| s.to_string())),
+                        "o" | "g" | "s" | "l" | "p" | "cstype" | "deg" | "curv" | "surf" | "end"
+                        | "parm" => {}
+                        other => {
+                            return Err(SceneError::at_line(
+                                file,
+                                line,
+                                format!("unknown OBJ statement '{other}': expected v, vn, vt, f, usemtl, mtllib, o, g or s"),
+                            ))
+                        }
+                    }
+                    continue;
+                }
+            };
+            let idx = *current.get_or_insert_with(|| {
+                *by_name.entry(current_name.clone()).or_insert_with(|| {
+                    builders.push(PartBuilder {
+                        part: ObjPart {
+                            material: current_name.clone(),
+                            mesh: Mesh::default(),
+                        },
+                        map: HashMap::default(),
+                        missing_normal: false,
+                        normals: Vec::new(),
+                        missing_uv: false,
+                        uvs: Vec::new(),
                     });
-                    let id = match first {
-                        Some(&mut (part, id)) if part == idx as u32 + 1 => id,
-                        Some(slot @ &mut (0, _)) => {
+                    builders.len() - 1
+                })
+            });
+            let b = &mut builders[idx];
+            let at = |m| SceneError::at_line(file, line, m);
+            let mut corners = Vec::with_capacity(rest.len());
+            for &(v, vt, vn) in rest {
+                let pos = resolve(v, positions.len(), "vertex").map_err(at)?;
+                let tex = vt
+                    .map(|t| resolve(t, texcoords.len(), "texture coordinate"))
+                    .transpose()
+                    .map_err(at)?;
+                if tex.is_none() {
+                    b.missing_uv = true;
+                }
+                let nrm = vn
+                    .map(|n| resolve(n, normals.len(), "normal"))
+                    .transpose()
+                    .map_err(at)?;
+                if nrm.is_none() {
+                    b.missing_normal = true;
+                }
+                let next = b.part.mesh.positions.len() as u32;
+                let add = |b: &mut PartBuilder| {
+                    b.part.mesh.positions.push(positions[pos]);
+                    b.normals.push(nrm.map_or(DVec3::ZERO, |k| normals[k]));
+                    b.uvs.push(tex.map_or(DVec2::ZERO, |k| texcoords[k]));
+                    next
+                };
+                // A bare position: its first part's vertex is found by index, without
+                // hashing (a triangle soup has as many corners as faces times three).
+                let first = (tex.is_none() && nrm.is_none()).then(|| {
+                    if bare.len() <= pos {
+                        bare.resize(positions.len(), (0, 0));
+                    }
+                    &mut bare[pos]
+                });
+                let id = match first {
+                    Some(&mut (part, id)) if part == idx as u32 + 1 => id,
+                    Some(slot @ &mut (0, _)) => {
+                        let id = add(b);
+                        *slot = (idx as u32 + 1, id);
+                        id
+                    }
+                    _ => match b.map.get(&(pos, tex, nrm)) {
+                        Some(&id) => id,
+                        None => {
                             let id = add(b);
-                            *slot = (idx as u32 + 1, id);
+                            b.map.insert((pos, tex, nrm), id);
                             id
                         }
-                        _ => match b.map.get(&(pos, tex, nrm)) {
-                            Some(&id) => id,
-                            None => {
-                                let id = add(b);
-                                b.map.insert((pos, tex, nrm), id);
-                                id
-                            }
-                        },
-                    };
-                    corners.push(id);
-                }
-                for k in 1..corners.len() - 1 {
-                    b.part.mesh.triangles.push([corners[0], corners[k], corners[k + 1]]);
-                }
+                    },
+                };
+                corners.push(id);
             }
-            other => {
-                return Err(SceneError::at_line(
-                    file,
-                    line,
-                    format!("unknown OBJ statement '{other}': expected v, vn, vt, f, usemtl, mtllib, o, g or s"),
-                ))
+            for k in 1..corners.len() - 1 {
+                b.part
+                    .mesh
+                    .triangles
+                    .push([corners[0], corners[k], corners[k + 1]]);
             }
+        }
+        if let Some(e) = chunk.error {
+            return Err(e);
         }
     }
     let parts = builders

@@ -1210,3 +1210,29 @@ fn obj_parts_share_vertices_by_what_the_corners_name() {
         [p[1], p[3], p[2]]
     );
 }
+
+/// Large OBJ files are read in parallel runs of lines: errors still name their line, and the
+/// first error in the file is the one reported, whichever run finds it first.
+#[test]
+fn long_obj_files_name_the_line_of_the_first_error() {
+    let dir = scratch("long_obj");
+    let verts = "v 0 0 0\nv 1 0 0\nv 0 1 0\n".repeat(40_000); // 120,000 lines, ~1 MB
+    let e = error_of(&write(&dir, "a.obj", &format!("{verts}f 1 2 3\nv 1 x 0\n")));
+    assert_error(&e, "a.obj:120002", &["'x' is not a number"]);
+    let half = "v 0 0 0\n".repeat(60_000);
+    let e = error_of(&write(
+        &dir,
+        "b.obj",
+        &format!("{half}f 1 2 60001\n{half}v 1 x 0\n"),
+    ));
+    assert_error(&e, "b.obj:60001", &["vertex index 60001 is out of range"]);
+    // Windows line ends, faces spread over every run.
+    let soup: String = (0..40_000)
+        .map(|i| format!("v {i} 0 0\r\nv {i} 1 0\r\nv {i} 0 1\r\nf -3 -2 -1\r\n"))
+        .collect();
+    let obj = scene::obj::parse_obj(&soup, Path::new("c.obj")).unwrap();
+    let m = &obj.parts[0].mesh;
+    assert_eq!((m.positions.len(), m.triangles.len()), (120_000, 40_000));
+    assert_eq!(m.positions[3 * 39_999 + 2], DVec3::new(39_999.0, 0.0, 1.0));
+    assert_eq!(m.triangles[39_999], [119_997, 119_998, 119_999]);
+}
