@@ -51,23 +51,25 @@ def main():
     a = ap.parse_args()
     rows = {}
     with tempfile.TemporaryDirectory() as tmp:
-        scenes = [("uncut", 0, "9g")] + [(d, a.subdivide, d) for d in NAMES]
+        scenes = [("uncut", 0, "9g", False)] + [(d, a.subdivide, d, False) for d in NAMES]
+        scenes += [("holes uncut", 0, "9g", True), ("holes", a.subdivide, "9g", True)]
         paths = {}
-        for name, k, digits in scenes:
-            paths[name] = make_pillars.write_toml(os.path.join(tmp, name), 5, k, turn=True, digits=digits)
+        for name, k, digits, holes in scenes:
+            paths[name] = make_pillars.write_toml(os.path.join(tmp, name.replace(" ", "_")), 5, k, turn=True,
+                                                  digits=digits, holes=holes)
         for q in ["low", "default"]:
             base = None
-            for name, k, digits in scenes:
+            for name, k, digits, holes in scenes:
                 toml, count = paths[name]
                 out = os.path.join(tmp, f"{name}_{q}.pfm")
                 rs = [run(toml, out, q) for _ in range(a.runs)]
                 wall = statistics.median(r[0] for r in rs)
                 s = rs[-1][1]
                 im = read_pfm(out)
-                if base is None:
+                if k == 0:
                     base = im
                 rows[(q, name)] = {
-                    "k": k, "digits": digits, "triangles": count, "wall": wall,
+                    "k": k, "digits": digits, "holes": holes, "triangles": count, "wall": wall,
                     "load": s["time_s"]["load"], "prepare": s["time_s"]["bsp"],
                     "merged": s["remesh"]["triangles_out"], "rmse": float(np.sqrt(((im - base) ** 2).mean())),
                     "max": float(np.abs(im - base).max()), "mean": float(im.mean()),
@@ -81,17 +83,19 @@ def write_section(rows, a):
          "## Flat faces as files store them (issue 12)", "",
          f"Machine: {machine()}. `bench/flat_bench.py`: the pillars scene (302 triangles) turned 25° about "
          "the axis (1, 2, 3), so that no face is axis-aligned, camera and lights with it; cut into "
-         f"4^{a.subdivide} triangles per triangle and written as exporters write coordinates. 256², "
+         f"4^{a.subdivide} triangles per triangle and written as exporters write coordinates. \"Floor with "
+         "holes\": the pillars pass through square holes in the floor instead of standing on it (a "
+         "floor of 192 triangles that merges to one polygon with 25 holes). 256², "
          f"medians of {a.runs} runs of the whole run (loading the OBJ files, preparing the scene, "
-         "rendering); differences against the uncut scene's image at the same quality.", ""]
+         "rendering); differences against the uncut scene's image (of the same floor) at the same quality.", ""]
     for q in ["low", "default"]:
-        base = rows[(q, "uncut")]
         L += [f"`--quality {q}`:", "",
               "| scene | coordinates | triangles | after merging | load (s) | preparation (s) | time (s) | × uncut | RMSE | largest difference |",
               "|---|---|---|---|---|---|---|---|---|---|"]
-        for name in ["uncut"] + list(NAMES):
+        for name in ["uncut"] + list(NAMES) + ["holes uncut", "holes"]:
             r = rows[(q, name)]
-            label = "uncut" if name == "uncut" else f"cut 4^{r['k']}"
+            base = rows[(q, "holes uncut" if r["holes"] else "uncut")]
+            label = ("floor with holes, " if r["holes"] else "") + ("uncut" if r["k"] == 0 else f"cut 4^{r['k']}")
             L.append(f"| {label} | {NAMES[r['digits']]} | {r['triangles']:,} | {r['merged']:,} | {r['load']:.2f} | "
                      f"{r['prepare']:.2f} | {r['wall']:.2f} | {r['wall'] / base['wall']:.1f}× | {r['rmse']:.1e} | "
                      f"{r['max']:.1e} |")

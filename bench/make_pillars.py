@@ -102,9 +102,12 @@ def _subdivided(tri, k):
     return out
 
 
-def _box(x, z, h):
-    s = 0.08
-    v = [(x - s, 0, z - s), (x + s, 0, z - s), (x + s, 0, z + s), (x - s, 0, z + s),
+PILLAR = 0.08  # half the side of a pillar
+
+
+def _box(x, z, h, y0=0):
+    s = PILLAR
+    v = [(x - s, y0, z - s), (x + s, y0, z - s), (x + s, y0, z + s), (x - s, y0, z + s),
          (x - s, h, z - s), (x + s, h, z - s), (x + s, h, z + s), (x - s, h, z + s)]
     quads = [(0, 1, 2, 3), (4, 7, 6, 5), (0, 4, 5, 1), (1, 5, 6, 2), (2, 6, 7, 3), (3, 7, 4, 0)]
     return [t for a, b, c, d in quads for t in [(v[a], v[b], v[c]), (v[a], v[c], v[d])]]
@@ -131,14 +134,34 @@ FORMATS = {
 }
 
 
-def write_toml(out_dir, n=5, subdivide=0, turn=False, digits="9g"):
+def _floor_with_holes(f, pillars):
+    """The floor [-f, f]² with a square hole where each pillar passes through it: the cells
+    of the grid through the holes' sides, less the holes, two triangles each."""
+    xs = sorted({-f, f} | {x + d for x, _, _ in pillars for d in (-PILLAR, PILLAR)})
+    zs = sorted({-f, f} | {z + d for _, z, _ in pillars for d in (-PILLAR, PILLAR)})
+    holes = {(x - PILLAR, z - PILLAR) for x, z, _ in pillars}
+    out = []
+    for i in range(len(xs) - 1):
+        for j in range(len(zs) - 1):
+            if (xs[i], zs[j]) in holes:
+                continue
+            a, b, c, d = (xs[i], 0, zs[j]), (xs[i], 0, zs[j + 1]), (xs[i + 1], 0, zs[j + 1]), (xs[i + 1], 0, zs[j])
+            out += [(a, b, c), (a, c, d)]
+    return out
+
+
+def write_toml(out_dir, n=5, subdivide=0, turn=False, digits="9g", holes=False):
     """Writes out_dir/pillars.toml (+ OBJ files) and returns (path, triangle count). `turn`: the
     whole scene (camera and lights too) turned about an oblique axis, the same image;
-    `digits`: how the OBJ files store coordinates (a key of FORMATS)."""
+    `digits`: how the OBJ files store coordinates (a key of FORMATS); `holes`: the pillars
+    pass through square holes in the floor (to y = -0.5) instead of standing on it."""
     s = layout(n)
     f = s["floor"]
     floor = [((-f, 0, -f), (-f, 0, f), (f, 0, f)), ((-f, 0, -f), (f, 0, f), (f, 0, -f))]
     boxes = [t for x, z, h in s["pillars"] for t in _box(x, z, h)]
+    if holes:
+        floor = _floor_with_holes(f, s["pillars"])
+        boxes = [t for x, z, h in s["pillars"] for t in _box(x, z, h, -0.5)]
     place = _turn if turn else (lambda p: p)
     fmt = FORMATS[digits]
     count = 0

@@ -16,9 +16,11 @@
 //!    [`NORMAL_TOLERANCE`], which the merged triangles then carry: the shading is unchanged).
 //!    A region is kept only if all its corners lie on the plane fitted to all of it (the same
 //!    tolerance: a slowly curving surface does not chain into a "flat" one) and all its
-//!    normals are one, its boundary is one simple loop (no holes, no pinched corners), and
-//!    each of its edges inside is run by its two triangles only (an edge another triangle
-//!    also has keeps the region as triangles). Otherwise its triangles stay as they are. An
+//!    normals are one, its boundary is simple loops — one outer, any number of holes — with
+//!    no pinched corner, and each of its edges inside is run by its two triangles and by no
+//!    other triangle of their mesh (one of another mesh may run it: a floor's edge where a
+//!    wall passes through the floor lies on the wall, as a box's edge lies on the floor it
+//!    stands on; a third triangle of the same mesh, a fin, keeps the region as triangles). Otherwise its triangles stay as they are. An
 //!    interior vertex another mesh touches (a box standing on a floor) is simply no longer a
 //!    vertex of the floor: no edge is shared there, so no crack can open.
 //! 2. **Corners**: a boundary vertex is dropped when it is a straight-through point of the
@@ -27,9 +29,14 @@
 //!    passes it has the same two neighbours there (a crease between two merged faces drops
 //!    the same points on both sides, so no T-junction appears). Each run of dropped points is
 //!    checked against its chord once, so tolerance cannot accumulate along a gentle curve.
-//! 3. **Triangles**: each loop of kept corners is cut into `n − 2` triangles by ear clipping
-//!    with exact orientation tests (an ear holds no other corner, not even on its border). A
-//!    loop that cannot be cut leaves its region unmerged, and the corners are decided again.
+//! 3. **Triangles**: each hole's loop of kept corners is joined to the outer one by a bridge
+//!    (the shortest segment from the hole's rightmost corner to a corner it sees, exactly
+//!    tested against every edge), and the one loop is cut into `n + 2h − 2` triangles (`n`
+//!    corners, `h` holes) by ear clipping with exact orientation tests (an ear holds no other
+//!    corner, not even on its border, and none within the tolerance of its cut: corners in a
+//!    row to rounding — a straight run's kept corner, the corners of holes in a row on a
+//!    turned plate — would otherwise end as a sliver whose normal is rounding). A region that
+//!    cannot be cut stays unmerged, and the corners are decided again.
 //!
 //! The surface is unchanged (the same points, to the tolerance), so the image is unchanged up
 //! to where shading points fall; a closed mesh stays closed. The reference tracer does not use
@@ -80,7 +87,7 @@ pub struct RemeshStats {
     pub output: usize,
     /// Flat regions of two or more triangles that were merged.
     pub regions: usize,
-    /// Flat regions left as triangles (holes, pinched or non-planar outlines, loops that could
+    /// Flat regions left as triangles (pinched or non-planar outlines, loops that could
     /// not be cut).
     pub rejected: usize,
     /// Time taken, in seconds.
@@ -214,13 +221,15 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
         }
         i
     }
-    // The edges run once each way, tested in parallel; joined in the order of the edges, so
-    // that the regions do not depend on hashing or threads.
+    // The edges one mesh runs once each way (other meshes may run them too: a floor's edge
+    // where a wall passes through it), tested in parallel; joined in the order of the edges,
+    // so that the regions do not depend on hashing or threads.
     let pairs: Vec<(u32, u32)> = runs
         .edges()
-        .filter_map(|e| match *e {
-            [s, t] if s.forward != t.forward => Some((s.triangle(), t.triangle())),
-            _ => None,
+        .flat_map(|e| match *e {
+            [s, t] if s.forward != t.forward => vec![(s.triangle(), t.triangle())],
+            [_, _] => Vec::new(),
+            _ => manifold_pairs(e, &mesh_of),
         })
         .collect();
     let join: Vec<bool> = pairs
@@ -241,9 +250,13 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
     let mut regions: Vec<Vec<u32>> = members.into_values().filter(|m| m.len() >= 2).collect();
     regions.sort_unstable_by_key(|m| m[0]);
     // Step 1: regions and their loops.
-    let mut loops: Vec<Option<Vec<u32>>> = regions
+    let mut loops: Vec<Option<Vec<Vec<u32>>>> = regions
         .par_iter()
-        .map(|m| region_loop(m, &corners, &runs, &root, triangles, &points, scene))
+        .map(|m| {
+            region_loop(
+                m, &corners, &runs, &root, &mesh_of, triangles, &points, scene,
+            )
+        })
         .collect();
     let mut stats = RemeshStats {
         input: n,
@@ -267,9 +280,12 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
             .iter()
             .zip(&loops)
             .map(|(r, l)| {
-                let l = l.as_ref()?;
-                let outline: Vec<u32> = l.iter().copied().filter(|&v| kept[v as usize]).collect();
-                ear_clip(&outline, &points, triangles[r[0] as usize].ng)
+                let outlines: Vec<Vec<u32>> = l
+                    .as_ref()?
+                    .iter()
+                    .map(|l| l.iter().copied().filter(|&v| kept[v as usize]).collect())
+                    .collect();
+                ear_clip(&outlines, &points, triangles[r[0] as usize].ng, scene)
             })
             .collect();
         let mut failed = false;
@@ -330,6 +346,25 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
         mesh_sizes: sizes,
         stats,
     }
+}
+
+/// Per mesh, the two triangles that run edge `e` (its runs) once each way, where no other
+/// triangle of that mesh runs it.
+fn manifold_pairs(e: &[Run], mesh_of: &[u32]) -> Vec<(u32, u32)> {
+    let mesh = |r: &Run| mesh_of[r.triangle() as usize];
+    let mut out = Vec::new();
+    for (i, s) in e.iter().enumerate() {
+        if e[..i].iter().any(|r| mesh(r) == mesh(s)) {
+            continue; // its mesh is done
+        }
+        let same: Vec<&Run> = e.iter().filter(|r| mesh(r) == mesh(s)).collect();
+        if let [a, b] = same[..] {
+            if a.forward != b.forward {
+                out.push((a.triangle(), b.triangle()));
+            }
+        }
+    }
+    out
 }
 
 /// Each undirected edge of the welded triangles, (lower id, higher id), with the triangles that
@@ -424,18 +459,36 @@ fn canonical(mut t: Triangle) -> Triangle {
     t
 }
 
-/// The boundary loop of the region `members` (vertex ids in the order the triangles run
-/// them), or `None` when the region is not one flat polygon without holes.
+/// The boundary loops of the region `members` (vertex ids in the order the triangles run
+/// them): the outer one first, then its holes'; `None` when the region is not one flat
+/// polygon (perhaps with holes).
+#[allow(clippy::too_many_arguments)]
 fn region_loop(
     members: &[u32],
     corners: &[[u32; 3]],
     runs: &EdgeRuns,
     root: &[u32],
+    mesh_of: &[u32],
     triangles: &[Triangle],
     points: &[DVec3],
     scene: f64,
-) -> Option<Vec<u32>> {
+) -> Option<Vec<Vec<u32>>> {
     let r = root[members[0] as usize];
+    // An edge inside: run once each way by the region's triangles, and by no other triangle
+    // of their mesh (another mesh's edge may lie on it: no T-junction can open there, as none
+    // does where a box stands on a floor).
+    let interior = |faces: &[Run], t: u32| {
+        let own: Vec<&Run> = faces
+            .iter()
+            .filter(|f| root[f.triangle() as usize] == r)
+            .collect();
+        own.len() == 2
+            && own[0].forward != own[1].forward
+            && faces.iter().all(|f| {
+                root[f.triangle() as usize] == r
+                    || mesh_of[f.triangle() as usize] != mesh_of[t as usize]
+            })
+    };
     // All corners on the region's plane, and one shading normal (each join compared two
     // neighbours only: neither may drift along a chain).
     let tris: Vec<&Triangle> = members.iter().map(|&t| &triangles[t as usize]).collect();
@@ -467,35 +520,68 @@ fn region_loop(
                         return None; // pinched: two boundary edges leave one corner
                     }
                 }
-                2 if faces.len() == 2 && faces[0].forward != faces[1].forward => {}
+                2 if interior(faces, t) => {}
                 _ => return None,
             }
         }
     }
-    // Start at the least point (by coordinates, not ids), so that the cut depends on the
-    // polygon alone, not on the order its triangles came in.
-    let &start = next
-        .keys()
-        .min_by(|a, b| by_coordinates(points[**a as usize], points[**b as usize]))?;
-    let mut outline = vec![start];
-    let mut v = next[&start];
-    while v != start {
-        if outline.len() > next.len() {
-            return None;
+    // The loops, each from its least point (by coordinates, not ids), so that the cut depends
+    // on the polygon alone, not on the order its triangles came in; in order of those points.
+    let mut starts: Vec<u32> = next.keys().copied().collect();
+    starts.sort_unstable_by(|a, b| by_coordinates(points[*a as usize], points[*b as usize]));
+    let mut on_loop: HashMap<u32, ()> = HashMap::default();
+    let mut loops: Vec<Vec<u32>> = Vec::new();
+    for start in starts {
+        if on_loop.contains_key(&start) {
+            continue;
         }
-        outline.push(v);
-        v = *next.get(&v)?;
+        let mut outline = vec![start];
+        on_loop.insert(start, ());
+        let mut v = next[&start];
+        while v != start {
+            if on_loop.insert(v, ()).is_some() {
+                return None; // a path that does not close (cannot happen: one edge out, one in)
+            }
+            outline.push(v);
+            v = *next.get(&v)?;
+        }
+        loops.push(outline);
     }
-    // One loop: every boundary vertex on it (otherwise the region has holes).
-    if outline.len() != next.len() {
+    // The outer loop runs counter-clockwise seen from the normal (as the triangles do), the
+    // holes' loops clockwise: exactly one turns positively.
+    let normal = tris[0].ng;
+    let turn = |l: &[u32]| {
+        let (m, o) = (l.len(), points[l[0] as usize]);
+        let at = |i: usize| points[l[i % m] as usize] - o;
+        (1..m)
+            .map(|i| at(i).cross(at(i + 1)))
+            .sum::<DVec3>()
+            .dot(normal)
+    };
+    let outer: Vec<usize> = (0..loops.len())
+        .filter(|&k| turn(&loops[k]) > 0.0)
+        .collect();
+    let [outer] = outer[..] else {
         return None;
-    }
-    Some(outline)
+    };
+    loops.swap(0, outer);
+    loops[1..]
+        .sort_unstable_by(|a, b| by_coordinates(points[a[0] as usize], points[b[0] as usize]));
+    Some(loops)
+}
+
+/// Whether `v` lies between `p` and `q` on the line through them, to the tolerance of a scene
+/// whose largest coordinate is `scene`: a straight-through point of an outline.
+fn straight(p: DVec3, v: DVec3, q: DVec3, scene: f64) -> bool {
+    let tol = tolerance([p, v, q], scene);
+    let d = q - p;
+    let len = d.length();
+    len > 0.0 && d.cross(v - p).length() / len <= tol && (v - p).dot(q - v) > 0.0
 }
 
 /// Which vertices stay corners of the merged outlines (see the module doc, step 2).
 fn kept_corners(
-    loops: &[Option<Vec<u32>>],
+    loops: &[Option<Vec<Vec<u32>>>],
     corners: &[[u32; 3]],
     merged: &[bool],
     points: &[DVec3],
@@ -511,18 +597,13 @@ fn kept_corners(
     }
     // Per vertex, its neighbours on each accepted loop through it.
     let mut seen: Vec<Vec<(u32, u32)>> = vec![Vec::new(); points.len()];
-    for l in loops.iter().flatten() {
+    for l in loops.iter().flatten().flatten() {
         let m = l.len();
         for i in 0..m {
             seen[l[i] as usize].push((l[(i + m - 1) % m], l[(i + 1) % m]));
         }
     }
-    let straight = |p: DVec3, v: DVec3, q: DVec3| {
-        let tol = tolerance([p, v, q], scene);
-        let d = q - p;
-        let len = d.length();
-        len > 0.0 && d.cross(v - p).length() / len <= tol && (v - p).dot(q - v) > 0.0
-    };
+    let straight = |p: DVec3, v: DVec3, q: DVec3| straight(p, v, q, scene);
     let mut keep: Vec<bool> = (0..points.len())
         .map(|v| {
             let s = &seen[v];
@@ -537,7 +618,7 @@ fn kept_corners(
         })
         .collect();
     // Each run of dropped points against its chord.
-    for l in loops.iter().flatten() {
+    for l in loops.iter().flatten().flatten() {
         let m = l.len();
         let Some(first) = (0..m).find(|&i| keep[l[i] as usize]) else {
             // No corner at all: not a polygon; keep everything.
@@ -575,36 +656,57 @@ fn kept_corners(
     keep
 }
 
-/// Cuts the simple polygon `outline` (vertex ids, running counter-clockwise seen from the
-/// side `normal` points to) into triangles of the same orientation, by ear clipping with exact
-/// orientation tests; `None` when it cannot (not simple, or too large).
-fn ear_clip(outline: &[u32], points: &[DVec3], normal: DVec3) -> Option<Vec<[u32; 3]>> {
-    let m = outline.len();
-    if !(3..=MAX_LOOP).contains(&m) {
+/// Cuts the polygon `outlines` — its outer loop (vertex ids, running counter-clockwise seen
+/// from the side `normal` points to), then its holes' (clockwise) — into triangles of the same
+/// orientation: each hole is first joined to the outer loop by a bridge (the shortest segment
+/// from its rightmost corner to a corner it sees, crossing and touching no edge), and the one
+/// loop then cut by ear clipping with exact orientation tests. `None` when it cannot (a
+/// polygon that is not simple, no bridge found, too large).
+fn ear_clip(
+    outlines: &[Vec<u32>],
+    points: &[DVec3],
+    normal: DVec3,
+    scene: f64,
+) -> Option<Vec<[u32; 3]>> {
+    let total: usize = outlines.iter().map(Vec::len).sum();
+    if outlines.iter().any(|l| l.len() < 3) || total > MAX_LOOP {
         return None;
     }
     // Project along the normal's largest axis, keeping the orientation.
     let axis = normal.abs().max_position();
     let flip = normal[axis] < 0.0;
-    let p2: Vec<DVec2> = outline
-        .iter()
-        .map(|&v| {
-            let p = points[v as usize];
-            let (x, y) = match axis {
-                0 => (p.y, p.z),
-                1 => (p.z, p.x),
-                _ => (p.x, p.y),
-            };
-            DVec2::new(x, if flip { -y } else { y })
-        })
-        .collect();
+    let project = |v: u32| {
+        let p = points[v as usize];
+        let (x, y) = match axis {
+            0 => (p.y, p.z),
+            1 => (p.z, p.x),
+            _ => (p.x, p.y),
+        };
+        DVec2::new(x, if flip { -y } else { y })
+    };
+    // Whether `x` lies on the line through `p` and `q`, to the tolerance.
+    let in_line = |p: u32, q: u32, x: u32| {
+        let [p, q, x] = [p, q, x].map(|v| points[v as usize]);
+        let d = q - p;
+        d.cross(x - p).length() <= tolerance([p, q, x], scene) * d.length()
+    };
+    // Whether `x` lies within the tolerance of the segment from `p` to `q`.
+    let near_segment = |p: u32, q: u32, x: u32| {
+        let [p, q, x] = [p, q, x].map(|v| points[v as usize]);
+        let d = q - p;
+        let t = ((x - p).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+        t.is_finite() && (x - (p + d * t)).length() <= tolerance([p, q, x], scene)
+    };
+    let outline = bridged(outlines, &project, &in_line)?;
+    let m = outline.len();
+    let p2: Vec<DVec2> = outline.iter().map(|&v| project(v)).collect();
     let o = |a: usize, b: usize, c: usize| {
         orient2d(p2[a].to_array(), p2[b].to_array(), p2[c].to_array())
     };
     let mut prev: Vec<usize> = (0..m).map(|i| (i + m - 1) % m).collect();
     let mut next: Vec<usize> = (0..m).map(|i| (i + 1) % m).collect();
     let mut left = m;
-    let mut out = Vec::with_capacity(m - 2);
+    let mut out: Vec<[usize; 3]> = Vec::with_capacity(m - 2);
     let convex =
         |prev: &[usize], next: &[usize], i: usize| o(prev[i], i, next[i]) == Sign::Positive;
     let mut i = 0;
@@ -614,16 +716,22 @@ fn ear_clip(outline: &[u32], points: &[DVec3], normal: DVec3) -> Option<Vec<[u32
             return None; // no ear found in a full turn
         }
         let (a, c) = (prev[i], next[i]);
-        let ear = convex(&prev, &next, i) && {
-            // No other remaining corner that is not strictly convex inside or on the ear.
+        // No ear of three corners in a row (to the tolerance: a corner kept on a straight run,
+        // the corners of holes in a row): it would be a sliver whose normal is rounding.
+        let ear = convex(&prev, &next, i) && !in_line(outline[a], outline[c], outline[i]) && {
+            // No other remaining corner that is not strictly convex inside or on the ear, and
+            // none within the tolerance of its cut a–c (it would be left in a row with a and
+            // c, a sliver to come); a bridge's ends appear twice: their second copies are the
+            // ear's own corners.
             let mut k = next[c];
             let mut clear = true;
             while k != a {
-                if !convex(&prev, &next, k)
+                let own = [outline[a], outline[i], outline[c]].contains(&outline[k]);
+                let inside = !convex(&prev, &next, k)
                     && o(a, i, k) != Sign::Negative
                     && o(i, c, k) != Sign::Negative
-                    && o(c, a, k) != Sign::Negative
-                {
+                    && o(c, a, k) != Sign::Negative;
+                if !own && (inside || near_segment(outline[a], outline[c], outline[k])) {
                     clear = false;
                     break;
                 }
@@ -632,7 +740,7 @@ fn ear_clip(outline: &[u32], points: &[DVec3], normal: DVec3) -> Option<Vec<[u32
             clear
         };
         if ear {
-            out.push([outline[a], outline[i], outline[c]]);
+            out.push([a, i, c]);
             next[a] = c;
             prev[c] = a;
             left -= 1;
@@ -647,16 +755,139 @@ fn ear_clip(outline: &[u32], points: &[DVec3], normal: DVec3) -> Option<Vec<[u32
     if o(a, i, c) != Sign::Positive {
         return None;
     }
-    out.push([outline[a], outline[i], outline[c]]);
-    // The polygon's area is the triangles' (a self-overlapping outline would not add up).
-    let area = |t: &[usize; 3]| (p2[t[1]] - p2[t[0]]).perp_dot(p2[t[2]] - p2[t[0]]);
-    let index: HashMap<u32, usize> = outline.iter().enumerate().map(|(i, &v)| (v, i)).collect();
-    let total: f64 = out.iter().map(|t| area(&t.map(|v| index[&v]))).sum();
-    let poly: f64 = (0..m).map(|i| p2[i].perp_dot(p2[(i + 1) % m])).sum();
-    if (total - poly).abs() > 1e-9 * poly.abs() || poly <= 0.0 {
+    out.push([a, i, c]);
+    // Every triangle turned as the polygon: not a sliver of points in a row.
+    let turned = |t: &[usize; 3]| {
+        let [a, b, c] = t.map(|k| points[outline[k] as usize]);
+        (b - a).cross(c - a).normalize_or_zero().dot(normal) > 0.999
+    };
+    if !out.iter().all(turned) {
         return None;
     }
-    Some(out)
+    // The polygon's area is the triangles' (a self-overlapping outline would not add up); the
+    // bridges, run once each way, add nothing to it.
+    let area = |t: &[usize; 3]| (p2[t[1]] - p2[t[0]]).perp_dot(p2[t[2]] - p2[t[0]]);
+    let sum: f64 = out.iter().map(area).sum();
+    let poly: f64 = (0..m).map(|i| p2[i].perp_dot(p2[(i + 1) % m])).sum();
+    if (sum - poly).abs() > 1e-9 * poly.abs() || poly <= 0.0 {
+        return None;
+    }
+    Some(out.iter().map(|t| t.map(|k| outline[k])).collect())
+}
+
+/// The outer loop `outlines[0]` with each hole `outlines[1..]` spliced in by a bridge: a loop
+/// that runs the outer boundary, along a bridge, once round the hole and back along the bridge.
+/// Holes are taken rightmost first (by their rightmost corner in the projection `project`);
+/// each bridge is the shortest from that corner to a corner of the loop so far that leaves
+/// both ends into the polygon, not along an edge there (`in_line(p, q, x)`: `x` on the line
+/// through `p` and `q`), and crosses or touches no edge of the loop or of a hole.
+fn bridged(
+    outlines: &[Vec<u32>],
+    project: &dyn Fn(u32) -> DVec2,
+    in_line: &dyn Fn(u32, u32, u32) -> bool,
+) -> Option<Vec<u32>> {
+    let mut outline = outlines[0].clone();
+    if outlines.len() == 1 {
+        return Some(outline);
+    }
+    let right = |l: &[u32]| {
+        (0..l.len())
+            .max_by(|&a, &b| {
+                let (p, q) = (project(l[a]), project(l[b]));
+                p.x.total_cmp(&q.x).then(p.y.total_cmp(&q.y))
+            })
+            .expect("a loop has corners")
+    };
+    let mut holes: Vec<(usize, &Vec<u32>)> = outlines[1..].iter().map(|h| (right(h), h)).collect();
+    holes.sort_by(|(a, h), (b, g)| {
+        let (p, q) = (project(h[*a]), project(g[*b]));
+        q.x.total_cmp(&p.x).then(q.y.total_cmp(&p.y))
+    });
+    // Work grows as holes × corners × edges: a budget, past which the region stays.
+    let mut budget: u64 = 50_000_000;
+    let sign = |a: DVec2, b: DVec2, c: DVec2| orient2d(a.to_array(), b.to_array(), c.to_array());
+    // Whether `t` lies strictly inside the polygon's angle at `x` (between the edges from
+    // `p` and to `n`, the polygon on their left).
+    let in_cone = |p: DVec2, x: DVec2, n: DVec2, t: DVec2| {
+        let (l1, l2) = (
+            sign(p, x, t) == Sign::Positive,
+            sign(x, n, t) == Sign::Positive,
+        );
+        if sign(p, x, n) == Sign::Positive {
+            l1 && l2
+        } else {
+            l1 || l2
+        }
+    };
+    // Whether segments a–b and c–d meet (touching counts).
+    let meet = |a: DVec2, b: DVec2, c: DVec2, d: DVec2| {
+        let (s1, s2) = (sign(a, b, c), sign(a, b, d));
+        let (s3, s4) = (sign(c, d, a), sign(c, d, b));
+        !((s1 == s2 && s1 != Sign::Zero) || (s3 == s4 && s3 != Sign::Zero))
+    };
+    for (k, (hi, hole)) in holes.iter().enumerate() {
+        let m = hole.len();
+        let h = hole[*hi];
+        let hp = project(h);
+        let (h_prev, h_next) = (project(hole[(hi + m - 1) % m]), project(hole[(hi + 1) % m]));
+        let n = outline.len();
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| {
+            let (p, q) = (project(outline[a]), project(outline[b]));
+            (p - hp)
+                .length_squared()
+                .total_cmp(&(q - hp).length_squared())
+                .then(p.x.total_cmp(&q.x))
+                .then(p.y.total_cmp(&q.y))
+        });
+        let edges_of = |l: &[u32]| {
+            let m = l.len();
+            (0..m)
+                .map(move |i| (l[i], l[(i + 1) % m]))
+                .collect::<Vec<_>>()
+        };
+        let mut edges = edges_of(&outline);
+        for (_, g) in &holes[k..] {
+            edges.extend(edges_of(g));
+        }
+        let found = order.into_iter().find(|&vi| {
+            let v = outline[vi];
+            let vp = project(v);
+            if vp == hp {
+                return false;
+            }
+            let (vp_id, vn_id) = (outline[(vi + n - 1) % n], outline[(vi + 1) % n]);
+            let (v_prev, v_next) = (project(vp_id), project(vn_id));
+            if !in_cone(v_prev, vp, v_next, hp) || !in_cone(h_prev, hp, h_next, vp) {
+                return false;
+            }
+            // Not along an edge at either end (holes in a row would make the bridge run on
+            // their sides, and the ears there slivers of points in a row).
+            let (hp_id, hn_id) = (hole[(hi + m - 1) % m], hole[(hi + 1) % m]);
+            if in_line(hp_id, h, v)
+                || in_line(h, hn_id, v)
+                || in_line(vp_id, v, h)
+                || in_line(v, vn_id, h)
+            {
+                return false;
+            }
+            budget = budget.saturating_sub(edges.len() as u64);
+            edges.iter().all(|&(a, b)| {
+                a == v || a == h || b == v || b == h || !meet(vp, hp, project(a), project(b))
+            })
+        });
+        if budget == 0 {
+            return None;
+        }
+        let vi = found?;
+        // ..., v, h, (round the hole), h, v, ...
+        let mut joined = Vec::with_capacity(n + m + 2);
+        joined.extend_from_slice(&outline[..=vi]);
+        joined.extend((0..=m).map(|j| hole[(hi + j) % m]));
+        joined.extend_from_slice(&outline[vi..]);
+        outline = joined;
+    }
+    Some(outline)
 }
 
 #[cfg(test)]
@@ -735,8 +966,8 @@ mod tests {
         }
     }
 
-    /// What is not one flat polygon stays: another material, a bend, a region with a hole,
-    /// a vertex another mesh uses (kept as a corner, so no T-junction appears).
+    /// What is not one flat polygon stays: another material, a bend, a vertex another mesh
+    /// uses (kept as a corner, so no T-junction appears).
     #[test]
     fn what_is_not_flat_or_not_simple_stays() {
         let p = |x: f64, y: f64| DVec3::new(x, y, 0.0);
@@ -751,22 +982,6 @@ mod tests {
         two.extend(quad(1., 0., 2., 1., 1));
         let r = merge_flat(&two, &[4]);
         assert_eq!(r.triangles.len(), 4);
-        // A ring of 8 quads around a hole: one region with two loops, left alone.
-        let mut ring = Vec::new();
-        for (i, j) in [
-            (0, 0),
-            (1, 0),
-            (2, 0),
-            (0, 1),
-            (2, 1),
-            (0, 2),
-            (1, 2),
-            (2, 2),
-        ] {
-            ring.extend(quad(i as f64, j as f64, i as f64 + 1., j as f64 + 1., 0));
-        }
-        let r = merge_flat(&ring, &[16]);
-        assert_eq!((r.triangles.len(), r.stats.rejected), (16, 1));
         // Bent by 1e-4 along x = 0.5 (ten times the tolerance at the far edge): two regions,
         // two triangles each, sharing the crease (one edge: no T-junction).
         let mut bent = subdivide(&quad(0., 0., 1., 1., 0), 2);
@@ -807,6 +1022,103 @@ mod tests {
         let merged = &r.triangles[..r.mesh_sizes[0]];
         assert!(merged.iter().any(|t| t.v.contains(&p(0.5, 0.0))));
         assert!((area(merged) - 1.0).abs() < 1e-12);
+    }
+
+    /// How many of `tris` (in the plane z = 0) hold the point (x, y) strictly inside.
+    fn cover(tris: &[Triangle], x: f64, y: f64) -> usize {
+        let q = DVec2::new(x, y);
+        tris.iter()
+            .filter(|t| {
+                let v = t.v.map(|p| DVec2::new(p.x, p.y));
+                let s = (v[1] - v[0]).perp_dot(v[2] - v[0]).signum();
+                (0..3).all(|k| s * (v[(k + 1) % 3] - v[k]).perp_dot(q - v[k]) > 0.0)
+            })
+            .count()
+    }
+
+    /// Regions with holes are bridged: a ring of eight quads becomes eight triangles (eight
+    /// corners, one hole), a plate with three square holes, cut 4² times, twenty; every point
+    /// of the plate is covered once, none in a hole. Holes that touch at a corner (a pinched
+    /// outline) stay as triangles.
+    #[test]
+    fn regions_with_holes_are_bridged() {
+        let p = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+        let quads = |cells: &[(i32, i32)]| {
+            let mut out = Vec::new();
+            for &(i, j) in cells {
+                let (x0, y0, x1, y1) = (
+                    f64::from(i),
+                    f64::from(j),
+                    f64::from(i + 1),
+                    f64::from(j + 1),
+                );
+                out.push(tri([p(x0, y0), p(x1, y0), p(x1, y1)], 0));
+                out.push(tri([p(x0, y0), p(x1, y1), p(x0, y1)], 0));
+            }
+            out
+        };
+        let grid = |n: i32, holes: &[(i32, i32)]| {
+            let cells: Vec<(i32, i32)> = (0..n)
+                .flat_map(|j| (0..n).map(move |i| (i, j)))
+                .filter(|c| !holes.contains(c))
+                .collect();
+            quads(&cells)
+        };
+        let check = |tris: &[Triangle], n: i32, holes: &[(i32, i32)], expect: usize| {
+            let r = merge_flat(tris, &[tris.len()]);
+            assert_eq!(
+                (r.triangles.len(), r.stats.regions),
+                (expect, 1),
+                "{:?}",
+                r.stats
+            );
+            assert!((area(&r.triangles) - area(tris)).abs() < 1e-9);
+            assert!(r.triangles.iter().all(|t| t.ng.z > 0.0));
+            for j in 0..4 * n {
+                for i in 0..4 * n {
+                    let (x, y) = ((f64::from(i) + 0.37) / 4.0, (f64::from(j) + 0.61) / 4.0);
+                    let hole = holes.contains(&(x.floor() as i32, y.floor() as i32));
+                    assert_eq!(cover(&r.triangles, x, y), usize::from(!hole), "({x}, {y})");
+                }
+            }
+        };
+        check(&grid(3, &[(1, 1)]), 3, &[(1, 1)], 8);
+        let holes = [(1, 1), (4, 1), (2, 4)];
+        check(&subdivide(&grid(6, &holes), 2), 6, &holes, 20);
+        // An L-shaped hole and a hole in a notch of the outline.
+        let holes = [(1, 1), (2, 1), (1, 2), (4, 3)];
+        let mut plate = grid(6, &holes);
+        plate.retain(|t| !(t.v.iter().all(|v| v.x >= 5.0 && v.y >= 2.0 && v.y <= 4.0)));
+        let r = merge_flat(&plate, &[plate.len()]);
+        assert_eq!(r.stats.regions, 1, "{:?}", r.stats);
+        assert!((area(&r.triangles) - area(&plate)).abs() < 1e-9);
+        for j in 0..24 {
+            for i in 0..24 {
+                let (x, y) = ((f64::from(i) + 0.37) / 4.0, (f64::from(j) + 0.61) / 4.0);
+                assert_eq!(cover(&r.triangles, x, y), cover(&plate, x, y), "({x}, {y})");
+            }
+        }
+        // Holes in rows on a turned plate, its corners rounded to nine digits: corners of
+        // neighbouring holes lie in a row to rounding, and no triangle may be a sliver of
+        // them (its normal would be rounding). 11 × 11 cells, 5 × 5 holes: 4 + 100 corners.
+        let turn = glam::DQuat::from_euler(glam::EulerRot::YXZ, 0.52, 0.35, 0.1);
+        let nine = |x: f64| format!("{x:.8e}").parse::<f64>().unwrap();
+        let holes: Vec<(i32, i32)> = (0..5)
+            .flat_map(|j| (0..5).map(move |i| (2 * i + 1, 2 * j + 1)))
+            .collect();
+        let plate: Vec<Triangle> = subdivide(&grid(11, &holes), 1)
+            .iter()
+            .map(|t| tri(t.v.map(|v| (turn * v).to_array().map(nine).into()), 0))
+            .collect();
+        let r = merge_flat(&plate, &[plate.len()]);
+        assert_eq!((r.triangles.len(), r.stats.regions), (104 + 50 - 2, 1));
+        let n = turn * DVec3::Z;
+        assert!(r.triangles.iter().all(|t| t.ng.dot(n) > 1.0 - 1e-9));
+        assert!((area(&r.triangles) - area(&plate)).abs() < 1e-6);
+        // Two holes meeting at a corner: the region's outline is pinched there.
+        let pinched = grid(4, &[(1, 1), (2, 2)]);
+        let r = merge_flat(&pinched, &[pinched.len()]);
+        assert_eq!((r.triangles.len(), r.stats.rejected), (pinched.len(), 1));
     }
 
     /// Vertex normals: one vector at every corner (here tilted off the face, as a file with
