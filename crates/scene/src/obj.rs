@@ -371,20 +371,13 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
             let mut corners = Vec::with_capacity(rest.len());
             for &(v, vt, vn) in rest {
                 let pos = resolve(v, positions.len(), "vertex").map_err(at)?;
-                let tex = vt
-                    .map(|t| resolve(t, texcoords.len(), "texture coordinate"))
-                    .transpose()
-                    .map_err(at)?;
-                if tex.is_none() {
-                    b.missing_uv = true;
-                }
-                let nrm = vn
-                    .map(|n| resolve(n, normals.len(), "normal"))
-                    .transpose()
-                    .map_err(at)?;
-                if nrm.is_none() {
-                    b.missing_normal = true;
-                }
+                let optional = |i: Option<i64>, count, what| {
+                    i.map(|i| resolve(i, count, what)).transpose().map_err(at)
+                };
+                let tex = optional(vt, texcoords.len(), "texture coordinate")?;
+                let nrm = optional(vn, normals.len(), "normal")?;
+                b.missing_uv |= tex.is_none();
+                b.missing_normal |= nrm.is_none();
                 let next = b.part.mesh.positions.len() as u32;
                 let add = |b: &mut PartBuilder| {
                     b.part.mesh.positions.push(positions[pos]);
