@@ -20,9 +20,10 @@
 //!    no pinched corner, and each of its edges inside is run by its two triangles and by no
 //!    other triangle of their mesh (one of another mesh may run it: a floor's edge where a
 //!    wall passes through the floor lies on the wall, as a box's edge lies on the floor it
-//!    stands on; a third triangle of the same mesh, a fin, keeps the region as triangles). Otherwise its triangles stay as they are. An
-//!    interior vertex another mesh touches (a box standing on a floor) is simply no longer a
-//!    vertex of the floor: no edge is shared there, so no crack can open.
+//!    stands on; a third triangle of the same mesh, a fin, keeps the region as triangles).
+//!    Otherwise its triangles stay as they are. An interior vertex another mesh touches (a
+//!    box standing on a floor) is simply no longer a vertex of the floor: no edge is shared
+//!    there, so no crack can open.
 //! 2. **Corners**: a boundary vertex is dropped when it is a straight-through point of the
 //!    outline — its two neighbours on the loop are collinear with it — and nothing else needs
 //!    it: no triangle outside the merged regions uses it, and every region whose outline
@@ -42,7 +43,7 @@
 //! to where shading points fall; a closed mesh stays closed. The reference tracer does not use
 //! this pass: it sees the triangles as given, which is what makes it a check of this one.
 
-use rustc_hash::FxHashMap as HashMap;
+use rustc_hash::{FxHashMap as HashMap, FxHashSet};
 
 use glam::{DVec2, DVec3};
 use pga::predicates::orient2d;
@@ -370,7 +371,8 @@ fn manifold_pairs(e: &[Run], mesh_of: &[u32]) -> Vec<(u32, u32)> {
 /// Each undirected edge of the welded triangles, (lower id, higher id), with the triangles that
 /// run it: one entry per run, sorted by edge and then by corner, and per corner (`3t + k`, the
 /// edge from corner `k` of triangle `t`) where its edge's runs begin. A sort, not a map of
-/// lists, and no search afterwards: on 309k triangles the merge runs 4× faster.
+/// lists, and no search afterwards (on 309k triangles the whole merge went from 0.75–1.18 s
+/// to 0.14–0.2 s with this, FxHash and its joins and loops in parallel, session 28).
 struct EdgeRuns {
     runs: Vec<Run>,
     start: Vec<u32>,
@@ -529,17 +531,16 @@ fn region_loop(
     // on the polygon alone, not on the order its triangles came in; in order of those points.
     let mut starts: Vec<u32> = next.keys().copied().collect();
     starts.sort_unstable_by(|a, b| by_coordinates(points[*a as usize], points[*b as usize]));
-    let mut on_loop: HashMap<u32, ()> = HashMap::default();
+    let mut on_loop: FxHashSet<u32> = FxHashSet::default();
     let mut loops: Vec<Vec<u32>> = Vec::new();
     for start in starts {
-        if on_loop.contains_key(&start) {
+        if !on_loop.insert(start) {
             continue;
         }
         let mut outline = vec![start];
-        on_loop.insert(start, ());
         let mut v = next[&start];
         while v != start {
-            if on_loop.insert(v, ()).is_some() {
+            if !on_loop.insert(v) {
                 return None; // a path that does not close (cannot happen: one edge out, one in)
             }
             outline.push(v);
