@@ -19,7 +19,7 @@
 //! reflectance = [0.7, 0.7, 0.7]
 //!
 //! [[mesh]]
-//! file = "meshes/room.obj"  # or inline `positions` + `triangles` (+ `normals`)
+//! file = "meshes/room.obj"  # .obj or .ply; or inline `positions` + `triangles` (+ `normals`)
 //! material = "grey"
 //! emission = [10, 10, 10]   # optional: an area light, emitting from the front faces
 //!
@@ -498,8 +498,21 @@ pub fn parse(text: &str, path: &Path, source: &Source) -> Result<SceneDesc, Scen
         let mut mesh = match (&m.file, &m.positions, &m.triangles) {
             (Some(f), None, None) => {
                 let p = dir.join(f);
-                let text = source.read_text(&p)?;
-                crate::obj::parse_obj(&text, &p)?.merged(f)
+                let ext = p
+                    .extension()
+                    .and_then(|e| e.to_str())
+                    .map(str::to_ascii_lowercase);
+                match ext.as_deref() {
+                    Some("obj") => crate::obj::parse_obj(&source.read_text(&p)?, &p)?.merged(f),
+                    Some("ply") => crate::ply::parse_ply(&source.read_bytes(&p)?, &p, f)?,
+                    _ => {
+                        return Err(SceneError::at_element(
+                            path,
+                            &elem,
+                            format!("mesh file '{f}': expected a .obj or .ply file"),
+                        ))
+                    }
+                }
             }
             (None, Some(pos), Some(tris)) => Mesh {
                 name: format!("inline mesh #{}", i + 1),

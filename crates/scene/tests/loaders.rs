@@ -1236,3 +1236,39 @@ fn long_obj_files_name_the_line_of_the_first_error() {
     assert_eq!(m.positions[3 * 39_999 + 2], DVec3::new(39_999.0, 0.0, 1.0));
     assert_eq!(m.triangles[39_999], [119_997, 119_998, 119_999]);
 }
+
+/// A TOML mesh `file` is read by its extension: OBJ or PLY (the same quad either way);
+/// anything else is an error naming the mesh.
+#[test]
+fn toml_mesh_files_are_obj_or_ply() {
+    let dir = scratch("toml_mesh_files");
+    let ply = b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n";
+    std::fs::write(dir.join("q.PLY"), ply).unwrap();
+    write(
+        &dir,
+        "q.obj",
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n",
+    );
+    write(&dir, "q.stl", "solid q\n");
+    let scene = |file: &str| {
+        format!("[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\nwidth = 8\nheight = 8\n[material.m]\ntype = \"diffuse\"\nreflectance = [1, 1, 1]\n[[mesh]]\nfile = \"{file}\"\nmaterial = \"m\"\n[[light]]\ncenter = [0, 0, 3]\nradius = 0.5\nradiance = [1, 1, 1]\n")
+    };
+    let quad = |file: &str| {
+        let d = load_scene(&write(&dir, "s.toml", &scene(file))).unwrap();
+        let m = &d.meshes[0];
+        let corners: Vec<[DVec3; 3]> = m
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| m.positions[i as usize]))
+            .collect();
+        corners
+    };
+    assert_eq!(quad("q.PLY"), quad("q.obj"));
+    assert_eq!(quad("q.obj").len(), 2);
+    let e = error_of(&write(&dir, "s.toml", &scene("q.stl")));
+    assert_error(
+        &e,
+        "s.toml",
+        &["[[mesh]] #1", "'q.stl'", "expected a .obj or .ply file"],
+    );
+}
