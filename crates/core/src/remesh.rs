@@ -1122,6 +1122,52 @@ mod tests {
         assert_eq!((r.triangles.len(), r.stats.rejected), (pinched.len(), 1));
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+        /// Any plate of unit cells, some cells missing (holes, notches, pinches), turned and
+        /// rounded to nine digits, cut twice: the merged triangles cover exactly what the
+        /// given ones cover, each point once, all turned as the plate.
+        #[test]
+        fn merged_plates_cover_what_was_given(
+            n in 2i32..8,
+            missing in proptest::collection::vec(proptest::bool::weighted(0.3), 64),
+            angles in (0.0f64..3.0, 0.0f64..3.0, 0.0f64..3.0),
+        ) {
+            let p = |x: f64, y: f64| DVec3::new(x, y, 0.0);
+            let mut plate = Vec::new();
+            for j in 0..n {
+                for i in 0..n {
+                    if missing[(j * 8 + i) as usize] {
+                        continue;
+                    }
+                    let (x0, y0) = (f64::from(i), f64::from(j));
+                    plate.push(tri([p(x0, y0), p(x0 + 1., y0), p(x0 + 1., y0 + 1.)], 0));
+                    plate.push(tri([p(x0, y0), p(x0 + 1., y0 + 1.), p(x0, y0 + 1.)], 0));
+                }
+            }
+            proptest::prop_assume!(!plate.is_empty());
+            let turn = glam::DQuat::from_euler(glam::EulerRot::YXZ, angles.0, angles.1, angles.2);
+            let nine = |x: f64| format!("{x:.8e}").parse::<f64>().unwrap();
+            let given: Vec<Triangle> = subdivide(&plate, 2)
+                .iter()
+                .map(|t| tri(t.v.map(|v| (turn * v).to_array().map(nine).into()), 0))
+                .collect();
+            let r = merge_flat(&given, &[given.len()]);
+            let back = |ts: &[Triangle]| -> Vec<Triangle> {
+                ts.iter().map(|t| tri(t.v.map(|v| turn.inverse() * v), 0)).collect()
+            };
+            let (before, after) = (back(&given), back(&r.triangles));
+            let normal = turn * DVec3::Z;
+            proptest::prop_assert!(r.triangles.iter().all(|t| t.ng.dot(normal) > 0.999));
+            for j in 0..4 * n {
+                for i in 0..4 * n {
+                    let (x, y) = ((f64::from(i) + 0.37) / 4.0, (f64::from(j) + 0.61) / 4.0);
+                    proptest::prop_assert_eq!(cover(&after, x, y), cover(&before, x, y), "({}, {})", x, y);
+                }
+            }
+        }
+    }
+
     /// Vertex normals: one vector at every corner (here tilted off the face, as a file with
     /// rounded normals has them) merges and is carried; a corner with another normal keeps
     /// its triangles.
