@@ -16,6 +16,7 @@ merging, and the image's RMSE and largest pixel difference against the uncut sce
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -44,6 +45,45 @@ def run(scene, out, quality):
         return wall, json.load(f)
 
 
+def _subdivided(t, k):
+    """Triangle `t` cut into 4^k at its edges' midpoints."""
+    if k == 0:
+        return [t]
+    a, b, c = t
+    m = lambda p, q: tuple((p[i] + q[i]) / 2 for i in range(3))  # noqa: E731
+    ab, bc, ca = m(a, b), m(b, c), m(c, a)
+    return [s for u in [(a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca)] for s in _subdivided(u, k - 1)]
+
+
+def write_cbox(out_dir, k):
+    """Mitsuba's Cornell box (scenes/mitsuba_cbox/cbox-rgb.xml and its fragments) with each OBJ
+    mesh's triangles cut into 4^k, written with nine digits: (path, triangle count)."""
+    src = os.path.join(ROOT, "scenes", "mitsuba_cbox")
+    shutil.copytree(os.path.join(src, "fragments"), os.path.join(out_dir, "fragments"))
+    shutil.copy(os.path.join(src, "cbox-rgb.xml"), out_dir)
+    os.makedirs(os.path.join(out_dir, "meshes"))
+    count = 0
+    for f in sorted(os.listdir(os.path.join(src, "meshes"))):
+        vs, tris = [], []
+        for line in open(os.path.join(src, "meshes", f)):
+            p = line.split()
+            if p and p[0] == "v":
+                vs.append(tuple(map(float, p[1:4])))
+            elif p and p[0] == "f":
+                idx = [int(x.split("/")[0]) - 1 for x in p[1:]]
+                tris += [(vs[idx[0]], vs[idx[i]], vs[idx[i + 1]]) for i in range(1, len(idx) - 1)]
+        with open(os.path.join(out_dir, "meshes", f), "w") as o:
+            n = 0
+            for t in tris:
+                for s in _subdivided(t, k):
+                    for p in s:
+                        o.write("v %.9g %.9g %.9g\n" % p)
+                    o.write(f"f {n + 1} {n + 2} {n + 3}\n")
+                    n += 3
+            count += n // 3
+    return os.path.join(out_dir, "cbox-rgb.xml"), count
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=3)
@@ -51,15 +91,18 @@ def main():
     a = ap.parse_args()
     rows = {}
     with tempfile.TemporaryDirectory() as tmp:
-        scenes = [("uncut", 0, "9g", False)] + [(d, a.subdivide, d, False) for d in NAMES]
-        scenes += [("holes uncut", 0, "9g", True), ("holes", a.subdivide, "9g", True)]
+        # (name, k, digits, group): each group's k = 0 scene is the others' reference image.
+        scenes = [("uncut", 0, "9g", "pillars")] + [(d, a.subdivide, d, "pillars") for d in NAMES]
+        scenes += [("holes uncut", 0, "9g", "holes"), ("holes", a.subdivide, "9g", "holes")]
+        scenes += [("cbox uncut", 0, "9g", "cbox"), ("cbox", a.subdivide, "9g", "cbox")]
         paths = {}
-        for name, k, digits, holes in scenes:
-            paths[name] = make_pillars.write_toml(os.path.join(tmp, name.replace(" ", "_")), 5, k, turn=True,
-                                                  digits=digits, holes=holes)
+        for name, k, digits, group in scenes:
+            d = os.path.join(tmp, name.replace(" ", "_"))
+            paths[name] = (write_cbox(d, k) if group == "cbox" else
+                           make_pillars.write_toml(d, 5, k, turn=True, digits=digits, holes=group == "holes"))
         for q in ["low", "default"]:
             base = None
-            for name, k, digits, holes in scenes:
+            for name, k, digits, group in scenes:
                 toml, count = paths[name]
                 out = os.path.join(tmp, f"{name}_{q}.pfm")
                 rs = [run(toml, out, q) for _ in range(a.runs)]
@@ -69,7 +112,7 @@ def main():
                 if k == 0:
                     base = im
                 rows[(q, name)] = {
-                    "k": k, "digits": digits, "holes": holes, "triangles": count, "wall": wall,
+                    "k": k, "digits": digits, "group": group, "triangles": count, "wall": wall,
                     "load": s["time_s"]["load"], "prepare": s["time_s"]["bsp"],
                     "merged": s["remesh"]["triangles_out"], "rmse": float(np.sqrt(((im - base) ** 2).mean())),
                     "max": float(np.abs(im - base).max()), "mean": float(im.mean()),
@@ -85,17 +128,20 @@ def write_section(rows, a):
          "the axis (1, 2, 3), so that no face is axis-aligned, camera and lights with it; cut into "
          f"4^{a.subdivide} triangles per triangle and written as exporters write coordinates. \"Floor with "
          "holes\": the pillars pass through square holes in the floor instead of standing on it (a "
-         "floor of 192 triangles that merges to one polygon with 25 holes). 256², "
+         "floor of 192 triangles that merges to one polygon with 25 holes). \"Mitsuba's Cornell box\": "
+         "`scenes/mitsuba_cbox/cbox-rgb.xml` as Mitsuba ships it (38 triangles; its ceiling has a hole for "
+         "the lamp), its OBJ meshes cut and written with nine digits. 256², "
          f"medians of {a.runs} runs of the whole run (loading the OBJ files, preparing the scene, "
          "rendering); differences against the uncut scene's image (of the same floor) at the same quality.", ""]
     for q in ["low", "default"]:
         L += [f"`--quality {q}`:", "",
               "| scene | coordinates | triangles | after merging | load (s) | preparation (s) | time (s) | × uncut | RMSE | largest difference |",
               "|---|---|---|---|---|---|---|---|---|---|"]
-        for name in ["uncut"] + list(NAMES) + ["holes uncut", "holes"]:
+        for name in ["uncut"] + list(NAMES) + ["holes uncut", "holes", "cbox uncut", "cbox"]:
             r = rows[(q, name)]
-            base = rows[(q, "holes uncut" if r["holes"] else "uncut")]
-            label = ("floor with holes, " if r["holes"] else "") + ("uncut" if r["k"] == 0 else f"cut 4^{r['k']}")
+            base = rows[(q, {"pillars": "uncut", "holes": "holes uncut", "cbox": "cbox uncut"}[r["group"]])]
+            label = {"pillars": "", "holes": "floor with holes, ", "cbox": "Mitsuba's Cornell box, "}[r["group"]]
+            label += "uncut" if r["k"] == 0 else f"cut 4^{r['k']}"
             L.append(f"| {label} | {NAMES[r['digits']]} | {r['triangles']:,} | {r['merged']:,} | {r['load']:.2f} | "
                      f"{r['prepare']:.2f} | {r['wall']:.2f} | {r['wall'] / base['wall']:.1f}× | {r['rmse']:.1e} | "
                      f"{r['max']:.1e} |")
