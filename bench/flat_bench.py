@@ -129,8 +129,8 @@ def write_section(rows, a):
          f"4^{a.subdivide} triangles per triangle and written as exporters write coordinates. \"Floor with "
          "holes\": the pillars pass through square holes in the floor instead of standing on it (a "
          "floor of 192 triangles that merges to one polygon with 25 holes). \"Mitsuba's Cornell box\": "
-         "`scenes/mitsuba_cbox/cbox-rgb.xml` as Mitsuba ships it (38 triangles; its ceiling has a hole for "
-         "the lamp), its OBJ meshes cut and written with nine digits. 256², "
+         "`scenes/mitsuba_cbox/cbox-rgb.xml` as Mitsuba ships it (38 triangles), its OBJ meshes cut and "
+         "written with nine digits. 256², "
          f"medians of {a.runs} runs of the whole run (loading the OBJ files, preparing the scene, "
          "rendering); differences against the uncut scene's image (of the same floor) at the same quality.", ""]
     for q in ["low", "default"]:
