@@ -225,14 +225,14 @@ pub fn merge_flat(triangles: &[Triangle], mesh_sizes: &[usize]) -> Remeshed {
     // The edges one mesh runs once each way (other meshes may run them too: a floor's edge
     // where a wall passes through it), tested in parallel; joined in the order of the edges,
     // so that the regions do not depend on hashing or threads.
-    let pairs: Vec<(u32, u32)> = runs
-        .edges()
-        .flat_map(|e| match *e {
-            [s, t] if s.forward != t.forward => vec![(s.triangle(), t.triangle())],
-            [_, _] => Vec::new(),
-            _ => manifold_pairs(e, &mesh_of),
-        })
-        .collect();
+    let mut pairs: Vec<(u32, u32)> = Vec::with_capacity(n * 3 / 2);
+    for e in runs.edges() {
+        match *e {
+            [s, t] if s.forward != t.forward => pairs.push((s.triangle(), t.triangle())),
+            [_, _] => {}
+            _ => pairs.extend(manifold_pairs(e, &mesh_of)),
+        }
+    }
     let join: Vec<bool> = pairs
         .par_iter()
         .map(|&(s, t)| joins(s as usize, t as usize))

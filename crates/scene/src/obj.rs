@@ -314,6 +314,8 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
     // Per position: the part (from 1; 0: none yet) that first used it without texture
     // coordinates or a normal, and its vertex there.
     let mut bare: Vec<(u32, u32)> = Vec::new();
+    // A face's vertex ids (one list for all faces).
+    let mut corners: Vec<u32> = Vec::new();
     for chunk in chunks {
         for (line, stmt) in chunk.stmts {
             let rest = match stmt {
@@ -368,7 +370,7 @@ pub fn parse_obj(text: &str, file: &Path) -> Result<ObjFile, SceneError> {
             });
             let b = &mut builders[idx];
             let at = |m| SceneError::at_line(file, line, m);
-            let mut corners = Vec::with_capacity(rest.len());
+            corners.clear();
             for &(v, vt, vn) in rest {
                 let pos = resolve(v, positions.len(), "vertex").map_err(at)?;
                 let optional = |i: Option<i64>, count, what| {
