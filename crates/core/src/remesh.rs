@@ -476,21 +476,6 @@ fn region_loop(
     scene: f64,
 ) -> Option<Vec<Vec<u32>>> {
     let r = root[members[0] as usize];
-    // An edge inside: run once each way by the region's triangles, and by no other triangle
-    // of their mesh (another mesh's edge may lie on it: no T-junction can open there, as none
-    // does where a box stands on a floor).
-    let interior = |faces: &[Run], t: u32| {
-        let own: Vec<&Run> = faces
-            .iter()
-            .filter(|f| root[f.triangle() as usize] == r)
-            .collect();
-        own.len() == 2
-            && own[0].forward != own[1].forward
-            && faces.iter().all(|f| {
-                root[f.triangle() as usize] == r
-                    || mesh_of[f.triangle() as usize] != mesh_of[t as usize]
-            })
-    };
     // All corners on the region's plane, and one shading normal (each join compared two
     // neighbours only: neither may drift along a chain).
     let tris: Vec<&Triangle> = members.iter().map(|&t| &triangles[t as usize]).collect();
@@ -512,17 +497,23 @@ fn region_loop(
         for k in 0..3 {
             let (a, b) = (c[k], c[(k + 1) % 3]);
             let faces = runs.of(t, k);
-            let own = faces
-                .iter()
-                .filter(|f| root[f.triangle() as usize] == r)
-                .count();
-            match own {
-                1 => {
+            let in_region = |f: &&Run| root[f.triangle() as usize] == r;
+            let mut own = faces.iter().filter(in_region);
+            match (own.next(), own.next(), own.next()) {
+                // A boundary edge.
+                (Some(_), None, _) => {
                     if next.insert(a, b).is_some() {
                         return None; // pinched: two boundary edges leave one corner
                     }
                 }
-                2 if interior(faces, t) => {}
+                // An edge inside: run once each way by the region's triangles, and by no other
+                // triangle of their mesh (another mesh's edge may lie on it: no T-junction can
+                // open there, as none does where a box stands on a floor).
+                (Some(x), Some(y), None)
+                    if x.forward != y.forward
+                        && faces.iter().all(|f| {
+                            in_region(&f) || mesh_of[f.triangle() as usize] != mesh_of[t as usize]
+                        }) => {}
                 _ => return None,
             }
         }
@@ -571,13 +562,24 @@ fn region_loop(
     Some(loops)
 }
 
-/// Whether `v` lies between `p` and `q` on the line through them, to the tolerance of a scene
-/// whose largest coordinate is `scene`: a straight-through point of an outline.
-fn straight(p: DVec3, v: DVec3, q: DVec3, scene: f64) -> bool {
-    let tol = tolerance([p, v, q], scene);
+/// Whether `x` lies on the line through `p` and `q`, to the tolerance of a scene whose largest
+/// coordinate is `scene` (any `x`, when `p` and `q` are one point).
+fn on_line(p: DVec3, q: DVec3, x: DVec3, scene: f64) -> bool {
     let d = q - p;
-    let len = d.length();
-    len > 0.0 && d.cross(v - p).length() / len <= tol && (v - p).dot(q - v) > 0.0
+    d.cross(x - p).length() <= tolerance([p, q, x], scene) * d.length()
+}
+
+/// Whether `x` lies within the tolerance of the segment from `p` to `q`.
+fn near_segment(p: DVec3, q: DVec3, x: DVec3, scene: f64) -> bool {
+    let d = q - p;
+    let t = ((x - p).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+    t.is_finite() && (x - (p + d * t)).length() <= tolerance([p, q, x], scene)
+}
+
+/// Whether `v` lies between `p` and `q` on the line through them, to the tolerance: a
+/// straight-through point of an outline.
+fn straight(p: DVec3, v: DVec3, q: DVec3, scene: f64) -> bool {
+    p != q && on_line(p, q, v, scene) && (v - p).dot(q - v) > 0.0
 }
 
 /// Which vertices stay corners of the merged outlines (see the module doc, step 2).
@@ -685,19 +687,8 @@ fn ear_clip(
         };
         DVec2::new(x, if flip { -y } else { y })
     };
-    // Whether `x` lies on the line through `p` and `q`, to the tolerance.
-    let in_line = |p: u32, q: u32, x: u32| {
-        let [p, q, x] = [p, q, x].map(|v| points[v as usize]);
-        let d = q - p;
-        d.cross(x - p).length() <= tolerance([p, q, x], scene) * d.length()
-    };
-    // Whether `x` lies within the tolerance of the segment from `p` to `q`.
-    let near_segment = |p: u32, q: u32, x: u32| {
-        let [p, q, x] = [p, q, x].map(|v| points[v as usize]);
-        let d = q - p;
-        let t = ((x - p).dot(d) / d.length_squared()).clamp(0.0, 1.0);
-        t.is_finite() && (x - (p + d * t)).length() <= tolerance([p, q, x], scene)
-    };
+    let at = |v: u32| points[v as usize];
+    let in_line = |p: u32, q: u32, x: u32| on_line(at(p), at(q), at(x), scene);
     let outline = bridged(outlines, &project, &in_line)?;
     let m = outline.len();
     let p2: Vec<DVec2> = outline.iter().map(|&v| project(v)).collect();
@@ -732,7 +723,10 @@ fn ear_clip(
                     && o(a, i, k) != Sign::Negative
                     && o(i, c, k) != Sign::Negative
                     && o(c, a, k) != Sign::Negative;
-                if !own && (inside || near_segment(outline[a], outline[c], outline[k])) {
+                if !own
+                    && (inside
+                        || near_segment(at(outline[a]), at(outline[c]), at(outline[k]), scene))
+                {
                     clear = false;
                     break;
                 }
@@ -759,7 +753,7 @@ fn ear_clip(
     out.push([a, i, c]);
     // Every triangle turned as the polygon: not a sliver of points in a row.
     let turned = |t: &[usize; 3]| {
-        let [a, b, c] = t.map(|k| points[outline[k] as usize]);
+        let [a, b, c] = t.map(|k| at(outline[k]));
         (b - a).cross(c - a).normalize_or_zero().dot(normal) > 0.999
     };
     if !out.iter().all(turned) {
